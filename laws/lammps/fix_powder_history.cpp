@@ -1,0 +1,280 @@
+/* fix powder/history -- see fix_powder_history.h. */
+#include "fix_powder_history.h"
+
+#include "pair_powder.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "output.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+namespace {
+// tags travel in double buffers; tagint (int or int64) fits exactly below 2^53
+inline double tag_to_double(tagint t) { return static_cast<double>(t); }
+inline tagint double_to_tag(double d) { return static_cast<tagint>(std::llround(d)); }
+}    // namespace
+
+FixPowderHistory::FixPowderHistory(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+{
+  if (narg != 3) error->all(FLERR, "fix powder/history takes no arguments");
+  restart_peratom = 1;
+  force_reneighbor = 1;
+  next_reneighbor = -1;
+  maxexchange = 1;
+  maxexchange_dynamic = 1;
+  create_attribute = 1;
+  grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+}
+
+FixPowderHistory::~FixPowderHistory()
+{
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+}
+
+int FixPowderHistory::setmask()
+{
+  return PRE_EXCHANGE | POST_NEIGHBOR | POST_INTEGRATE | END_OF_STEP | POST_RUN;
+}
+
+void FixPowderHistory::init()
+{
+  if (!pair_) error->all(FLERR, "fix powder/history needs pair_style powder");
+  margin_ = neighbor->skin - pair_->interaction_range();
+}
+
+/* ---- moving history between neighbour entries and per-atom records ------- */
+
+void FixPowderHistory::entries_to_records()
+{
+  if (!entries_valid_) return;
+  const int nlocal = atom->nlocal;
+  const tagint *tag = atom->tag;
+  for (int i = 0; i < nlocal; i++) records_[i].clear();
+  NeighList *list = pair_->neighbor_list();
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    const double *z = entry(i);
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const double *zj = z + 3 * jj;
+      if (zj[0] == 0.0 && zj[1] == 0.0 && zj[2] == 0.0) continue;    // no contact
+      const int j = jlist[jj] & NEIGHMASK;
+      records_[i].push_back(Record{tag[j], {zj[0], zj[1], zj[2]}});
+      // an owned partner gets the mirrored record; a ghost's owner keeps its own
+      if (j < nlocal) records_[j].push_back(Record{tag[i], {-zj[0], -zj[1], -zj[2]}});
+    }
+  }
+  update_maxexchange();
+}
+
+void FixPowderHistory::records_to_entries()
+{
+  NeighList *list = pair_->neighbor_list();
+  const tagint *tag = atom->tag;
+  const int nlocal = atom->nlocal;
+  first_.assign(nlocal > 0 ? nlocal : 1, 0);
+  bigint total = 0;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    first_[i] = total;
+    total += list->numneigh[i];
+  }
+  zeta_.assign(3 * (total > 0 ? total : 1), 0.0);
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const std::vector<Record> &rec = records_[i];
+    if (rec.empty()) continue;
+    const int *jlist = list->firstneigh[i];
+    double *z = entry(i);
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const tagint tj = tag[jlist[jj] & NEIGHMASK];
+      for (const Record &r : rec) {
+        if (r.partner == tj) {
+          std::memcpy(z + 3 * jj, r.zeta, 3 * sizeof(double));
+          break;
+        }
+      }
+    }
+  }
+  entries_valid_ = true;
+
+  // reference positions for the displacement trigger
+  double **x = atom->x;
+  x_at_build_.resize(3 * (nlocal > 0 ? nlocal : 1));
+  for (int i = 0; i < nlocal; i++) std::memcpy(&x_at_build_[3 * i], x[i], 3 * sizeof(double));
+}
+
+void FixPowderHistory::update_maxexchange()
+{
+  size_t nmax = 0;
+  for (int i = 0; i < atom->nlocal; i++) nmax = std::max(nmax, records_[i].size());
+  maxexchange = 1 + 4 * static_cast<int>(nmax);
+}
+
+int FixPowderHistory::count_records() const
+{
+  int n = 0;
+  for (int i = 0; i < atom->nlocal; i++) n += static_cast<int>(records_[i].size());
+  return n;
+}
+
+/* ---- hooks ---------------------------------------------------------------- */
+
+void FixPowderHistory::setup_pre_exchange()
+{
+  // entries of a previous run were already saved by post_run
+  update_maxexchange();
+}
+
+void FixPowderHistory::pre_exchange()
+{
+  entries_to_records();
+  entries_valid_ = false;
+}
+
+void FixPowderHistory::setup_post_neighbor() { records_to_entries(); }
+
+void FixPowderHistory::post_neighbor() { records_to_entries(); }
+
+void FixPowderHistory::post_integrate()
+{
+  // rebuild before a pair not in the list (r > R1 + R2 + skin at the build) can come
+  // within the interaction range: both atoms moving d_max gives 2 d_max < skin - range
+  double **x = atom->x;
+  double dmax2 = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    const double dx = x[i][0] - x_at_build_[3 * i];
+    const double dy = x[i][1] - x_at_build_[3 * i + 1];
+    const double dz = x[i][2] - x_at_build_[3 * i + 2];
+    dmax2 = std::fmax(dmax2, dx * dx + dy * dy + dz * dz);
+  }
+  double all = 0.0;
+  MPI_Allreduce(&dmax2, &all, 1, MPI_DOUBLE, MPI_MAX, world);
+  if (2.0 * std::sqrt(all) >= margin_) next_reneighbor = update->ntimestep;
+}
+
+void FixPowderHistory::end_of_step()
+{
+  // a restart file written at the end of this step must carry this step's history
+  if (output->restart_flag && output->next_restart == update->ntimestep) entries_to_records();
+}
+
+void FixPowderHistory::post_run()
+{
+  entries_to_records();
+  entries_valid_ = false;    // commands between runs may renumber atoms
+}
+
+/* ---- per-atom arrays ------------------------------------------------------ */
+
+void FixPowderHistory::grow_arrays(int nmax)
+{
+  records_.resize(nmax);
+}
+
+void FixPowderHistory::copy_arrays(int i, int j, int)
+{
+  records_[j] = records_[i];
+}
+
+void FixPowderHistory::set_arrays(int i)
+{
+  records_[i].clear();
+}
+
+int FixPowderHistory::pack_exchange(int i, double *buf)
+{
+  int m = 0;
+  buf[m++] = static_cast<double>(records_[i].size());
+  for (const Record &r : records_[i]) {
+    buf[m++] = tag_to_double(r.partner);
+    buf[m++] = r.zeta[0];
+    buf[m++] = r.zeta[1];
+    buf[m++] = r.zeta[2];
+  }
+  return m;
+}
+
+int FixPowderHistory::unpack_exchange(int nlocal, double *buf)
+{
+  if (static_cast<int>(records_.size()) <= nlocal) records_.resize(nlocal + 1);
+  int m = 0;
+  const int n = static_cast<int>(buf[m++]);
+  records_[nlocal].clear();
+  for (int k = 0; k < n; k++) {
+    Record r;
+    r.partner = double_to_tag(buf[m++]);
+    r.zeta[0] = buf[m++];
+    r.zeta[1] = buf[m++];
+    r.zeta[2] = buf[m++];
+    records_[nlocal].push_back(r);
+  }
+  return m;
+}
+
+int FixPowderHistory::pack_restart(int i, double *buf)
+{
+  // buf[0] = number of values including itself (LAMMPS restart convention)
+  int m = 1;
+  buf[m++] = static_cast<double>(records_[i].size());
+  for (const Record &r : records_[i]) {
+    buf[m++] = tag_to_double(r.partner);
+    buf[m++] = r.zeta[0];
+    buf[m++] = r.zeta[1];
+    buf[m++] = r.zeta[2];
+  }
+  buf[0] = m;
+  return m;
+}
+
+void FixPowderHistory::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
+  m++;
+  const int n = static_cast<int>(extra[nlocal][m++]);
+  records_[nlocal].clear();
+  for (int k = 0; k < n; k++) {
+    Record r;
+    r.partner = double_to_tag(extra[nlocal][m++]);
+    r.zeta[0] = extra[nlocal][m++];
+    r.zeta[1] = extra[nlocal][m++];
+    r.zeta[2] = extra[nlocal][m++];
+    records_[nlocal].push_back(r);
+  }
+}
+
+int FixPowderHistory::size_restart(int i)
+{
+  return 2 + 4 * static_cast<int>(records_[i].size());
+}
+
+int FixPowderHistory::maxsize_restart()
+{
+  int nmax = 0;
+  for (int i = 0; i < atom->nlocal; i++) nmax = std::max(nmax, static_cast<int>(records_[i].size()));
+  int all = 0;
+  MPI_Allreduce(&nmax, &all, 1, MPI_INT, MPI_MAX, world);
+  return 2 + 4 * all;
+}
+
+double FixPowderHistory::memory_usage()
+{
+  double bytes = sizeof(double) * (zeta_.capacity() + x_at_build_.capacity());
+  bytes += sizeof(bigint) * first_.capacity();
+  for (const auto &r : records_) bytes += sizeof(Record) * r.capacity();
+  return bytes;
+}

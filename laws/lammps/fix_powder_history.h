@@ -1,0 +1,81 @@
+/* fix powder/history: per-contact tangential displacement for pair_style powder.
+ * Created by the pair style (ID POWDER_HISTORY); not for direct use.
+ *
+ * During a run the displacement of each contact lives beside the neighbour-list
+ * entry (zeta of entry k of atom i: entry(i)[3k..3k+2]).  Before atoms migrate
+ * (pre_exchange), at restart steps and at the end of a run it is copied into
+ * per-atom partner records (partner tag + zeta), which travel with the atom
+ * (exchange), survive sorting (copy_arrays) and are written to restart files.
+ * After every neighbour-list build the entries are filled again from the records.
+ * Both atoms of an owned/owned pair get a record (the second with -zeta); a pair
+ * with a ghost is recorded by each owner for its own atom (newton off).
+ *
+ * It also forces a rebuild when an atom has moved far enough that a pair outside
+ * the list could come within the interaction range (skin - range margin).
+ */
+#ifdef FIX_CLASS
+#else
+#ifndef POWDERPACK_FIX_POWDER_HISTORY_H
+#define POWDERPACK_FIX_POWDER_HISTORY_H
+
+#include "fix.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class PairPowder;
+
+class FixPowderHistory : public Fix {
+ public:
+  FixPowderHistory(class LAMMPS *, int, char **);
+  ~FixPowderHistory() override;
+  int setmask() override;
+  void init() override;
+  void setup_pre_exchange() override;
+  void pre_exchange() override;
+  void setup_post_neighbor() override;
+  void post_neighbor() override;
+  void post_integrate() override;
+  void end_of_step() override;
+  void post_run() override;
+
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
+  double memory_usage() override;
+
+  void set_pair(PairPowder *p) { pair_ = p; }
+  // zeta storage of the neighbour entries of local atom i (3 doubles per entry)
+  double *entry(int i) { return zeta_.data() + 3 * first_[i]; }
+  // number of stored contacts on this rank (records), for tests
+  int count_records() const;
+
+ private:
+  struct Record {
+    tagint partner;
+    double zeta[3];
+  };
+  PairPowder *pair_ = nullptr;
+  std::vector<std::vector<Record>> records_;    // per local atom
+  std::vector<double> zeta_;                     // per neighbour entry
+  std::vector<bigint> first_;                    // first entry of atom i
+  std::vector<double> x_at_build_;               // positions at last build
+  bool entries_valid_ = false;
+  double margin_ = 0.0;
+
+  void entries_to_records();
+  void records_to_entries();
+  void update_maxexchange();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

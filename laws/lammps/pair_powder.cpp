@@ -1,0 +1,272 @@
+/* pair_style powder -- see pair_powder.h. */
+#include "pair_powder.h"
+
+#include "fix_powder_history.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+using namespace LAMMPS_NS;
+using powderpack::FrictionNormal;
+using powderpack::Model;
+using powderpack::TensionDamping;
+
+static const char *kHistoryId = "POWDER_HISTORY";
+
+PairPowder::PairPowder(LAMMPS *lmp) : Pair(lmp)
+{
+  single_enable = 0;
+  restartinfo = 0;
+  one_coeff = 1;
+  finitecutflag = 1;
+  no_virial_fdotr_compute = 1;    // ghosts get no force (newton off list)
+  law_ = powderpack::make_constants(material_);
+}
+
+PairPowder::~PairPowder()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+  }
+  if (history_ && modify->get_fix_by_id(kHistoryId)) modify->delete_fix(kHistoryId);
+}
+
+void PairPowder::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes + 1;
+  memory->create(setflag, n, n, "pair:setflag");
+  memory->create(cutsq, n, n, "pair:cutsq");
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) setflag[i][j] = 0;
+}
+
+void PairPowder::settings(int narg, char **arg)
+{
+  powderpack::Material m;
+  int iarg = 0;
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (iarg + 1 >= narg) error->all(FLERR, "pair_style powder: keyword {} needs a value", key);
+    const char *val = arg[iarg + 1];
+    if (key == "model") {
+      const std::string v = val;
+      if (v == "none") m.model = Model::None;
+      else if (v == "jkr") m.model = Model::Jkr;
+      else if (v == "jkr+vdw") m.model = Model::JkrVdw;
+      else error->all(FLERR, "pair_style powder: unknown model '{}' (none, jkr, jkr+vdw)", v);
+    } else if (key == "tension_damping") {
+      const std::string v = val;
+      if (v == "allow") m.tension_damping = TensionDamping::Allow;
+      else if (v == "clip") m.tension_damping = TensionDamping::Clip;
+      else error->all(FLERR, "pair_style powder: tension_damping '{}' is not allow or clip", v);
+    } else if (key == "friction_normal") {
+      const std::string v = val;
+      if (v == "ve") m.friction_normal = FrictionNormal::Viscoelastic;
+      else if (v == "total") m.friction_normal = FrictionNormal::Total;
+      else error->all(FLERR, "pair_style powder: friction_normal '{}' is not ve or total", v);
+    } else {
+      const double x = utils::numeric(FLERR, val, false, lmp);
+      if (key == "youngs") m.youngs_pa = x;
+      else if (key == "poisson") m.poisson = x;
+      else if (key == "friction") m.friction = x;
+      else if (key == "surface_energy") m.surface_energy_j_m2 = x;
+      else if (key == "hamaker") m.hamaker_j = x;
+      else if (key == "dmin") m.d_min_m = x;
+      else if (key == "dmax") m.d_max_m = x;
+      else if (key == "damping_time") m.damping_time_s = x;
+      else error->all(FLERR, "pair_style powder: unknown keyword '{}'", key);
+    }
+    iarg += 2;
+  }
+  if (const char *bad = powderpack::invalid_parameter(m)) {
+    double v = 0.0;
+    const std::string b = bad;
+    if (b == "youngs") v = m.youngs_pa;
+    else if (b == "poisson") v = m.poisson;
+    else if (b == "friction") v = m.friction;
+    else if (b == "surface_energy") v = m.surface_energy_j_m2;
+    else if (b == "hamaker") v = m.hamaker_j;
+    else if (b == "dmin") v = m.d_min_m;
+    else if (b == "dmax") v = m.d_max_m;
+    else if (b == "damping_time") v = m.damping_time_s;
+    error->all(FLERR, "pair_style powder: bad parameter {} = {} (poisson in (0,0.5), dmin < dmax, "
+               "youngs > 0, others >= 0)", b, v);
+  }
+  material_ = m;
+  law_ = powderpack::make_constants(m);
+}
+
+void PairPowder::coeff(int narg, char **arg)
+{
+  if (narg != 2) error->all(FLERR, "pair_coeff for powder takes no parameters: pair_coeff * *");
+  if (!allocated) allocate();
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = (jlo > i ? jlo : i); j <= jhi; j++) setflag[i][j] = 1;
+}
+
+void PairPowder::init_style()
+{
+  if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
+    error->all(FLERR, "pair_style powder requires atom_style sphere");
+  if (!comm->ghost_velocity)
+    error->all(FLERR, "pair_style powder requires ghost velocities: comm_modify vel yes");
+  if (neighbor->skin <= law_.range_m)
+    error->all(FLERR, "pair_style powder: neighbor skin {} m must exceed the interaction "
+               "range {} m (D_max for jkr+vdw)", neighbor->skin, law_.range_m);
+
+  neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_NEWTON_OFF);
+
+  auto *fix = modify->get_fix_by_id(kHistoryId);
+  if (!fix) fix = modify->add_fix(std::string(kHistoryId) + " all powder/history");
+  history_ = dynamic_cast<FixPowderHistory *>(fix);
+  if (!history_) error->all(FLERR, "fix ID {} is not a powder/history fix", kHistoryId);
+  history_->set_pair(this);
+
+  // largest radius, for the ghost cut-off (radii do not change in a deposition)
+  double local_max = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) local_max = std::fmax(local_max, atom->radius[i]);
+  MPI_Allreduce(&local_max, &max_radius_, 1, MPI_DOUBLE, MPI_MAX, world);
+}
+
+double PairPowder::init_one(int, int)
+{
+  // a size list adds the skin (> range) itself; ghosts must cover two largest radii
+  return 2.0 * max_radius_;
+}
+
+void *PairPowder::extract(const char *name, int &dim)
+{
+  dim = 0;
+  if (strcmp(name, "interaction_range") == 0) return (void *) &law_.range_m;
+  return nullptr;
+}
+
+void PairPowder::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double **omega = atom->omega;
+  double **torque = atom->torque;
+  double *radius = atom->radius;
+  const int nlocal = atom->nlocal;
+  const double dt_history = update->setupflag ? 0.0 : update->dt;    // no history step in setup
+  const powderpack::LawConstants &c = law_;
+  const bool with_vdw = (c.model == Model::JkrVdw);
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double radi = radius[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    double *zeta_i = history_->entry(i);
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      double *zeta = zeta_i + 3 * jj;
+      const double delx = xi - x[j][0];
+      const double dely = yi - x[j][1];
+      const double delz = zi - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double radj = radius[j];
+      const double radsum = radi + radj;
+      const double cut = radsum + c.range_m;
+      if (rsq >= cut * cut) {
+        zeta[0] = zeta[1] = zeta[2] = 0.0;
+        continue;
+      }
+      const double r = std::sqrt(rsq);
+      const double rinv = 1.0 / r;
+      const double n[3] = {delx * rinv, dely * rinv, delz * rinv};
+      const double overlap = radsum - r;
+      double fx, fy, fz;
+
+      if (overlap <= 0.0) {
+        // separated but within D_max: Hamaker only (range is 0 unless jkr+vdw)
+        zeta[0] = zeta[1] = zeta[2] = 0.0;
+        if (!with_vdw) continue;
+        const double fn = powderpack::hamaker_force(c, radi, radj, -overlap);
+        fx = fn * n[0];
+        fy = fn * n[1];
+        fz = fn * n[2];
+        f[i][0] += fx;
+        f[i][1] += fy;
+        f[i][2] += fz;
+        if (j < nlocal) {
+          f[j][0] -= fx;
+          f[j][1] -= fy;
+          f[j][2] -= fz;
+        }
+        if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
+        continue;
+      }
+
+      // touching: relative velocity of particle 1 (i) with respect to 2 (j)
+      const double vr[3] = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
+      const double vnn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
+      const double r_eff = radi * radj / radsum;
+      const powderpack::NormalForce fn =
+          powderpack::normal_force(c, radi, radj, r_eff, std::sqrt(r_eff), overlap, -vnn);
+
+      // contact-point velocity: v1 - v2 - (R1 w1 + R2 w2) x n, tangential part   (Eq. 5)
+      const double wx = radi * omega[i][0] + radj * omega[j][0];
+      const double wy = radi * omega[i][1] + radj * omega[j][1];
+      const double wz = radi * omega[i][2] + radj * omega[j][2];
+      double vt[3] = {vr[0] - vnn * n[0] - (wy * n[2] - wz * n[1]),
+                      vr[1] - vnn * n[1] - (wz * n[0] - wx * n[2]),
+                      vr[2] - vnn * n[2] - (wx * n[1] - wy * n[0])};
+      powderpack::project_to_tangent_plane(n, zeta);
+      const double cap =
+          (c.friction_normal == FrictionNormal::Viscoelastic) ? fn.viscoelastic : fn.total;
+      double ft[3];
+      powderpack::tangential_force(c, r_eff, overlap, cap, vt, dt_history, zeta, ft);
+
+      fx = fn.total * n[0] + ft[0];
+      fy = fn.total * n[1] + ft[1];
+      fz = fn.total * n[2] + ft[2];
+      f[i][0] += fx;
+      f[i][1] += fy;
+      f[i][2] += fz;
+      // torque on 1: (-R1 n) x Ft; on 2: (R2 n) x (-Ft) = -R2 n x Ft
+      const double nxft[3] = {n[1] * ft[2] - n[2] * ft[1], n[2] * ft[0] - n[0] * ft[2],
+                              n[0] * ft[1] - n[1] * ft[0]};
+      torque[i][0] -= radi * nxft[0];
+      torque[i][1] -= radi * nxft[1];
+      torque[i][2] -= radi * nxft[2];
+      if (j < nlocal) {
+        f[j][0] -= fx;
+        f[j][1] -= fy;
+        f[j][2] -= fz;
+        torque[j][0] -= radj * nxft[0];
+        torque[j][1] -= radj * nxft[1];
+        torque[j][2] -= radj * nxft[2];
+      }
+      if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
+    }
+  }
+}

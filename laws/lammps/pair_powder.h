@@ -1,0 +1,58 @@
+/* pair_style powder: the powderpack JKR + Hamaker law (STUDY.md Eqs. 2-10) for
+ * LAMMPS atom_style sphere.  The physics lives in ../powder_law.h; this class only
+ * walks the neighbour list, keeps the per-contact tangential displacement (through
+ * FixPowderHistory) and applies forces and torques.
+ *
+ *   pair_style powder [model none|jkr|jkr+vdw] [youngs Pa] [poisson nu] [friction mu]
+ *                     [surface_energy J/m^2] [hamaker J] [dmin m] [dmax m]
+ *                     [damping_time s] [tension_damping allow|clip]
+ *                     [friction_normal ve|total]
+ *   pair_coeff * *
+ *
+ * One material for all atom types.  Uses a half, size-based, newton-off neighbour
+ * list: a pair across a processor (or periodic) boundary is computed on both sides,
+ * each side updating only its own atom, so the contact history needs no reverse
+ * communication.  The neighbour skin must exceed the interaction range (D_max for
+ * jkr+vdw); FixPowderHistory forces a rebuild before any pair can travel through
+ * the remaining margin.
+ */
+#ifdef PAIR_CLASS
+#else
+#ifndef POWDERPACK_PAIR_POWDER_H
+#define POWDERPACK_PAIR_POWDER_H
+
+#include "pair.h"
+#include "../powder_law.h"
+
+namespace LAMMPS_NS {
+
+class FixPowderHistory;
+
+class PairPowder : public Pair {
+ public:
+  PairPowder(class LAMMPS *);
+  ~PairPowder() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void *extract(const char *, int &) override;
+
+  const powderpack::Material &material() const { return material_; }
+  const powderpack::LawConstants &constants() const { return law_; }
+  double interaction_range() const { return law_.range_m; }
+  NeighList *neighbor_list() const { return list; }
+
+ protected:
+  powderpack::Material material_;
+  powderpack::LawConstants law_;
+  FixPowderHistory *history_ = nullptr;
+  double max_radius_ = 0.0;
+  void allocate();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,236 @@
+/* powder_law.h -- the powderpack force model as engine-free C++ functions.
+ *
+ * Equations are those of STUDY.md (numbers in comments).  SI units throughout.
+ * Nothing here knows about LAMMPS: the pair style, the floor fix and any other
+ * engine call these functions with plain numbers.  Every function is inline and
+ * allocation-free; the only transcendental functions used are sqrt and cbrt,
+ * and cbrt only for touching pairs (the JKR contact radius).
+ *
+ * Sign convention: a normal force is the force on particle 1 along
+ * e_n = (r1 - r2)/|r1 - r2|, positive = repulsive.
+ */
+#ifndef POWDERPACK_POWDER_LAW_H
+#define POWDERPACK_POWDER_LAW_H
+
+#include <cmath>
+
+namespace powderpack {
+
+constexpr double kPi = 3.14159265358979323846;
+
+enum class Model : int { None = 0, Jkr = 1, JkrVdw = 2 };          // sets I, II, III
+enum class TensionDamping : int { Allow = 0, Clip = 1 };            // Eq. 2 as written / F_ve >= 0
+enum class FrictionNormal : int { Viscoelastic = 0, Total = 1 };    // which F_n caps Eq. 5
+
+/* Material and interaction constants plus the choices STUDY.md leaves open. */
+struct Material {
+  double youngs_pa = 63e9;              // Y
+  double poisson = 0.24;                // nu
+  double friction = 0.5;                // mu
+  double surface_energy_j_m2 = 0.05;    // gamma
+  double hamaker_j = 1.0e-19;           // A_H
+  double d_min_m = 1.65e-10;            // D_min
+  double d_max_m = 1.0e-6;              // D_max
+  double damping_time_s = 0.0;          // A_n of Eq. 2
+  Model model = Model::JkrVdw;
+  TensionDamping tension_damping = TensionDamping::Allow;
+  FrictionNormal friction_normal = FrictionNormal::Viscoelastic;
+};
+
+/* Constants derived once from a Material, so the pair loop does no divisions by
+ * material constants and no pow(). */
+struct LawConstants {
+  double hertz_prefactor;     // 2Y/(3(1-nu^2)): rho_el = hertz_prefactor sqrt(R_eff)   (Eq. 4)
+  double damping_time_s;      // A_n                                                    (Eq. 2)
+  double tangential_prefactor;  // 4G/(2-nu)                                            (Eq. 5)
+  double tangential_damping;  // A_t = A_n Y/(1-nu^2)                                    (Eq. 5)
+  double friction;            // mu
+  double jkr_q_prefactor;     // 8(1-nu^2) pi gamma / Y: |q| = jkr_q_prefactor R_eff^2  (Eq. 8)
+  double jkr_force_prefactor; // 4 sqrt(pi gamma Y/(2(1-nu^2))): F = -pref a^(3/2)      (Eq. 6)
+  double hamaker_j;           // A_H
+  double d_min_m, d_max_m;
+  double range_m;             // surface separation up to which the pair interacts
+  Model model;
+  TensionDamping tension_damping;
+  FrictionNormal friction_normal;
+};
+
+inline LawConstants make_constants(const Material &m) {
+  LawConstants c;
+  const double one_m_nu2 = 1.0 - m.poisson * m.poisson;
+  const double shear_pa = m.youngs_pa / (2.0 * (1.0 + m.poisson));
+  c.hertz_prefactor = 2.0 * m.youngs_pa / (3.0 * one_m_nu2);
+  c.damping_time_s = m.damping_time_s;
+  c.tangential_prefactor = 4.0 * shear_pa / (2.0 - m.poisson);
+  c.tangential_damping = m.damping_time_s * m.youngs_pa / one_m_nu2;
+  c.friction = m.friction;
+  c.jkr_q_prefactor = 8.0 * one_m_nu2 * kPi * m.surface_energy_j_m2 / m.youngs_pa;
+  c.jkr_force_prefactor =
+      4.0 * std::sqrt(kPi * m.surface_energy_j_m2 * m.youngs_pa / (2.0 * one_m_nu2));
+  c.hamaker_j = m.hamaker_j;
+  c.d_min_m = m.d_min_m;
+  c.d_max_m = m.d_max_m;
+  c.range_m = (m.model == Model::JkrVdw) ? m.d_max_m : 0.0;
+  c.model = m.model;
+  c.tension_damping = m.tension_damping;
+  c.friction_normal = m.friction_normal;
+  return c;
+}
+
+/* Returns nullptr if the material is valid, else the name of the first bad parameter. */
+inline const char *invalid_parameter(const Material &m) {
+  if (!(m.youngs_pa > 0.0) || !std::isfinite(m.youngs_pa)) return "youngs";
+  if (!(m.poisson > 0.0 && m.poisson < 0.5)) return "poisson";
+  if (!(m.friction >= 0.0) || !std::isfinite(m.friction)) return "friction";
+  if (!(m.surface_energy_j_m2 >= 0.0) || !std::isfinite(m.surface_energy_j_m2)) return "surface_energy";
+  if (!(m.hamaker_j >= 0.0) || !std::isfinite(m.hamaker_j)) return "hamaker";
+  if (!(m.d_min_m > 0.0) || !std::isfinite(m.d_min_m)) return "dmin";
+  if (!(m.d_max_m > m.d_min_m) || !std::isfinite(m.d_max_m)) return "dmax";
+  if (!(m.damping_time_s >= 0.0) || !std::isfinite(m.damping_time_s)) return "damping_time";
+  return nullptr;
+}
+
+/* ---- normal, viscoelastic (Eq. 2, Eq. 4) ---------------------------------- */
+
+/* F_ve = rho_el xi^(3/2) + (3/2) A_n rho_el sqrt(xi) dxi/dt, for xi > 0.
+ * sqrt_overlap = sqrt(xi) is passed in because the caller needs it anyway. */
+inline double viscoelastic_force(const LawConstants &c, double rho_el, double overlap_m,
+                                 double sqrt_overlap, double overlap_rate_m_s) {
+  double f = rho_el * sqrt_overlap * (overlap_m + 1.5 * c.damping_time_s * overlap_rate_m_s);
+  if (c.tension_damping == TensionDamping::Clip && f < 0.0) f = 0.0;
+  return f;
+}
+
+/* ---- JKR adhesion (Eq. 6, Eq. 8) ------------------------------------------- */
+
+/* Larger real root a of a^4 - 2 R xi a^2 - |q| a + R^2 xi^2 = 0, |q| = 8(1-nu^2) pi gamma R^2/Y.
+ * Ferrari: for the depressed quartic a^4 + p a^2 + q a + r (p = -2R xi, r = R^2 xi^2 = p^2/4)
+ * the resolvent cubic reduces to m^2 (m + p) = q^2/8, which has exactly one positive root m > -p.
+ * Cardano in the cancellation-free form t = u + p^2/(9u), m = t - p/3 (all terms >= 0), then
+ * a = (s + sqrt(2|q|/s - q^2/(4 m^2)))/2 with s = sqrt(2m), using m + p = q^2/(8 m^2). */
+inline double jkr_contact_radius(double q_abs, double r_eff_m, double overlap_m) {
+  const double p = -2.0 * r_eff_m * overlap_m;       // <= 0
+  const double q2 = q_abs * q_abs;
+  // depressed cubic in t (m = t - p/3): t^3 + P t + Q = 0, P = -p^2/3, Q = 2p^3/27 - q^2/8
+  // -Q/2 + sqrt(Q^2/4 + P^3/27) with Q^2/4 + P^3/27 = q^2 (q^2/256 - p^3/216) > 0
+  const double p3 = p * p * p;
+  const double minus_half_q = q2 / 16.0 - p3 / 27.0;   // both terms >= 0
+  const double root = q_abs * std::sqrt(q2 / 256.0 - p3 / 216.0);
+  const double u = std::cbrt(minus_half_q + root);
+  const double m = u + p * p / (9.0 * u) - p / 3.0;
+  const double s = std::sqrt(2.0 * m);
+  const double inner = 2.0 * q_abs / s - q2 / (4.0 * m * m);
+  return 0.5 * (s + std::sqrt(inner));
+}
+
+/* F_JKR = -4 sqrt(pi a^3 gamma Y/(2(1-nu^2)))  (Eq. 6), attractive. */
+inline double jkr_force(const LawConstants &c, double contact_radius_m) {
+  return -c.jkr_force_prefactor * contact_radius_m * std::sqrt(contact_radius_m);
+}
+
+/* ---- Hamaker van der Waals (item 4 of STUDY.md, Eq. 10) ------------------- */
+
+/* Hamaker (1937) sphere-sphere force at surface separation h (clamped at D_min by
+ * the caller or here), negative = attractive.  Zero beyond D_max. */
+inline double hamaker_force(const LawConstants &c, double r1_m, double r2_m, double h_m) {
+  if (h_m > c.d_max_m) return 0.0;
+  const double hs = (h_m > c.d_min_m) ? h_m : c.d_min_m;
+  const double b = hs * (hs + 2.0 * r1_m + 2.0 * r2_m);   // h^2 + 2R1h + 2R2h
+  const double b4 = b + 4.0 * r1_m * r2_m;
+  const double r12 = r1_m * r2_m;
+  const double num = 64.0 * r12 * r12 * r12 * (hs + r1_m + r2_m);
+  const double den = b * b4;
+  return -(c.hamaker_j / 6.0) * num / (den * den);
+}
+
+/* ---- total normal force of a pair at given overlap and rate ---------------- */
+
+struct NormalForce {
+  double total;         // on particle 1 along e_n, positive repulsive
+  double viscoelastic;  // Eq. 2 part (used by the Coulomb cap by default)
+};
+
+/* sqrt_r_eff passed in so the caller can take it from a per-pair cache. */
+inline NormalForce normal_force(const LawConstants &c, double r1_m, double r2_m,
+                                double r_eff_m, double sqrt_r_eff, double overlap_m,
+                                double overlap_rate_m_s) {
+  NormalForce out{0.0, 0.0};
+  if (overlap_m > 0.0) {
+    const double rho_el = c.hertz_prefactor * sqrt_r_eff;
+    const double sqrt_xi = std::sqrt(overlap_m);
+    out.viscoelastic = viscoelastic_force(c, rho_el, overlap_m, sqrt_xi, overlap_rate_m_s);
+    out.total = out.viscoelastic;
+    if (c.model != Model::None) {
+      const double a = jkr_contact_radius(c.jkr_q_prefactor * r_eff_m * r_eff_m, r_eff_m, overlap_m);
+      out.total += jkr_force(c, a);
+    }
+  }
+  if (c.model == Model::JkrVdw) out.total += hamaker_force(c, r1_m, r2_m, -overlap_m);
+  return out;
+}
+
+/* ---- tangential, modified Cundall-Strack (Eq. 5) --------------------------- */
+
+/* One step of the tangential law for a touching pair.
+ *  zeta[3]   : tangential displacement (m), in: previous value (already rotated into
+ *              the current tangent plane), out: updated (and truncated when sliding);
+ *  vt[3]     : relative tangential velocity at the contact point (m/s);
+ *  ft[3]     : out, tangential force on particle 1 (N);
+ *  fn_cap    : |F_n| that sets the Coulomb limit (N);
+ *  dt_s      : time step; 0 means "do not advance the history" (setup step).
+ * Returns 1 if the contact slides, 0 if it sticks. */
+inline int tangential_force(const LawConstants &c, double r_eff_m, double overlap_m,
+                            double fn_cap, const double vt[3], double dt_s, double zeta[3],
+                            double ft[3]) {
+  zeta[0] += vt[0] * dt_s;
+  zeta[1] += vt[1] * dt_s;
+  zeta[2] += vt[2] * dt_s;
+  const double sqrt_rxi = std::sqrt(r_eff_m * overlap_m);
+  const double kt = c.tangential_prefactor * sqrt_rxi;     // 4G/(2-nu) sqrt(R xi)
+  const double ct = c.tangential_damping * sqrt_rxi;       // A_t sqrt(R xi)
+  ft[0] = -(kt * zeta[0] + ct * vt[0]);
+  ft[1] = -(kt * zeta[1] + ct * vt[1]);
+  ft[2] = -(kt * zeta[2] + ct * vt[2]);
+  const double ft2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
+  const double limit = c.friction * std::fabs(fn_cap);
+  if (ft2 <= limit * limit) return 0;
+  // sliding: cap at mu|F_n| and truncate zeta so that the spring alone carries it
+  const double scale = limit / std::sqrt(ft2);
+  ft[0] *= scale;
+  ft[1] *= scale;
+  ft[2] *= scale;
+  const double inv_kt = (kt > 0.0) ? 1.0 / kt : 0.0;
+  zeta[0] = -ft[0] * inv_kt;
+  zeta[1] = -ft[1] * inv_kt;
+  zeta[2] = -ft[2] * inv_kt;
+  return 1;
+}
+
+/* Rotate a stored tangential displacement into the tangent plane of normal n
+ * (unit), keeping its length (the contact frame turns with the pair). */
+inline void project_to_tangent_plane(const double n[3], double zeta[3]) {
+  const double old2 = zeta[0] * zeta[0] + zeta[1] * zeta[1] + zeta[2] * zeta[2];
+  if (old2 == 0.0) return;
+  const double zn = zeta[0] * n[0] + zeta[1] * n[1] + zeta[2] * n[2];
+  zeta[0] -= zn * n[0];
+  zeta[1] -= zn * n[1];
+  zeta[2] -= zn * n[2];
+  const double new2 = zeta[0] * zeta[0] + zeta[1] * zeta[1] + zeta[2] * zeta[2];
+  if (new2 > 0.0) {
+    const double s = std::sqrt(old2 / new2);
+    zeta[0] *= s;
+    zeta[1] *= s;
+    zeta[2] *= s;
+  }
+}
+
+/* Collision time of Eq. 13: T_col = 3.21 (M_eff/rho_el)^(2/5) v^(-1/5). */
+inline double collision_time(const LawConstants &c, double m_eff_kg, double r_eff_m,
+                             double impact_velocity_m_s) {
+  const double rho_el = c.hertz_prefactor * std::sqrt(r_eff_m);
+  return 3.21 * std::pow(m_eff_kg / rho_el, 0.4) * std::pow(impact_velocity_m_s, -0.2);
+}
+
+}    // namespace powderpack
+
+#endif
