@@ -1,0 +1,270 @@
+"""Two-particle checks run in LAMMPS with the powderpack plugin.
+
+- quasi-static normal force curve (``powderpack forces --engine lammps``),
+- head-on collision: coefficient of restitution (``powderpack restitution``),
+- attractive capture from rest 20 nm apart (``powderpack capture``), the time-step
+  convergence check of STUDY.md's caution.
+
+Particle 1 sits at the origin, particle 2 on the +x axis, so e_n = (r1 - r2)/|r1 - r2|
+= -x and the normal force on 1 along e_n is -f1_x.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from analysis import forces as npforces
+from analysis.material import GLASS, Material, ParameterError
+from powderpack.engine import new_lammps
+from powderpack.lammps_input import LawSettings, neighbor_skin_m, pair_style_command
+
+TIME_STEP_FRACTION = 50.0       # Eq. 13: dt = T_col / 50
+REFERENCE_IMPACT_M_S = 1.0      # Eq. 13: v_imp = 1 m/s
+
+
+def _check_diameter(name: str, d_m: float) -> None:
+    if not (d_m > 0 and math.isfinite(d_m)):
+        raise ParameterError(f"{name}={d_m!r}: a particle diameter must be a positive number")
+
+
+def eq13_time_step(d_small_m: float, mat: Material = GLASS) -> float:
+    """Eq. 13 time step T_col/50 for two particles of the smallest diameter at 1 m/s (s)."""
+    _check_diameter("d_small", d_small_m)
+    r = 0.5 * d_small_m
+    m = npforces.sphere_mass(r, mat)
+    t_col = npforces.collision_time(0.5 * m, 0.5 * r, mat, REFERENCE_IMPACT_M_S)
+    return float(t_col) / TIME_STEP_FRACTION
+
+
+def pair_collision_time(d1_m: float, d2_m: float, mat: Material, v_m_s: float) -> float:
+    r1, r2 = 0.5 * d1_m, 0.5 * d2_m
+    m1, m2 = npforces.sphere_mass(r1, mat), npforces.sphere_mass(r2, mat)
+    return float(npforces.collision_time(m1 * m2 / (m1 + m2), r1 * r2 / (r1 + r2), mat, v_m_s))
+
+
+class TwoParticles:
+    """Two spheres in a LAMMPS box (no gravity, no floor), particle 2 on the +x axis."""
+
+    def __init__(self, d1_m: float, d2_m: float, mat: Material, law: LawSettings,
+                 separation_m: float, dt_s: float | None = None, nprocs_comm=None):
+        _check_diameter("d1", d1_m)
+        _check_diameter("d2", d2_m)
+        self.d1, self.d2, self.mat, self.law = d1_m, d2_m, mat, law
+        self.lmp = new_lammps()
+        half = 2.0 * (d1_m + d2_m) + 4.0 * mat.d_max_m
+        x2 = 0.5 * (d1_m + d2_m) + separation_m
+        skin = neighbor_skin_m(mat, law, min(d1_m, d2_m))
+        cmds = f"""
+units si
+atom_style sphere
+atom_modify map array sort 0 0
+boundary f f f
+region box block {-half:.17g} {half:.17g} {-half:.17g} {half:.17g} {-half:.17g} {half:.17g}
+create_box 1 box
+create_atoms 1 single 0 0 0 units box
+create_atoms 1 single {x2:.17g} 0 0 units box
+set atom 1 diameter {d1_m:.17g}
+set atom 2 diameter {d2_m:.17g}
+set type 1 density {mat.density_kg_m3:.17g}
+{pair_style_command(mat, law)}
+pair_coeff * *
+comm_modify vel yes
+neighbor {skin:.17g} bin
+neigh_modify every 1 delay 0 check yes
+fix integrate all nve/sphere
+compute ke all ke
+compute rot all erotate/sphere
+variable ekin equal c_ke+c_rot
+thermo_style custom step v_ekin
+thermo 0
+"""
+        if dt_s is not None:
+            cmds += f"timestep {dt_s:.17g}\n"
+        self.lmp.commands_string(cmds)
+
+    def close(self):
+        self.lmp.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- state access (by tag, independent of local order) --
+    def _by_tag(self, name):
+        ids = self.lmp.numpy.extract_atom("id")
+        arr = np.array(self.lmp.numpy.extract_atom(name), dtype=float)
+        order = np.argsort(ids[: len(arr)])
+        return arr[order]
+
+    def positions(self):
+        return self._by_tag("x")
+
+    def velocities(self):
+        return self._by_tag("v")
+
+    def forces(self):
+        return self._by_tag("f")
+
+    def place(self, separation_m: float) -> float:
+        """Put particle 2 at surface separation h; returns the realised h (exact in double)."""
+        x2 = 0.5 * (self.d1 + self.d2) + separation_m
+        self.lmp.command(f"set atom 2 x {x2:.17g} y 0 z 0")
+        return x2 - 0.5 * (self.d1 + self.d2)
+
+    def set_velocity(self, tag: int, vx: float, vy: float = 0.0, vz: float = 0.0):
+        self.lmp.command(f"set atom {tag} vx {vx:.17g} vy {vy:.17g} vz {vz:.17g}")
+
+    def overlap(self) -> float:
+        x = self.positions()
+        return 0.5 * (self.d1 + self.d2) - float(np.linalg.norm(x[0] - x[1]))
+
+    def kinetic_energy(self) -> float:
+        return float(self.lmp.extract_variable("ekin"))
+
+    def run(self, steps: int):
+        self.lmp.command(f"run {int(steps)} pre no post no")
+
+
+def lammps_normal_force_curve(d1_m: float, d2_m: float, h_m: np.ndarray, mat: Material,
+                              law: LawSettings):
+    """Normal force on particle 1 along e_n (N, positive repulsive) computed by the plugin
+    at rest for each surface separation h (m).  Returns (h_realised_m, fn_N)."""
+    h_m = np.asarray(h_m, dtype=float)
+    h_real = np.empty_like(h_m)
+    fn = np.empty_like(h_m)
+    with TwoParticles(d1_m, d2_m, mat, law, separation_m=float(h_m[0])) as sys2:
+        sys2.lmp.command("run 0")
+        for k, h in enumerate(h_m):
+            h_real[k] = sys2.place(float(h))
+            sys2.lmp.command("run 0 post no")
+            fn[k] = -sys2.forces()[0, 0]
+    return h_real, fn
+
+
+def force_grid(d1_m: float, d2_m: float, mat: Material, n: int = 400) -> np.ndarray:
+    """Surface separations from 1.2 D_max down to an overlap of 1 % of R_eff (m), dense
+    near contact: geometric in h on each side of h = 0, plus points bracketing D_max
+    and D_min.  Sorted descending."""
+    r_eff = 0.25 * d1_m * d2_m / (0.5 * (d1_m + d2_m))
+    n_sep = n // 2
+    n_ovl = n - n_sep
+    sep = np.geomspace(1.2 * mat.d_max_m, 1e-3 * mat.d_min_m, n_sep)
+    ovl = -np.geomspace(1e-3 * mat.d_min_m, 0.01 * r_eff, n_ovl)
+    extra = np.array([mat.d_max_m * (1 + 1e-6), mat.d_max_m * (1 - 1e-6),
+                      mat.d_min_m * (1 + 1e-6), mat.d_min_m * (1 - 1e-6)])
+    return np.unique(np.concatenate([sep, ovl, extra]))[::-1]
+
+
+@dataclasses.dataclass
+class CollisionResult:
+    e_measured: float
+    e_target: float | None
+    v_in_m_s: float
+    v_out_m_s: float
+    contact_time_s: float
+    steps: int
+    dt_s: float
+    ke_ratio: float
+
+
+def head_on_collision(d_m: float, v_m_s: float, mat: Material, law: LawSettings,
+                      dt_s: float | None = None, e_target: float | None = None,
+                      d2_m: float | None = None) -> CollisionResult:
+    """Head-on collision at relative speed v (m/s); measures e = v_out/v_in in LAMMPS."""
+    d2_m = d_m if d2_m is None else d2_m
+    if not (v_m_s > 0 and math.isfinite(v_m_s)):
+        raise ParameterError(f"v={v_m_s!r}: the impact velocity must be > 0 m/s")
+    t_col = pair_collision_time(d_m, d2_m, mat, v_m_s)
+    if dt_s is None:
+        dt_s = eq13_time_step(min(d_m, d2_m), mat)
+    gap = 0.02 * t_col * v_m_s    # touch after ~1 % of a collision time
+    with TwoParticles(d_m, d2_m, mat, law, separation_m=gap, dt_s=dt_s) as s:
+        m1 = npforces.sphere_mass(0.5 * d_m, mat)
+        m2 = npforces.sphere_mass(0.5 * d2_m, mat)
+        # centre-of-mass frame: total momentum zero
+        s.set_velocity(1, v_m_s * m2 / (m1 + m2))
+        s.set_velocity(2, -v_m_s * m1 / (m1 + m2))
+        s.lmp.command("run 0")
+        ke0 = s.kinetic_energy()
+        chunk = max(10, int(0.05 * t_col / dt_s))
+        steps, touched, t_touch, t_sep = 0, False, None, None
+        max_steps = int(50 * t_col / dt_s) + 1000
+        while steps < max_steps:
+            s.run(chunk)
+            steps += chunk
+            ov = s.overlap()
+            if ov > 0 and not touched:
+                touched, t_touch = True, steps * dt_s
+            if touched and ov < 0:
+                v = s.velocities()
+                if v[1, 0] - v[0, 0] > 0:    # separating
+                    t_sep = steps * dt_s
+                    break
+        v = s.velocities()
+        v_out = float(v[1, 0] - v[0, 0])
+        ke1 = s.kinetic_energy()
+    e = v_out / v_m_s if t_sep is not None else 0.0
+    return CollisionResult(e, e_target, v_m_s, v_out, (t_sep or 0) - (t_touch or 0), steps, dt_s,
+                           ke1 / ke0)
+
+
+@dataclasses.dataclass
+class CaptureResult:
+    at_rest: bool
+    dt_s: float
+    sim_time_s: float
+    steps: int
+    final_overlap_m: float
+    peak_ke_j: float
+    final_ke_j: float
+    equilibrium_overlap_m: float | None = None
+
+
+def capture(d1_m: float, d2_m: float, dt_s: float, mat: Material, law: LawSettings,
+            gap_m: float = 20e-9, rest_fraction: float = 1e-3,
+            max_time_s: float = 200e-6) -> CaptureResult:
+    """Release two particles at rest gap_m apart and follow them until the kinetic energy
+    averaged over a window of several contact periods stays below rest_fraction of its
+    peak (window average, so the oscillation's turning points do not count as rest)."""
+    if not (dt_s > 0 and math.isfinite(dt_s)):
+        raise ParameterError(f"dt={dt_s!r}: the time step must be > 0 s")
+    t_col = pair_collision_time(d1_m, d2_m, mat, 0.1)
+    window = max(20, int(math.ceil(4.0 * t_col / dt_s)))
+    with TwoParticles(d1_m, d2_m, mat, law, separation_m=gap_m, dt_s=dt_s) as s:
+        s.lmp.command(f"fix keavg all ave/time 1 {window} {window} v_ekin")
+        s.lmp.command("run 0")
+        peak, steps, at_rest, ke = 0.0, 0, False, 0.0
+        max_steps = int(max_time_s / dt_s)
+        while steps < max_steps:
+            s.run(window)
+            steps += window
+            ke = float(s.lmp.extract_fix("keavg", 0, 0))
+            peak = max(peak, ke)
+            if peak > 0 and s.overlap() > 0 and ke < rest_fraction * peak:
+                at_rest = True
+                break
+        ov = s.overlap()
+    return CaptureResult(at_rest, dt_s, steps * dt_s, steps, ov, peak, ke)
+
+
+def capture_time_step(d1_m: float, d2_m: float, mat: Material, law: LawSettings,
+                      tolerance: float = 0.01, max_halvings: int = 8, dt_start_s: float | None = None):
+    """Largest dt = dt_start/2^k at which the capture of (d1, d2) comes to rest and its final
+    overlap changes by less than `tolerance` (relative) when dt is halved.
+    Returns (dt, list of (dt, CaptureResult))."""
+    dt = eq13_time_step(min(d1_m, d2_m), mat) if dt_start_s is None else dt_start_s
+    tried = []
+    prev = capture(d1_m, d2_m, dt, mat, law)
+    tried.append((dt, prev))
+    for _ in range(max_halvings):
+        half = capture(d1_m, d2_m, 0.5 * dt, mat, law)
+        tried.append((0.5 * dt, half))
+        if (prev.at_rest and half.at_rest and half.final_overlap_m > 0
+                and abs(prev.final_overlap_m - half.final_overlap_m) < tolerance * half.final_overlap_m):
+            return dt, tried
+        dt, prev = 0.5 * dt, half
+    raise RuntimeError(f"capture of d1={d1_m} m, d2={d2_m} m did not converge down to dt={dt} s")
