@@ -81,6 +81,13 @@ void FixPowderFloor::post_force(int)
       zeta[0] = zeta[1] = zeta[2] = 0.0;
       continue;
     }
+    double zeta_setup[3];    // the setup force computation leaves the history untouched
+    if (dt_history == 0.0) {
+      zeta_setup[0] = zeta[0];
+      zeta_setup[1] = zeta[1];
+      zeta_setup[2] = zeta[2];
+      zeta = zeta_setup;
+    }
     ncontact_++;
     // R2, m2 -> infinity: R_eff = R; e_n = +z; no attraction at the floor (item 5)
     const double rho_el = c.hertz_prefactor * std::sqrt(rad);

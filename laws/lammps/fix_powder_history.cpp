@@ -32,6 +32,8 @@ FixPowderHistory::FixPowderHistory(LAMMPS *lmp, int narg, char **arg) : Fix(lmp,
   maxexchange = 1;
   maxexchange_dynamic = 1;
   create_attribute = 1;
+  scalar_flag = 1;    // sum of |zeta| over the per-atom records (m), for checks
+  extscalar = 0;
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
@@ -58,7 +60,8 @@ void FixPowderHistory::init()
 
 void FixPowderHistory::entries_to_records()
 {
-  if (!entries_valid_) return;
+  if (!entries_valid_ || !dirty_) return;
+  dirty_ = false;
   const int nlocal = atom->nlocal;
   const tagint *tag = atom->tag;
   for (int i = 0; i < nlocal; i++) records_[i].clear();
@@ -109,6 +112,7 @@ void FixPowderHistory::records_to_entries()
     }
   }
   entries_valid_ = true;
+  dirty_ = false;
 
   // reference positions for the displacement trigger
   double **x = atom->x;
@@ -123,6 +127,18 @@ void FixPowderHistory::update_maxexchange()
   maxexchange = 1 + 4 * static_cast<int>(nmax);
 }
 
+double FixPowderHistory::compute_scalar()
+{
+  if (entries_valid_) entries_to_records();
+  double sum = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    for (const Record &r : records_[i])
+      sum += std::sqrt(r.zeta[0] * r.zeta[0] + r.zeta[1] * r.zeta[1] + r.zeta[2] * r.zeta[2]);
+  double all = 0.0;
+  MPI_Allreduce(&sum, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+  return all;
+}
+
 int FixPowderHistory::count_records() const
 {
   int n = 0;
@@ -134,7 +150,9 @@ int FixPowderHistory::count_records() const
 
 void FixPowderHistory::setup_pre_exchange()
 {
-  // entries of a previous run were already saved by post_run
+  // the records are current (post_run saved the previous run's entries); commands
+  // between runs may have renumbered atoms, so the old entries are not used again
+  entries_valid_ = false;
   update_maxexchange();
 }
 
@@ -173,8 +191,8 @@ void FixPowderHistory::end_of_step()
 
 void FixPowderHistory::post_run()
 {
+  // entries stay valid for a following "run N pre no" (no re-neighbouring in its setup)
   entries_to_records();
-  entries_valid_ = false;    // commands between runs may renumber atoms
 }
 
 /* ---- per-atom arrays ------------------------------------------------------ */

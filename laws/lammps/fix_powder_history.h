@@ -50,10 +50,13 @@ class FixPowderHistory : public Fix {
   int size_restart(int) override;
   int maxsize_restart() override;
   double memory_usage() override;
+  double compute_scalar() override;
 
   void set_pair(PairPowder *p) { pair_ = p; }
   // zeta storage of the neighbour entries of local atom i (3 doubles per entry)
   double *entry(int i) { return zeta_.data() + 3 * first_[i]; }
+  // called by the pair style once per force computation: entries are newer than records
+  void mark_dirty() { dirty_ = true; }
   // number of stored contacts on this rank (records), for tests
   int count_records() const;
 
@@ -68,6 +71,7 @@ class FixPowderHistory : public Fix {
   std::vector<bigint> first_;                    // first entry of atom i
   std::vector<double> x_at_build_;               // positions at last build
   bool entries_valid_ = false;
+  bool dirty_ = false;
   double margin_ = 0.0;
 
   void entries_to_records();

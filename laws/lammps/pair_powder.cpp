@@ -173,6 +173,7 @@ void PairPowder::compute(int eflag, int vflag)
   const powderpack::LawConstants &c = law_;
   const bool with_vdw = (c.model == Model::JkrVdw);
 
+  if (!update->setupflag) history_->mark_dirty();
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
@@ -188,7 +189,7 @@ void PairPowder::compute(int eflag, int vflag)
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      double *zeta = zeta_i + 3 * jj;
+      double *zeta = zeta_i + 3 * jj;    // may point to a setup copy below
       const double delx = xi - x[j][0];
       const double dely = yi - x[j][1];
       const double delz = zi - x[j][2];
@@ -240,6 +241,14 @@ void PairPowder::compute(int eflag, int vflag)
       double vt[3] = {vr[0] - vnn * n[0] - (wy * n[2] - wz * n[1]),
                       vr[1] - vnn * n[1] - (wz * n[0] - wx * n[2]),
                       vr[2] - vnn * n[2] - (wx * n[1] - wy * n[0])};
+      // the setup force computation (dt_history = 0) must leave the history untouched
+      double zeta_setup[3];
+      if (dt_history == 0.0) {
+        zeta_setup[0] = zeta[0];
+        zeta_setup[1] = zeta[1];
+        zeta_setup[2] = zeta[2];
+        zeta = zeta_setup;
+      }
       powderpack::project_to_tangent_plane(n, zeta);
       const double cap =
           (c.friction_normal == FrictionNormal::Viscoelastic) ? fn.viscoelastic : fn.total;
