@@ -1,0 +1,360 @@
+"""The C++ law inside LAMMPS against the NumPy model and closed-form physics (issue 2)."""
+from __future__ import annotations
+
+import ctypes
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from analysis import collision
+from analysis import forces as F
+from analysis.material import GLASS, REPO_ROOT
+from powderpack.engine import LAW_CAPI_PATH, ensure_plugin, new_lammps
+from powderpack.lammps_input import LawSettings, pair_style_command
+from powderpack import two_body as tb
+
+UM = 1e-6
+A_N = float(collision.default_damping_time(GLASS))
+PAIRS = [(4 * UM, 4 * UM), (2 * UM, 10 * UM)]
+MODELS = ["none", "jkr", "jkr+vdw"]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def plugin():
+    return ensure_plugin()
+
+
+# ---------------------------------------------------------------- statics ----
+
+@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("d1,d2", PAIRS)
+def test_lammps_force_curve_equals_numpy(model, d1, d2):
+    """Two independent implementations of Eqs. 2-10 agree to round-off: relative 1e-9,
+    over 400+ separations spanning the D_max cut-off and the D_min clamp."""
+    h = tb.force_grid(d1, d2, GLASS)
+    assert len(h) >= 400
+    assert h.max() > GLASS.d_max_m and (h < GLASS.d_min_m).any() and (h < 0).any()
+    h_real, fn_lmp = tb.lammps_normal_force_curve(d1, d2, h, GLASS, LawSettings(model=model))
+    fn_np = F.normal_force(h_real, d1 / 2, d2 / 2, model, GLASS)
+    np.testing.assert_allclose(fn_lmp, fn_np, rtol=1e-9, atol=0)
+    if model == "jkr+vdw":
+        beyond = h_real > GLASS.d_max_m
+        assert np.all(fn_lmp[beyond] == 0) and np.all(fn_lmp[~beyond] != 0)
+
+
+def _capi():
+    lib = ctypes.CDLL(str(LAW_CAPI_PATH))
+    dp = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
+    lib.pp_jkr_contact_radius.argtypes = [dp, ctypes.c_int, dp, dp, dp]
+    lib.pp_normal_force.argtypes = [dp, ctypes.c_int, dp, dp, dp, dp, dp]
+    lib.pp_invalid_parameter.argtypes = [dp]
+    lib.pp_invalid_parameter.restype = ctypes.c_char_p
+    return lib
+
+
+def _params(model=2, **over):
+    m = GLASS.replace(**over) if over else GLASS
+    return np.array([m.youngs_pa, m.poisson, m.friction, m.surface_energy_j_m2, m.hamaker_j,
+                     m.d_min_m, m.d_max_m, 0.0, model, 0, 0], dtype=float)
+
+
+def test_header_jkr_root_is_largest_numpy_root():
+    """Closed-form (Ferrari) root of Eq. 8 in powder_law.h = largest real root of
+    numpy.roots to 1e-10, for overlaps 1e-12 m .. 1e-2 R_eff and radii 0.5-50 um."""
+    lib = _capi()
+    radii = np.geomspace(0.5 * UM, 50 * UM, 7)
+    for r in radii:
+        r_eff = r / 2    # equal spheres
+        xi = np.geomspace(1e-12, 1e-2 * r_eff, 40)
+        a = np.empty_like(xi)
+        lib.pp_jkr_contact_radius(_params(), len(xi), np.full_like(xi, r_eff), xi, a)
+        q = 8 * (1 - GLASS.poisson ** 2) * math.pi * GLASS.surface_energy_j_m2 * r_eff ** 2 / GLASS.youngs_pa
+        for x, ak in zip(xi, a):
+            roots = np.roots([1.0, 0.0, -2 * r_eff * x, -q, (r_eff * x) ** 2])
+            real = roots[np.abs(roots.imag) < 1e-6 * np.abs(roots).max()].real
+            assert len(real) == 2    # negative discriminant: exactly two real roots
+            # numpy.roots itself is accurate to ~1e-13 here; polish it by Newton
+            best = real.max()
+            for _ in range(3):
+                p = best ** 4 - 2 * r_eff * x * best ** 2 - q * best + (r_eff * x) ** 2
+                dp = 4 * best ** 3 - 4 * r_eff * x * best - q
+                best -= p / dp
+            assert ak == pytest.approx(best, rel=1e-10)
+            assert ak > math.sqrt(r_eff * x)
+
+
+def test_header_normal_force_equals_numpy():
+    """The engine-free header (via its C ABI) and NumPy agree without LAMMPS in between."""
+    lib = _capi()
+    for d1, d2 in PAIRS:
+        h = np.ascontiguousarray(tb.force_grid(d1, d2, GLASS))
+        out = np.empty_like(h)
+        r1, r2 = np.full_like(h, d1 / 2), np.full_like(h, d2 / 2)
+        lib.pp_normal_force(_params(), len(h), r1, r2, h, np.zeros_like(h), out)
+        np.testing.assert_allclose(out, F.normal_force(h, d1 / 2, d2 / 2, "jkr+vdw", GLASS), rtol=1e-9)
+
+
+def test_hertz_equals_native_lammps_granular():
+    """Model none with A_n = 0 is the Hertz force, which LAMMPS's own GRANULAR package
+    (pair_style granular, hertz/material) computes independently: equal to 1e-12."""
+    d1, d2 = 4 * UM, 10 * UM
+    overlaps = np.geomspace(1e-11, 1e-2 * (d1 * d2 / 4 / (d1 / 2 + d2 / 2)), 25)
+    h_real, ours = tb.lammps_normal_force_curve(d1, d2, -overlaps, GLASS, LawSettings(model="none"))
+    lmp = new_lammps()
+    half = 4 * (d1 + d2)
+    lmp.commands_string(f"""
+units si
+atom_style sphere
+atom_modify map array sort 0 0
+boundary f f f
+region box block {-half} {half} {-half} {half} {-half} {half}
+create_box 1 box
+create_atoms 1 single 0 0 0 units box
+create_atoms 1 single {(d1 + d2) / 2} 0 0 units box
+set atom 1 diameter {d1:.17g}
+set atom 2 diameter {d2:.17g}
+set type 1 density 2500
+pair_style granular
+pair_coeff * * hertz/material {GLASS.youngs_pa:.17g} 0.0 {GLASS.poisson:.17g} tangential linear_nohistory 0.0 0.0 damping viscoelastic
+comm_modify vel yes
+neighbor {0.1 * d1} bin
+run 0
+""")
+    native = []
+    for ov in overlaps:
+        x2 = (d1 + d2) / 2 - ov
+        lmp.command(f"set atom 2 x {x2:.17g}")
+        lmp.command("run 0 post no")
+        f = lmp.numpy.extract_atom("f")
+        ids = lmp.numpy.extract_atom("id")
+        native.append(-f[list(ids).index(1), 0])
+    lmp.close()
+    np.testing.assert_allclose(ours, native, rtol=1e-12)
+    # and both are (4/3) E* sqrt(R xi) xi, E* = Y / (2 (1 - nu^2))
+    r_eff = d1 * d2 / 4 / (d1 / 2 + d2 / 2)
+    e_star = GLASS.youngs_pa / (2 * (1 - GLASS.poisson ** 2))
+    xi = -h_real    # the overlaps realised by the placement
+    np.testing.assert_allclose(ours, 4 / 3 * e_star * np.sqrt(r_eff * xi) * xi, rtol=1e-12)
+
+
+def test_pulloff_force_quasistatic():
+    """Pulling an adhered pair apart in small displacement steps from equilibrium: the
+    largest tension LAMMPS meets equals the NumPy model's pull-off force within 1 %."""
+    for model in ("jkr", "jkr+vdw"):
+        for d1, d2 in PAIRS:
+            eq = float(collision.equilibrium_overlap(d1 / 2, d2 / 2, model, GLASS))
+            path = np.concatenate([-np.linspace(eq, 0, 3000, endpoint=False),
+                                   -np.geomspace(eq / 3000, 1e-16, 200),
+                                   np.geomspace(1e-14, 1.2 * GLASS.d_max_m, 400)])
+            _, fn = tb.lammps_normal_force_curve(d1, d2, path, GLASS, LawSettings(model=model))
+            expected = float(collision.pulloff_force(d1 / 2, d2 / 2, model, GLASS))
+            assert -fn.min() == pytest.approx(expected, rel=1e-2), (model, d1, d2)
+
+
+# -------------------------------------------------------------- dynamics ----
+
+def test_restitution_at_reference_velocity():
+    """A_n derived from e = 0.9 (two 10 um spheres at 1 m/s): LAMMPS measures e within 1 %
+    at the Eq. 13 step."""
+    law = LawSettings(model="none", damping_time_s=A_N)
+    res = tb.head_on_collision(10 * UM, 1.0, GLASS, law)
+    assert res.e_measured == pytest.approx(collision.DEFAULT_RESTITUTION, rel=1e-2)
+
+
+def test_elastic_collision_conserves_kinetic_energy():
+    """A_n = 0, no attraction: Hertz is conservative, so KE after = KE before to 1e-6
+    (velocity Verlet at T_col/400; its energy error scales as dt^2)."""
+    law = LawSettings(model="none", damping_time_s=0.0)
+    for d1, d2 in PAIRS:
+        dt = tb.pair_collision_time(d1, d2, GLASS, 1.0) / 400
+        res = tb.head_on_collision(d1, 1.0, GLASS, law, dt_s=dt, d2_m=d2)
+        assert abs(res.ke_ratio - 1.0) < 1e-6
+
+
+@pytest.mark.parametrize("d1,d2", PAIRS)
+def test_capture_comes_to_rest_at_deposition_step(d1, d2):
+    """Released at rest 20 nm apart, the pair is pulled into contact and comes to rest at
+    the deposition time step (Eq. 13 of the smaller particle, which passes this check);
+    halving the step changes the final overlap by < 1 %, and the final overlap is the
+    static equilibrium of the NumPy model (< 1 %)."""
+    law = LawSettings(model="jkr+vdw", damping_time_s=A_N)
+    dt = tb.eq13_time_step(min(d1, d2), GLASS)
+    a = tb.capture(d1, d2, dt, GLASS, law)
+    b = tb.capture(d1, d2, dt / 2, GLASS, law)
+    assert a.at_rest and b.at_rest
+    assert a.final_ke_j < 1e-3 * a.peak_ke_j
+    assert abs(a.final_overlap_m - b.final_overlap_m) < 0.01 * b.final_overlap_m
+    eq = float(collision.equilibrium_overlap(d1 / 2, d2 / 2, "jkr+vdw", GLASS))
+    assert a.final_overlap_m == pytest.approx(eq, rel=1e-2)
+
+
+def _stick_slip(ratio: float, chunks: int, chunk_steps: int):
+    """Particle 2 pressed on a fixed particle 1 by F_N along -x and pulled along +y by
+    F_T = ratio * mu * F_N (no rotation: nve, not nve/sphere).  Returns (y(t), v_y(t), t)."""
+    d = 10 * UM
+    law = LawSettings(model="none", damping_time_s=A_N)
+    fn_load, dt = 1e-7, tb.eq13_time_step(d, GLASS)
+    r_eff = d / 4
+    overlap0 = (fn_load / float(F.hertz_coefficient(r_eff, GLASS))) ** (2 / 3)
+    ft_load = ratio * GLASS.friction * fn_load
+    lmp = new_lammps()
+    half = 4 * d
+    lmp.commands_string(f"""
+units si
+atom_style sphere
+atom_modify map array sort 0 0
+boundary f f f
+region box block {-half} {half} {-half} {half} {-half} {half}
+create_box 1 box
+create_atoms 1 single 0 0 0 units box
+create_atoms 1 single {d - overlap0:.17g} 0 0 units box
+set type 1 diameter {d:.17g}
+set type 1 density 2500
+{pair_style_command(GLASS, law)}
+pair_coeff * *
+comm_modify vel yes
+neighbor {0.1 * d} bin
+neigh_modify every 1 delay 0 check yes
+group mover id 2
+fix integrate mover nve
+fix load mover addforce {-fn_load:.17g} {ft_load:.17g} 0.0
+timestep {dt:.17g}
+""")
+    ys, vs, ts, zs = [], [], [], []
+    for k in range(chunks):
+        lmp.command(f"run {chunk_steps} pre no post no" if k else f"run {chunk_steps}")
+        zs.append(float(lmp.extract_fix("POWDER_HISTORY", 0, 0)) / 2)    # both atoms hold it
+        ids = list(lmp.numpy.extract_atom("id"))
+        i2 = ids.index(2)
+        ys.append(float(lmp.numpy.extract_atom("x")[i2, 1]))
+        vs.append(float(lmp.numpy.extract_atom("v")[i2, 1]))
+        ts.append((k + 1) * chunk_steps * dt)
+    mass = float(F.sphere_mass(d / 2, GLASS))
+    lmp.close()
+    return np.array(ys), np.array(vs), np.array(ts), np.array(zs), mass, ft_load, fn_load, overlap0
+
+
+def test_contact_sticks_below_coulomb_limit():
+    """F_T = 0.8 mu F_N: after the loading transient (which may slip a little) the contact
+    sticks: the particle stops (|v| < 1e-5 m/s, a decaying oscillation of < 1e-13 m;
+    no drift over the last 5 us) and the spring
+    carries the load, |zeta| = F_T / k_t with k_t = 4G/(2-nu) sqrt(R xi) (Eq. 5), 2 %."""
+    y, v, t, z, mass, ft, fn, ov = _stick_slip(0.8, chunks=40, chunk_steps=800)
+    assert np.abs(v[-8:]).max() < 1e-5
+    assert abs(y[-1] - y[-8]) < 5e-3 * abs(y[-1])    # sliding would move ~um
+    kt = float(F.tangential_stiffness(ov, 10 * UM / 4, GLASS))
+    assert z[-1] == pytest.approx(ft / kt, rel=2e-2)
+
+
+def test_contact_slides_at_coulomb_limit():
+    """F_T = 1.2 mu F_N: the contact slides; the particle accelerates at
+    (F_T - mu F_N) / m (within 2 %): friction is capped at mu |F_n| and the spring is
+    truncated to the Coulomb force, |zeta| = mu F_N / k_t."""
+    y, v, t, z, mass, ft, fn, ov = _stick_slip(1.2, chunks=40, chunk_steps=50)
+    accel = np.polyfit(t[10:], v[10:], 1)[0]
+    assert accel == pytest.approx((ft - GLASS.friction * fn) / mass, rel=2e-2)
+    kt = float(F.tangential_stiffness(ov, 10 * UM / 4, GLASS))
+    assert z[-1] == pytest.approx(GLASS.friction * fn / kt, rel=2e-2)
+    assert y[-1] > 10 * ft / kt
+
+
+# ------------------------------------------- history: neighbours, MPI, restart ----
+
+def _oblique(tmp_path, name, *extra, nprocs=1):
+    out = tmp_path / f"{name}.json"
+    cmd = [sys.executable, "-m", "powderpack.checks", "oblique", "--out", str(out), *extra]
+    if nprocs > 1:
+        cmd = [os.path.join(sys.prefix, "bin", "mpiexec"), "-n", str(nprocs)] + cmd
+    subprocess.run(cmd, check=True, cwd=tmp_path, timeout=300)
+    return json.loads(out.read_text())
+
+
+def test_history_independent_of_reneighbouring_and_ranks(tmp_path):
+    """An adhesive oblique impact whose contact drifts through the rank boundary: the same
+    trajectory (to 1e-12 relative) and the same tangential history with re-neighbouring
+    every step, every 10 steps, and on 2 MPI ranks (atoms migrate while in contact)."""
+    ref = _oblique(tmp_path, "every1")
+    ten = _oblique(tmp_path, "every10", "--neigh-every", "10")
+    mpi = _oblique(tmp_path, "mpi2", nprocs=2)
+    assert mpi["nprocs"] == 2
+    zeta = np.array(ref["zeta_series_m"])
+    assert zeta.max() > 1e-12    # the contact does carry tangential displacement
+    x1 = np.array(ref["x1_series_m"])
+    crossing = np.argmax(x1 > 0)
+    assert zeta[crossing] > 1e-13    # ... while atom 1 crosses x = 0
+    for other in (ten, mpi):
+        np.testing.assert_allclose(other["zeta_series_m"], zeta, rtol=1e-9, atol=1e-22)
+        for key in ("x", "v", "omega"):
+            np.testing.assert_allclose(other[key], ref[key], rtol=1e-12, atol=1e-18)
+
+
+def test_history_survives_restart(tmp_path):
+    """write_restart / read_restart keep the tangential displacement exactly, and the
+    restarted run ends where the uninterrupted one does (1e-7: LAMMPS restarts the
+    velocity-dependent damping forces from full-step velocities)."""
+    ref = _oblique(tmp_path, "ref")
+    rst = _oblique(tmp_path, "rst", "--restart-at", "12345")
+    assert rst["zeta_sum_written_m"] > 1e-13
+    assert rst["zeta_sum_read_m"] == rst["zeta_sum_written_m"]
+    for key in ("x", "v", "omega"):
+        np.testing.assert_allclose(rst[key], ref[key], rtol=1e-7, atol=1e-15)
+
+
+# ------------------------------------------------------------ bad input ----
+
+@pytest.mark.parametrize("keyword,value,name", [
+    ("poisson", "0.6", "poisson"), ("poisson", "0", "poisson"), ("dmin", "2e-6", "dmax"),
+    ("youngs", "-1", "youngs"), ("model", "hertz", "hertz"),
+])
+def test_pair_style_rejects_bad_parameters(keyword, value, name):
+    lmp = new_lammps()
+    lmp.commands_string("units si\natom_style sphere\nregion b block 0 1 0 1 0 1\ncreate_box 1 b")
+    with pytest.raises(Exception, match=name):
+        lmp.command(f"pair_style powder {keyword} {value}")
+    lmp.close()
+
+
+@pytest.mark.parametrize("argv,name", [
+    (["forces", "--d1", "0", "--d2", "4", "--csv", "x.csv"], "d1"),
+    (["forces", "--d1", "-4", "--d2", "4", "--csv", "x.csv"], "d1"),
+    (["forces", "--model", "lj", "--d1", "4", "--d2", "4", "--csv", "x.csv"], "model"),
+    (["restitution", "--d", "4", "--v", "1", "--restitution", "1.5"], "restitution"),
+    (["restitution", "--d", "4", "--v", "1", "--restitution", "0"], "restitution"),
+    (["capture", "--d1", "4", "--d2", "4", "--material", "nonexistent.csv"], "nonexistent"),
+])
+def test_cli_rejects_bad_input(tmp_path, argv, name):
+    res = subprocess.run([sys.executable, "-m", "powderpack.cli", *argv], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2
+    assert name in res.stderr
+
+
+def test_material_rejects_bad_values():
+    from analysis.material import ParameterError
+    for field, value in [("poisson", 0.5), ("poisson", -0.1), ("d_min_m", 2e-6)]:
+        with pytest.raises(ParameterError, match=field.split("_")[0]):
+            GLASS.replace(**{field: value})
+
+
+def test_cli_forces_numpy_and_lammps_tables_agree(tmp_path):
+    """`powderpack forces` writes h_m,fn_N with >= 400 rows; both engines agree (1e-9)."""
+    tables = {}
+    for engine in ("numpy", "lammps"):
+        out = tmp_path / f"{engine}.csv"
+        subprocess.run([sys.executable, "-m", "powderpack.cli", "forces", "--model", "jkr+vdw",
+                        "--d1", "2", "--d2", "10", "--engine", engine, "--csv", str(out)],
+                       check=True, timeout=120)
+        assert out.read_text().splitlines()[0] == "h_m,fn_N"
+        tables[engine] = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert len(tables["numpy"]) >= 400
+    np.testing.assert_array_equal(tables["numpy"][:, 0], tables["lammps"][:, 0])
+    np.testing.assert_allclose(tables["lammps"][:, 1], tables["numpy"][:, 1], rtol=1e-9)
+    # refuses to overwrite
+    res = subprocess.run([sys.executable, "-m", "powderpack.cli", "forces", "--d1", "2", "--d2", "10",
+                          "--csv", str(tmp_path / "numpy.csv")], capture_output=True, text=True)
+    assert res.returncode == 2 and "exists" in res.stderr
