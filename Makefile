@@ -1,0 +1,45 @@
+# powderpack: `make study` (the main job) and `make test` set everything up on a fresh
+# machine: a venv with pinned dependencies (pyproject.toml) and the LAMMPS plugin.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+SITE = $(shell $(PY) -c "import lammps, os; print(os.path.dirname(lammps.__file__))")
+PLUGIN := build/laws/powderpack.so
+LAW_SOURCES := $(shell find laws -name '*.h' -o -name '*.cpp') laws/CMakeLists.txt
+JOBS ?= 2
+STUDY ?= studies/quick.csv
+OUT ?= results/quick
+
+.PHONY: all venv plugin test study bench clean capture-check
+
+all: test
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[test]"
+	touch $@
+
+venv: $(VENV)/.installed
+
+$(PLUGIN): $(VENV)/.installed $(LAW_SOURCES)
+	cmake -S laws -B build/laws -DLAMMPS_SITE=$(SITE) -DMPI_INCLUDE=$(abspath $(VENV))/include >/dev/null
+	cmake --build build/laws -j2 >/dev/null
+	touch $@
+
+plugin: $(PLUGIN)
+
+test: $(PLUGIN)
+	$(PY) -m pytest -q
+
+study: $(PLUGIN)
+	$(VENV)/bin/powderpack batch $(STUDY) --jobs $(JOBS) --out $(OUT)
+	$(VENV)/bin/powderpack table $(OUT)/results.csv
+
+# the time-step capture check of STUDY.md for the two pairs of issue 2
+capture-check: $(PLUGIN)
+	$(VENV)/bin/powderpack capture --d1 4 --d2 4
+	$(VENV)/bin/powderpack capture --d1 2 --d2 10
+
+clean:
+	rm -rf build
