@@ -206,12 +206,10 @@ def build_parser() -> argparse.ArgumentParser:
     _forces_parser(sub)
     _restitution_parser(sub)
     _capture_parser(sub)
-    for name in ("psd", "phi", "run", "batch"):
-        try:
-            module = __import__(f"powderpack.commands.{name}", fromlist=["add_parser"])
-        except ImportError:
-            continue
-        module.add_parser(sub)
+    import importlib
+
+    for name in ("psd", "phi", "run", "batch", "table"):
+        importlib.import_module(f"powderpack.commands.{name}").add_parser(sub)
     return parser
 
 

@@ -1,0 +1,185 @@
+"""`powderpack batch TABLE.csv`: one `powderpack run` per row, N in parallel.
+
+Table columns are `run` options (``sample, model, preset, seed, stiffness-scale, ...``;
+dashes or underscores), plus an optional ``name`` column naming the row's folder.  Each
+row runs as its own process (output DIR/<name>/, log DIR/<name>/run.log).  Rows whose
+DIR/<name>/result.json exists are skipped, so a rerun continues a study.  The results of
+all finished rows are collected into DIR/results.csv (written atomically); a failed row is
+recorded in DIR/failed.csv with its error and the other rows still run (exit status 1).
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+from analysis.material import ParameterError
+from powderpack.commands.run import RUN_OPTIONS, SAMPLES
+
+CHOICES = {"model": ("none", "jkr", "jkr+vdw"), "preset": ("paper", "quick"),
+           "tension-damping": ("allow", "clip"), "friction-normal": ("ve", "total"),
+           "sample": SAMPLES}
+
+
+def read_table(path: Path) -> list[dict]:
+    """Rows of a parameter table as {option: value}, validated; ParameterError names the
+    file, row (1 = first data row) and column of anything unknown or ill-typed."""
+    path = Path(path)
+    if not path.exists():
+        raise ParameterError(f"parameter table {path} does not exist")
+    with open(path, newline="") as fh:
+        lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
+    reader = csv.DictReader(lines)
+    if reader.fieldnames is None:
+        raise ParameterError(f"{path}: empty table")
+    columns = {}
+    for col in reader.fieldnames:
+        key = col.strip().replace("_", "-")
+        if key != "name" and key not in RUN_OPTIONS:
+            raise ParameterError(f"{path}: unknown column {col!r} (known: name, {', '.join(RUN_OPTIONS)})")
+        columns[col] = key
+    rows, names = [], set()
+    for k, raw in enumerate(reader, start=1):
+        row = {}
+        for col, key in columns.items():
+            text = (raw.get(col) or "").strip()
+            if text == "":
+                continue
+            if key == "name":
+                row["name"] = text
+                continue
+            typ = RUN_OPTIONS[key][0]
+            try:
+                value = typ(float(text)) if typ is int and float(text).is_integer() else typ(text)
+            except ValueError:
+                raise ParameterError(f"{path}: row {k}, column {col!r}: {text!r} is not a {typ.__name__}")
+            if typ is float and not (math.isfinite(value) and value > 0):
+                raise ParameterError(f"{path}: row {k}, column {col!r}: {text!r} must be a positive number")
+            if key in CHOICES and value not in CHOICES[key]:
+                raise ParameterError(f"{path}: row {k}, column {col!r}: unknown value {text!r} "
+                                     f"(choose from {', '.join(CHOICES[key])})")
+            row[key] = value
+        if "sample" not in row and "psd-file" not in row:
+            raise ParameterError(f"{path}: row {k} names neither a sample nor a psd-file")
+        row.setdefault("name", default_name(row))
+        if row["name"] in names:
+            raise ParameterError(f"{path}: row {k}: duplicate run name {row['name']!r}")
+        names.add(row["name"])
+        rows.append(row)
+    if not rows:
+        raise ParameterError(f"{path}: no rows")
+    return rows
+
+
+def default_name(row: dict) -> str:
+    src = row.get("sample") or Path(row.get("psd-file", "psd")).stem
+    parts = [src, row.get("model", "jkr+vdw").replace("+", ""), row.get("preset", "quick"),
+             f"s{row.get('seed', 1)}"]
+    for key in ("stiffness-scale", "box-factor", "bed-depth-factor"):
+        if key in row:
+            parts.append(f"{key.split('-')[0]}{row[key]:g}")
+    return "_".join(parts)
+
+
+def row_argv(row: dict, out_dir: Path) -> list[str]:
+    argv = [sys.executable, "-m", "powderpack.cli", "run", "--no-progress", "--out", str(out_dir)]
+    for key, value in row.items():
+        if key != "name":
+            argv += [f"--{key}", str(value)]
+    return argv
+
+
+def collect(out: Path, rows: list[dict]) -> list[dict]:
+    results = []
+    for row in rows:
+        f = out / row["name"] / "result.json"
+        if f.exists():
+            r = json.loads(f.read_text())
+            r["name"] = row["name"]
+            results.append(r)
+    return results
+
+
+def write_csv_atomic(path: Path, records: list[dict]):
+    keys = []
+    for r in records:
+        for k in r:
+            if k not in keys:
+                keys.append(k)
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        for r in records:
+            w.writerow(r)
+    os.replace(tmp, path)
+
+
+def add_parser(sub):
+    p = sub.add_parser("batch", help="run a parameter table (one run per row)")
+    p.add_argument("table")
+    p.add_argument("--jobs", type=int, default=1)
+    p.add_argument("--out", default=None, help="output folder (default results/<table name>)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    table = Path(args.table)
+    rows = read_table(table)
+    if args.jobs < 1:
+        raise ParameterError(f"--jobs={args.jobs} must be >= 1")
+    out = Path(args.out) if args.out else Path("results") / table.stem
+    out.mkdir(parents=True, exist_ok=True)
+    todo = [r for r in rows if not (out / r["name"] / "result.json").exists()]
+    done_before = len(rows) - len(todo)
+    print(f"{table}: {len(rows)} rows, {done_before} already finished, {len(todo)} to run "
+          f"with {args.jobs} jobs -> {out}", flush=True)
+    lock = threading.Lock()
+    state = {"done": 0, "failed": [], "running": 0}
+    t0 = time.time()
+
+    def one(row):
+        run_dir = out / row["name"]
+        run_dir.mkdir(parents=True, exist_ok=True)
+        with lock:
+            state["running"] += 1
+        with open(run_dir / "run.log", "a") as log:
+            log.write(f"# {time.strftime('%Y-%m-%d %H:%M:%S')} {' '.join(row_argv(row, run_dir))}\n")
+            log.flush()
+            proc = subprocess.run(row_argv(row, run_dir), stdout=log, stderr=subprocess.STDOUT)
+        with lock:
+            state["running"] -= 1
+            if proc.returncode == 0 and (run_dir / "result.json").exists():
+                state["done"] += 1
+            else:
+                tail = (run_dir / "run.log").read_text().strip().splitlines()[-1:] or ["?"]
+                state["failed"].append({"name": row["name"], "exit_status": proc.returncode,
+                                        "error": tail[0], "log": str(run_dir / "run.log")})
+            finished = state["done"] + len(state["failed"])
+            elapsed = time.time() - t0
+            eta = elapsed / finished * (len(todo) - finished) if finished else math.inf
+            print(f"[{done_before + state['done']}/{len(rows)} done, {len(state['failed'])} failed, "
+                  f"{state['running']} running] {row['name']}: "
+                  f"{'ok' if proc.returncode == 0 else 'FAILED'}  elapsed {elapsed / 60:.1f} min  "
+                  f"ETA {eta / 60:.1f} min", flush=True)
+            write_csv_atomic(out / "results.csv", collect(out, rows))
+
+    with cf.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        list(pool.map(one, todo))
+    results = collect(out, rows)
+    write_csv_atomic(out / "results.csv", results)
+    if state["failed"]:
+        write_csv_atomic(out / "failed.csv", state["failed"])
+        print(f"{len(state['failed'])} rows failed: see {out / 'failed.csv'}", file=sys.stderr)
+        return 1
+    if (out / "failed.csv").exists():
+        os.replace(out / "failed.csv", out / "failed.previous.csv")
+    print(f"{len(results)} results in {out / 'results.csv'}")
+    return 0

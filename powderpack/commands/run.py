@@ -1,0 +1,83 @@
+"""`powderpack run`: one deposition (see powderpack.deposit)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from analysis.material import ParameterError
+
+SAMPLES = tuple("abcdefghi")
+
+# option name -> (type, help); shared with `batch`, whose table columns are these names
+RUN_OPTIONS = {
+    "sample": (str, "sample a-i of data/samples.csv"),
+    "psd-file": (str, "a PSD table (CSV: d_um with q3 or Q3) instead of a sample"),
+    "model": (str, "none | jkr | jkr+vdw (sets I, II, III)"),
+    "preset": (str, "paper | quick"),
+    "seed": (int, "random seed of sizes and placement"),
+    "stiffness-scale": (float, "Y used = scale * Y (overrides the preset)"),
+    "box-factor": (float, "Lx = Ly = factor * <d> (overrides the preset)"),
+    "bed-depth-factor": (float, "settled bed deeper than factor * <d> (overrides the preset)"),
+    "restitution": (float, "e at the reference impact (1 m/s, 10 um), sets A_n"),
+    "tension-damping": (str, "allow | clip"),
+    "friction-normal": (str, "ve | total"),
+    "d-cut-um": (float, "lower truncation of the PSD (um); default d1"),
+    "time-limit-s": (float, "simulated-time limit (s); default 20 fall times"),
+    "ke-relative": (float, "relaxed when E_kin < value * N m g <d>"),
+    "dt-s": (float, "force this time step (s)"),
+}
+
+
+def add_run_options(p, required_sample=False):
+    from powderpack.lammps_input import FRICTION_NORMAL, MODELS, TENSION_DAMPING
+
+    src = p.add_mutually_exclusive_group(required=required_sample)
+    src.add_argument("--sample", choices=SAMPLES, help=RUN_OPTIONS["sample"][1])
+    src.add_argument("--psd-file", help=RUN_OPTIONS["psd-file"][1])
+    p.add_argument("--model", choices=MODELS, default="jkr+vdw", help=RUN_OPTIONS["model"][1])
+    p.add_argument("--preset", choices=("paper", "quick"), default="quick")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--tension-damping", choices=TENSION_DAMPING, default="allow")
+    p.add_argument("--friction-normal", choices=FRICTION_NORMAL, default="ve")
+    for name in ("stiffness-scale", "box-factor", "bed-depth-factor", "restitution", "d-cut-um",
+                 "time-limit-s", "ke-relative", "dt-s"):
+        p.add_argument(f"--{name}", type=float, default=None, help=RUN_OPTIONS[name][1])
+
+
+def config_from_args(args):
+    from analysis import collision
+    from powderpack.deposit import RunConfig
+
+    if args.sample is None and args.psd_file is None:
+        raise ParameterError("give --sample {a..i} or --psd-file FILE")
+    return RunConfig(
+        sample=args.sample, psd_file=args.psd_file, model=args.model, preset=args.preset,
+        seed=args.seed, stiffness_scale=args.stiffness_scale, box_factor=args.box_factor,
+        bed_depth_factor=args.bed_depth_factor,
+        restitution=collision.DEFAULT_RESTITUTION if args.restitution is None else args.restitution,
+        tension_damping=args.tension_damping, friction_normal=args.friction_normal,
+        d_cut_um=args.d_cut_um, time_limit_s=args.time_limit_s, ke_relative=args.ke_relative,
+        dt_s=args.dt_s)
+
+
+def add_parser(sub):
+    p = sub.add_parser("run", help="one deposition under gravity (LAMMPS)")
+    add_run_options(p)
+    p.add_argument("--out", default=None, help="output folder (default runs/<sample>_<model>_<preset>_s<seed>)")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from powderpack import deposit
+
+    cfg = config_from_args(args)
+    cfg.validate()
+    name = f"{cfg.sample or Path(cfg.psd_file).stem}_{cfg.model.replace('+', '')}_{cfg.preset}_s{cfg.seed}"
+    out = Path(args.out) if args.out else Path("runs") / name
+    result = deposit.run(cfg, out, progress=not args.no_progress)
+    keys = ("sample", "model", "preset", "n_particles", "phi_mean", "phi_std", "phi_exact_mean",
+            "relaxed", "sim_time_s", "steps", "dt_s", "dt_eq13_s", "dt_capture_s", "wall_s")
+    print(json.dumps({k: result[k] for k in keys}, indent=1))
+    print(f"results in {out}")
+    return 0

@@ -1,0 +1,45 @@
+"""`powderpack table RESULTS.csv`: Phi per sample and model beside the experiment."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from analysis.material import ParameterError
+
+MODELS = ("none", "jkr", "jkr+vdw")
+
+
+def add_parser(sub):
+    p = sub.add_parser("table", help="Phi per sample and model beside the experiment")
+    p.add_argument("results", help="results.csv of a batch")
+    p.set_defaults(func=run)
+
+
+def format_table(results_csv: Path) -> str:
+    import pandas as pd
+
+    from analysis.psd import load_samples
+
+    path = Path(results_csv)
+    if not path.exists():
+        raise ParameterError(f"results table {path} does not exist")
+    res = pd.read_csv(path)
+    exp = load_samples()
+    lines = [f"{'sample':>6} {'<d>/um':>7} {'exp':>6} " + " ".join(f"{m:>17}" for m in MODELS)]
+    for s, row in exp.iterrows():
+        cells = []
+        for m in MODELS:
+            sel = res[(res["sample"] == s) & (res["model"] == m)] if "sample" in res else res.iloc[0:0]
+            if len(sel):
+                r = sel.iloc[0]
+                flag = "" if bool(r.get("relaxed", True)) else "*"
+                cells.append(f"{r['phi_mean']:.3f} +- {r['phi_std']:.3f}{flag:1}")
+            else:
+                cells.append(f"{'-':>17}")
+        lines.append(f"{s:>6} {row['mean_d_um']:7.2f} {row['phi_exp']:6.2f} " + " ".join(f"{c:>17}" for c in cells))
+    lines.append("Phi = mean +- std over the 4 sub-boxes (Eq. 11); * = time limit hit before relaxation")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    print(format_table(Path(args.results)))
+    return 0

@@ -1,0 +1,373 @@
+"""One deposition: particles from a PSD poured under gravity onto the floor (STUDY.md
+"Deposition protocol"), run in LAMMPS with the powderpack plugin.
+
+Sequence: PSD -> sizes (mass fractions follow q3) -> random non-overlapping placement at
+Phi(0) = 0.2 in a periodic Lx x Ly column -> time step (Eq. 13 and the capture check) ->
+LAMMPS run in chunks until the kinetic-energy criterion holds -> Eq. 11 -> result.json.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from analysis import collision, packing, psd as psdmod
+from analysis import forces as npforces
+from analysis.material import GLASS, REPO_ROOT, Material, ParameterError
+from powderpack import placement
+from powderpack.lammps_input import LawSettings, neighbor_skin_m, pair_style_command
+
+UM = 1e-6
+PHI_RCP = 0.64    # random close packing: sizes the bed so it is deep enough at any Phi
+
+
+@dataclasses.dataclass(frozen=True)
+class Preset:
+    """Run settings that are not physics parameters of the material.
+
+    box_factor: Lx = Ly = box_factor <d>;  bed_depth_factor: the solid volume is
+    PHI_RCP * bed_depth_factor <d> Lx Ly, so the settled bed is deeper than
+    bed_depth_factor <d> at any Phi <= PHI_RCP;  stiffness_scale: Y used = scale * Y;
+    ke_relative: relaxed when the kinetic energy (translation + rotation) of all but the
+    rattler_fraction most energetic particles is < ke_relative * N m_mean g <d>, at three
+    consecutive checks after the fall time (rattlers: loose particles under an adhesive
+    arch or bouncing on the non-adhesive floor, whose e(v) -> 1 as v -> 0, keep moving
+    long after the packing is fixed; their number is reported);
+    time_limit_falls: stop after this many free-fall times of the column top.
+    """
+
+    name: str
+    box_factor: float
+    bed_depth_factor: float
+    stiffness_scale: float
+    phi0: float = 0.2
+    ke_relative: float = 1e-6
+    rattler_fraction: float = 0.01
+    time_limit_falls: float = 20.0
+    dt_fraction: float = 50.0
+
+
+PRESETS = {
+    # STUDY.md protocol, Y = 63 GPa
+    "paper": Preset("paper", box_factor=12.0, bed_depth_factor=30.0, stiffness_scale=1.0),
+    # the embedded default of `make study`: see README "quick preset"
+    "quick": Preset("quick", box_factor=6.0, bed_depth_factor=10.0, stiffness_scale=1e-3),
+}
+
+
+@dataclasses.dataclass
+class RunConfig:
+    sample: str | None = "i"
+    psd_file: str | None = None
+    model: str = "jkr+vdw"
+    preset: str = "quick"
+    seed: int = 1
+    stiffness_scale: float | None = None
+    box_factor: float | None = None
+    bed_depth_factor: float | None = None
+    restitution: float = collision.DEFAULT_RESTITUTION
+    tension_damping: str = "allow"
+    friction_normal: str = "ve"
+    d_cut_um: float | None = None
+    time_limit_s: float | None = None
+    ke_relative: float | None = None
+    dt_s: float | None = None
+    capture_check: bool = True
+    snapshots: int = 12
+    material: Material = GLASS
+
+    def validate(self):
+        if self.preset not in PRESETS:
+            raise ParameterError(f"unknown preset {self.preset!r} (choose from {', '.join(PRESETS)})")
+        if (self.sample is None) == (self.psd_file is None):
+            raise ParameterError("give exactly one of --sample or --psd-file")
+        for name in ("stiffness_scale", "box_factor", "bed_depth_factor", "time_limit_s",
+                     "ke_relative", "dt_s", "d_cut_um"):
+            v = getattr(self, name)
+            if v is not None and not (v > 0 and math.isfinite(v)):
+                raise ParameterError(f"{name}={v!r} must be a positive number")
+        if not (0 < self.restitution <= 1):
+            raise ParameterError(f"restitution={self.restitution!r} must lie in (0, 1]")
+        if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            raise ParameterError(f"seed={self.seed!r} must be a non-negative integer")
+        LawSettings(model=self.model, tension_damping=self.tension_damping,
+                    friction_normal=self.friction_normal)
+
+    def resolved_preset(self) -> Preset:
+        p = PRESETS[self.preset]
+        changes = {k: getattr(self, k) for k in ("stiffness_scale", "box_factor", "bed_depth_factor")
+                   if getattr(self, k) is not None}
+        if self.ke_relative is not None:
+            changes["ke_relative"] = self.ke_relative
+        return dataclasses.replace(p, **changes)
+
+
+def code_version() -> str:
+    try:
+        out = subprocess.run(["git", "describe", "--always", "--dirty", "--tags"], cwd=REPO_ROOT,
+                             capture_output=True, text=True, timeout=10)
+        if out.returncode == 0:
+            return out.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return "unknown"
+
+
+# ------------------------------------------------------------ set-up ----
+
+@dataclasses.dataclass
+class Setup:
+    config: RunConfig
+    preset: Preset
+    psd: psdmod.PSD
+    material: Material          # with the stiffness actually used
+    law: LawSettings
+    mean_d_m: float
+    lx_m: float
+    diameters_m: np.ndarray
+    positions_m: np.ndarray
+    fill_height_m: float
+    dt_eq13_s: float
+    dt_capture_s: float | None
+    dt_s: float
+    fall_time_s: float
+
+
+def build_psd(cfg: RunConfig) -> psdmod.PSD:
+    cut = None if cfg.d_cut_um is None else cfg.d_cut_um * UM
+    if cfg.sample is not None:
+        return psdmod.reconstruct(cfg.sample, d_cut_m=cut)
+    table = psdmod.read_psd_csv(cfg.psd_file)
+    return table.truncated(cut) if cut is not None else table
+
+
+def prepare(cfg: RunConfig, log=print) -> Setup:
+    """Everything before LAMMPS starts: sizes, placement, material, time step."""
+    cfg.validate()
+    preset = cfg.resolved_preset()
+    rng = np.random.default_rng(cfg.seed)
+    dist = build_psd(cfg)
+    mean_d = float(dist.untruncated().mean_d_m) if hasattr(dist, "untruncated") else float(dist.mean_d_m)
+    lx = preset.box_factor * mean_d
+    solid_volume = PHI_RCP * preset.bed_depth_factor * mean_d * lx * lx
+    diameters = psdmod.sample_diameters(dist, total_solid_volume_m3=solid_volume, rng=rng)
+    positions, fill_height = placement.random_placement(diameters, lx, lx, phi0=preset.phi0, rng=rng)
+
+    # reduced stiffness: Y -> s Y; gamma and A_H unchanged (see README, quick preset)
+    mat = cfg.material.replace(youngs_pa=cfg.material.youngs_pa * preset.stiffness_scale)
+    damping = float(collision.damping_time_from_restitution(
+        cfg.restitution, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S,
+        mat, cfg.tension_damping))
+    law = LawSettings(model=cfg.model, damping_time_s=damping, tension_damping=cfg.tension_damping,
+                      friction_normal=cfg.friction_normal)
+
+    d_small = float(diameters.min())
+    r = d_small / 2
+    m_small = float(npforces.sphere_mass(r, mat))
+    t_col = float(npforces.collision_time(m_small / 2, r / 2, mat, 1.0))
+    dt_eq13 = t_col / preset.dt_fraction
+    dt_capture = None
+    if cfg.dt_s is not None:
+        dt = cfg.dt_s
+    else:
+        dt = dt_eq13
+        if cfg.capture_check and cfg.model != "none":
+            from powderpack.two_body import capture_time_step
+            dt_capture, _ = capture_time_step(d_small, d_small, mat, law, dt_start_s=dt_eq13)
+            dt = min(dt, dt_capture)
+    if dt > t_col / 20:
+        raise ParameterError(f"time step dt={dt:.4g} s exceeds T_col/20 = {t_col / 20:.4g} s of the "
+                             f"smallest pair (d = {d_small / UM:.3g} um)")
+    fall_time = math.sqrt(2 * fill_height / mat.gravity_m_s2)
+    return Setup(cfg, preset, dist, mat, law, mean_d, lx, diameters, positions, fill_height,
+                 dt_eq13, dt_capture, dt, fall_time)
+
+
+def write_data_file(path: Path, s: Setup):
+    """LAMMPS data file (atom_style sphere: id type diameter density x y z)."""
+    n = len(s.diameters_m)
+    zhi = 1.05 * s.fill_height_m + s.diameters_m.max()
+    with open(path, "w") as fh:
+        fh.write(f"powderpack particles: sample {s.config.sample or s.config.psd_file} seed {s.config.seed}\n\n")
+        fh.write(f"{n} atoms\n1 atom types\n\n")
+        fh.write(f"0 {s.lx_m:.17g} xlo xhi\n0 {s.lx_m:.17g} ylo yhi\n0 {zhi:.17g} zlo zhi\n\nAtoms # sphere\n\n")
+        rho = s.material.density_kg_m3
+        for k, (d, x) in enumerate(zip(s.diameters_m, s.positions_m), start=1):
+            fh.write(f"{k} 1 {d:.17g} {rho:.17g} {x[0]:.17g} {x[1]:.17g} {x[2]:.17g}\n")
+
+
+def write_vtk(path: Path, positions: np.ndarray, radii: np.ndarray):
+    """Legacy VTK polydata (points + radius) that ParaView opens (use a Glyph filter)."""
+    n = len(radii)
+    with open(path, "w") as fh:
+        fh.write("# vtk DataFile Version 3.0\npowderpack deposition\nASCII\nDATASET POLYDATA\n")
+        fh.write(f"POINTS {n} double\n")
+        np.savetxt(fh, positions, fmt="%.10g")
+        fh.write(f"VERTICES {n} {2 * n}\n")
+        np.savetxt(fh, np.column_stack([np.ones(n, int), np.arange(n)]), fmt="%d")
+        fh.write(f"POINT_DATA {n}\nSCALARS radius double 1\nLOOKUP_TABLE default\n")
+        np.savetxt(fh, radii, fmt="%.10g")
+
+
+def _fmt_time(s: float) -> str:
+    if not math.isfinite(s):
+        return "?"
+    if s < 120:
+        return f"{s:.0f} s"
+    if s < 7200:
+        return f"{s / 60:.1f} min"
+    return f"{s / 3600:.1f} h"
+
+
+# -------------------------------------------------------------- run ----
+
+def _bulk_kinetic_energy(lmp, n_excluded: int) -> float:
+    """Kinetic energy (J, translation + rotation) of all particles but the n_excluded
+    most energetic ones (gathered over all ranks)."""
+    v = np.ctypeslib.as_array(lmp.gather_atoms("v", 1, 3)).reshape(-1, 3)
+    w = np.ctypeslib.as_array(lmp.gather_atoms("omega", 1, 3)).reshape(-1, 3)
+    m = np.ctypeslib.as_array(lmp.gather_atoms("rmass", 1, 1))
+    r = np.ctypeslib.as_array(lmp.gather_atoms("radius", 1, 1))
+    per_atom = 0.5 * m * (v * v).sum(axis=1) + 0.2 * m * r * r * (w * w).sum(axis=1)
+    if n_excluded >= len(per_atom):
+        return 0.0
+    return float(np.partition(per_atom, len(per_atom) - n_excluded - 1)[: len(per_atom) - n_excluded].sum())
+
+
+def run(cfg: RunConfig, out_dir: Path, progress=True) -> dict:
+    """Run one deposition; writes result.json, final.dump, final.vtk, log.lammps,
+    snapshots/ and particles.data under out_dir and returns the result dict."""
+    from powderpack.engine import LAMMPS_VERSION, new_lammps
+
+    out_dir = Path(out_dir)
+    if (out_dir / "result.json").exists():
+        raise ParameterError(f"{out_dir / 'result.json'} exists: not overwriting a finished run")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    wall0 = time.time()
+    s = prepare(cfg)
+    n = len(s.diameters_m)
+    write_data_file(out_dir / "particles.data", s)
+    (out_dir / "snapshots").mkdir(exist_ok=True)
+
+    mat, law, preset = s.material, s.law, s.preset
+    masses = npforces.sphere_mass(s.diameters_m / 2, mat)
+    ke_target = preset.ke_relative * float(masses.mean()) * n * mat.gravity_m_s2 * s.mean_d_m
+    time_limit = cfg.time_limit_s if cfg.time_limit_s is not None else preset.time_limit_falls * s.fall_time_s
+    skin = neighbor_skin_m(mat, law, float(s.diameters_m.min()))
+    n_rattlers = max(1, int(math.ceil(preset.rattler_fraction * n)))
+
+    lmp = new_lammps(log=str(out_dir / "log.lammps"))
+    lmp.commands_string(f"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p f
+comm_modify vel yes
+read_data {out_dir / 'particles.data'}
+{pair_style_command(mat, law)}
+pair_coeff * *
+neighbor {skin:.17g} bin
+neigh_modify every 1 delay 0 check yes
+fix floor all powder/floor zplane 0.0
+fix gravity all gravity {mat.gravity_m_s2:.17g} vector 0 0 -1
+fix integrate all nve/sphere
+compute ke all ke
+compute rot all erotate/sphere
+compute zmax all reduce max z
+variable ekin equal c_ke+c_rot
+thermo_style custom step time v_ekin c_zmax
+thermo_modify norm no
+thermo 100000
+timestep {s.dt_s:.17g}
+""")
+    # check interval: 1/200 of the fall time, at least 200 steps
+    chunk = max(200, int(s.fall_time_s / 200 / s.dt_s))
+    snap_every_s = s.fall_time_s * 2 / max(1, cfg.snapshots - 1)
+    next_snap, snap_k = 0.0, 0
+    steps, t, relaxed, below = 0, 0.0, False, 0
+    ke = 0.0
+    first = True
+    tick = time.time()
+    while t < time_limit:
+        if t >= next_snap and snap_k < cfg.snapshots:
+            lmp.command(f"write_dump all custom {out_dir / 'snapshots' / f'snap_{snap_k:03d}.dump'} "
+                        "id type radius x y z")
+            snap_k += 1
+            next_snap += snap_every_s
+        lmp.command(f"run {chunk}" + ("" if first else " pre no post no"))
+        first = False
+        steps += chunk
+        t = steps * s.dt_s
+        ke = float(lmp.extract_variable("ekin"))
+        if not math.isfinite(ke):
+            raise RuntimeError(f"kinetic energy is {ke} at step {steps}: unstable time step?")
+        ke_bulk = _bulk_kinetic_energy(lmp, n_rattlers)
+        if t > s.fall_time_s and ke_bulk < ke_target:
+            below += 1
+            if below >= 3:    # three consecutive checks, 3/200 of a fall time
+                relaxed = True
+                break
+        else:
+            below = 0
+        if progress and (time.time() - tick > 2.0):
+            tick = time.time()
+            wall = tick - wall0
+            t_est = max(2.0 * s.fall_time_s, 1.2 * t)
+            eta = wall / t * (t_est - t) if t > 0 else math.inf
+            print(f"\r[{cfg.sample or 'file'} {cfg.model} {cfg.preset}] t = {t * 1e3:.3f} ms "
+                  f"(fall {s.fall_time_s * 1e3:.2f} ms)  KE = {ke:.3e} J, w/o {n_rattlers} rattlers "
+                  f"{ke_bulk:.3e} J (target {ke_target:.1e})  "
+                  f"steps {steps}  wall {_fmt_time(wall)}  ETA ~{_fmt_time(eta)}   ",
+                  end="", file=sys.stderr, flush=True)
+    if progress:
+        print(file=sys.stderr)
+    lmp.command(f"write_dump all custom {out_dir / 'final.dump'} id type radius x y z vx vy vz")
+    lmp.command(f"write_dump all custom {out_dir / 'snapshots' / 'snap_final.dump'} id type radius x y z")
+    pos = np.array(lmp.gather_atoms("x", 1, 3), dtype=float).reshape(-1, 3)
+    rad = np.array(lmp.gather_atoms("radius", 1, 1), dtype=float)
+    natoms = int(lmp.get_natoms())
+    lmp.close()
+    if natoms != n:
+        raise RuntimeError(f"{n - natoms} particles left the box")
+
+    eq11 = packing.packing_fraction(pos, rad, s.lx_m, s.lx_m)
+    exact = packing.packing_fraction_exact(pos, rad, s.lx_m, s.lx_m)
+    write_vtk(out_dir / "final.vtk", pos, rad)
+    summary = psdmod.psd_summary(s.psd)
+    result = {
+        "sample": cfg.sample, "psd_file": cfg.psd_file, "model": cfg.model, "preset": cfg.preset,
+        "seed": int(cfg.seed), "mean_d_um": s.mean_d_m / UM, "n_particles": n,
+        "phi_mean": float(eq11["phi_mean"]), "phi_std": float(eq11["phi_std"]),
+        "phi_exact_mean": float(exact["phi_mean"]), "phi_exact_std": float(exact["phi_std"]),
+        "z_max_m": float(eq11["z_max_m"]), "sim_time_s": t, "steps": steps,
+        "wall_s": time.time() - wall0, "relaxed": relaxed,
+        "ke_final_j": ke, "ke_bulk_final_j": ke_bulk, "n_rattlers_excluded": n_rattlers,
+        "rattler_fraction": preset.rattler_fraction, "ke_target_j": ke_target, "time_limit_s": time_limit,
+        "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s, "dt_capture_s": s.dt_capture_s,
+        "fall_time_s": s.fall_time_s, "fill_height_m": s.fill_height_m,
+        "phi0": float(s.diameters_m.__pow__(3).sum() * math.pi / 6 / (s.lx_m ** 2 * s.fill_height_m)),
+        "box_lx_m": s.lx_m, "box_factor": preset.box_factor, "bed_depth_factor": preset.bed_depth_factor,
+        "stiffness_scale": preset.stiffness_scale, "ke_relative": preset.ke_relative,
+        "youngs_pa": mat.youngs_pa, "poisson": mat.poisson, "friction": mat.friction,
+        "surface_energy_j_m2": mat.surface_energy_j_m2, "hamaker_j": mat.hamaker_j,
+        "d_min_m": mat.d_min_m, "d_max_m": mat.d_max_m, "density_kg_m3": mat.density_kg_m3,
+        "gravity_m_s2": mat.gravity_m_s2, "damping_time_s": law.damping_time_s,
+        "restitution": cfg.restitution, "tension_damping": law.tension_damping,
+        "friction_normal": law.friction_normal, "d_small_um": float(s.diameters_m.min() / UM),
+        "d_large_um": float(s.diameters_m.max() / UM), "d_cut_um": summary.get("d_cut_um"),
+        "lost_mass_fraction": summary.get("lost_mass_fraction"),
+        "code_version": code_version(), "engine_version": f"LAMMPS {LAMMPS_VERSION}",
+        "python": platform.python_version(), "host": platform.node(),
+    }
+    tmp = out_dir / "result.json.tmp"
+    tmp.write_text(json.dumps(result, indent=1))
+    os.replace(tmp, out_dir / "result.json")
+    return result
