@@ -27,23 +27,29 @@ with parameters ``gamma``, ``delta > 0`` and the support ``d_min < d < d_max``. 
 * the quantiles are closed form, ``d_p = exp(ln d_min + lambda expit((z_p - gamma)/delta))``,
   so three of the four conditions are analytic;
 * bounded support: all moments exist (``<d>`` is finite) and no giant particles are
-  generated.  The unbounded Johnson S_U on ``ln d`` suggested by the brief has an
+  generated.  The unbounded Johnson S_U on ``ln d`` (the other obvious choice) has an
   *infinite* ``<d>`` (its tails in ``ln d`` are exponential in ``z``, so ``E[d]``
   diverges) and cannot match a finite mean at all;
 * the published means demand it: for every sample ``<d>`` exceeds the log-normal value
   implied by ``d1``, ``d99`` *and even* the mean of a distribution uniform in ``ln d`` on
   ``[d1, d99]`` (e.g. sample i: log-normal 48.5 um, log-uniform 49.3 um, published
   52.0 um).  A distribution confined to about ``[d1, d99]`` can only reach that mean with
-  more weight near both ends than a uniform one, i.e. ``delta < 1/sqrt(2)``: the fitted
-  ``q3`` is U-shaped in ``ln d`` (the alternative, an extended coarse tail carrying 1 % of
-  the mass at several hundred micrometres, would put particles as large as the whole
-  simulation box into it).  Eight samples (a-e, g-i) are reproduced to machine precision.
+  more weight near both ends than a uniform one (``delta < 1/sqrt(2)`` at ``gamma ~ 0``):
+  the fitted ``q3`` is U-shaped in ``ln d`` (the alternative, an extended coarse tail
+  carrying 1 % of the mass at several hundred micrometres, would put particles as large
+  as the whole simulation box into it).  Eight samples (a-e, g-i) are reproduced to
+  machine precision (relative errors < 1e-14).  Caveat: for the narrow samples the U is extreme; within
+  2 % of ``d1`` and of ``d99`` lie 10-28 % of the mass for c, d, e, g, i (1-5 % for a, b,
+  h), i.e. these reconstructions are close to a mixture of two narrow fractions at ``d1``
+  and ``d99`` on a flat background.  ``delta_min=1/sqrt(2)`` in :func:`fit_psd` forbids
+  the U shape; then ``<d>`` is missed by 0.5 % (a) to 3.3 % (g, i) and ``d50`` by
+  0.3-2.3 %.
 * Sample f (``d1`` = 2.87 um far below ``d50`` = 24.47 um, yet ``<d>`` = 27.21 um above
   ``d50``) cannot be met by this or any unimodal family: with ``q3`` continuous and linear
-  between the published quantiles the largest attainable mean is about 24 um.  For it
-  the fit is the least-squares compromise in the log-relative errors (d1 +0.14 %,
-  d50 +5.7 %, d99 +1.4 %, <d> -6.8 %, see :func:`psd_summary`), with ``d_min`` at its
-  bound ``d1/100``.
+  between the published quantiles the largest attainable mean is about 24.5 um.  For it
+  the fit is the least-squares compromise in the log-relative errors (d1 +0.16 %,
+  d50 +5.6 %, d99 +1.6 %, <d> -7.0 %, see :func:`psd_summary`), a left-skewed, bell-shaped
+  q3 with ``d_min`` at its bound ``d1/100``.
 
 Fitting minimises the sum of squared ``ln(reconstructed / published)`` of the four
 numbers (bounded trust-region least squares, a few deterministic starts).
@@ -416,9 +422,10 @@ _GAP_MIN, _GAP_LO_MAX, _GAP_HI_MAX = 1e-6, math.log(100.0), math.log(10.0)
 
 
 @functools.lru_cache(maxsize=64)
-def _fit_log_sb(d1, d50, d99, mean):
+def _fit_log_sb(d1, d50, d99, mean, weights=(1.0, 1.0, 1.0, 1.0), delta_min=0.02):
     """Least-squares log-S_B fit; returns (gamma, delta, ln_dmin, ln_dmax, cost)."""
     target = np.log([d1, d50, d99, mean])
+    wts = np.sqrt(np.asarray(weights, dtype=float))
     x1, x99 = target[0], target[2]
     z_q, w_q = _composite_gl(-_Z_MAX, _Z_MAX)
     phi_w = w_q * np.exp(-0.5 * z_q * z_q) / math.sqrt(2 * math.pi)
@@ -432,7 +439,7 @@ def _fit_log_sb(d1, d50, d99, mean):
         lam = hi - lo
         xq = lo + lam * special.expit((_Z_QUANT - gamma) / delta)
         m = np.sum(phi_w * np.exp(lo + lam * special.expit((z_q - gamma) / delta)))
-        return np.concatenate((xq, [math.log(m)])) - target
+        return wts * (np.concatenate((xq, [math.log(m)])) - target)
 
     def start(frac_a, frac_b):
         # support gaps as fractions of the ln(d99/d1) span; gamma, delta from d1 and d99
@@ -444,7 +451,7 @@ def _fit_log_sb(d1, d50, d99, mean):
         return np.array([gamma, math.log(delta), math.log(frac_a * span),
                          math.log(frac_b * span)])
 
-    lower = [-60.0, math.log(0.02), math.log(_GAP_MIN), math.log(_GAP_MIN)]
+    lower = [-60.0, math.log(delta_min), math.log(_GAP_MIN), math.log(_GAP_MIN)]
     upper = [60.0, math.log(50.0), math.log(_GAP_LO_MAX), math.log(_GAP_HI_MAX)]
     best = None
     for fa in (0.003, 0.03, 0.3):
@@ -463,7 +470,8 @@ def _fit_log_sb(d1, d50, d99, mean):
     return gamma, delta, lo, hi, float(best.cost)
 
 
-def fit_psd(d1_m, d50_m, d99_m, mean_d_m, d_cut_m=None, d_upper_m=None, label=""):
+def fit_psd(d1_m, d50_m, d99_m, mean_d_m, d_cut_m=None, d_upper_m=None, label="",
+            weights=(1.0, 1.0, 1.0, 1.0), delta_min=0.02):
     """Fit the log-S_B distribution to published ``d1, d50, d99`` and ``<d>``.
 
     Parameters
@@ -478,6 +486,12 @@ def fit_psd(d1_m, d50_m, d99_m, mean_d_m, d_cut_m=None, d_upper_m=None, label=""
         Optional upper truncation.
     label : str
         Name carried by the result.
+    weights : sequence of 4 floats
+        Weights of the squared log-errors of d1, d50, d99, <d> in the objective.
+    delta_min : float
+        Lower bound of the shape parameter ``delta``.  The default 0.02 leaves the fit
+        free; ``delta_min = 1/sqrt(2)`` forbids the U-shaped (bimodal) solutions at the
+        price of missing ``<d>`` (see the module docstring).
 
     Returns
     -------
@@ -495,14 +509,20 @@ def fit_psd(d1_m, d50_m, d99_m, mean_d_m, d_cut_m=None, d_upper_m=None, label=""
     if not d1_m < mean_d_m < d99_m:
         raise ParameterError(f"{label or 'PSD'}: <d>={mean_d_m / UM:.4g} um must lie "
                              f"between d1 and d99")
+    if not (len(weights) == 4 and all(np.isfinite(w) and w >= 0 for w in weights)
+            and sum(weights) > 0):
+        raise ParameterError(f"weights={weights!r} must be 4 non-negative numbers")
+    if not (np.isfinite(delta_min) and 0 < delta_min < 50):
+        raise ParameterError(f"delta_min={delta_min!r} must lie in (0, 50)")
     gamma, delta, lo, hi, _ = _fit_log_sb(float(d1_m), float(d50_m), float(d99_m),
-                                          float(mean_d_m))
+                                          float(mean_d_m), tuple(map(float, weights)),
+                                          float(delta_min))
     base = _LogJohnsonSB(gamma, delta, lo, hi)
     return PSD(base, d_cut_m, d_upper_m, label=label, published=vals)
 
 
 def reconstruct(sample: str, d_cut_m: float | None = None, d_upper_m: float | None = None,
-                samples: pd.DataFrame | None = None) -> PSD:
+                samples: pd.DataFrame | None = None, **fit_options) -> PSD:
     """Reconstructed q3 of a published sample, truncated at its ``d1`` by default.
 
     Parameters
@@ -516,6 +536,8 @@ def reconstruct(sample: str, d_cut_m: float | None = None, d_upper_m: float | No
         Optional upper truncation, m (default none; the fitted support is bounded).
     samples : DataFrame or None
         Table as from :func:`load_samples`; default ``data/samples.csv``.
+    **fit_options
+        ``weights``, ``delta_min``: passed to :func:`fit_psd`.
 
     Returns
     -------
@@ -530,7 +552,7 @@ def reconstruct(sample: str, d_cut_m: float | None = None, d_upper_m: float | No
     d1 = row["d1_3_um"] * UM
     cut = d1 if d_cut_m is None else d_cut_m
     return fit_psd(d1, row["d50_3_um"] * UM, row["d99_3_um"] * UM, row["mean_d_um"] * UM,
-                   d_cut_m=cut, d_upper_m=d_upper_m, label=key)
+                   d_cut_m=cut, d_upper_m=d_upper_m, label=key, **fit_options)
 
 
 # ---------------------------------------------------------------------------
@@ -703,14 +725,14 @@ def _number_grid(psd, n_grid):
     return d, Q0, Z
 
 
-def number_mean_volume_m3(psd: PSD, n_grid: int = 4096) -> float:
+def number_mean_volume_m3(psd: PSD, n_grid: int = 16384) -> float:
     """Mean particle volume of the number distribution, ``(pi/6) / integral q3 d^-3 dd``, m^3."""
     _, _, Z = _number_grid(psd, n_grid)
     return math.pi / 6.0 / Z
 
 
 def sample_diameters(psd: PSD, total_solid_volume_m3: float | None = None,
-                     n_particles: int | None = None, rng=None, n_grid: int = 4096,
+                     n_particles: int | None = None, rng=None, n_grid: int = 16384,
                      max_particles: int = 5_000_000) -> np.ndarray:
     """Draw particle diameters whose *mass* fractions follow ``psd.q3``.
 
@@ -732,7 +754,8 @@ def sample_diameters(psd: PSD, total_solid_volume_m3: float | None = None,
     rng : numpy.random.Generator, int or None
         Random source (an int is a seed for ``numpy.random.default_rng``).
     n_grid : int
-        Nodes of the log grid.
+        Nodes of the log grid; a drawn size lies in its exact mass cell, of relative
+        width ``ln(d_max/d_min) / n_grid`` (< 2e-4 for all truncated samples).
     max_particles : int
         Refuse (ParameterError) to draw more particles than this.
 

@@ -1,0 +1,299 @@
+"""Packing fraction of a settled bed (STUDY.md Eq. 11) and LAMMPS dump reading.
+
+Two estimates are provided for a bed of spheres on a floor, periodic in x and y:
+
+* :func:`packing_fraction` -- Eq. 11 of the study: the *whole* volume (4/3) pi R^3 of every
+  particle whose centre lies in the open slab ``H_l < z < H_u`` divided by the slab volume
+  ``Lx Ly (H_u - H_l)``, with ``(H_l, H_u) = window * z_max``.  Spheres cut by the slab
+  faces are counted fully or not at all, so the estimate fluctuates by about
+  (particle diameter / slab height) around the true value;
+* :func:`packing_fraction_exact` -- the volume of each sphere actually inside the slab
+  (spherical-segment formula), which is the exact solid fraction of the slab.
+
+Conventions (documented choices):
+
+* heights are measured from the floor ``z_floor_m``; ``z_max`` is the top of the highest
+  sphere, ``max(z_i + R_i)`` ("height of the highest particle"), so
+  ``H = z_floor + w (z_max - z_floor)`` for a window fraction ``w``;
+* the lateral statistics use ``n_sub x n_sub`` equal sub-boxes (2 x 2 = the 4 boxes
+  of the study, obtained by halving Lx and Ly); a particle belongs to the sub-box of its
+  centre after wrapping x, y into ``[0, L)``;
+* ``phi_std`` is the sample standard deviation over the sub-boxes (``ddof=1``; NaN for
+  a single box); ``phi_mean`` is their mean, which equals the whole-box value because the
+  sub-boxes have equal areas.
+
+Everything is O(N); units SI (metres).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from analysis.material import ParameterError
+
+
+def _prepare(positions_m, radii_m, lx_m, ly_m, window, n_sub, z_floor_m):
+    pos = np.asarray(positions_m, dtype=float)
+    rad = np.asarray(radii_m, dtype=float)
+    if pos.ndim != 2 or pos.shape[1] != 3:
+        raise ParameterError(f"positions_m must have shape (N, 3), got {pos.shape}")
+    if rad.shape != (pos.shape[0],):
+        raise ParameterError(f"radii_m must have shape ({pos.shape[0]},), got {rad.shape}")
+    if pos.shape[0] == 0:
+        raise ParameterError("no particles: the packing fraction is undefined")
+    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rad)) and np.all(rad > 0)):
+        raise ParameterError("positions_m must be finite and radii_m finite and > 0")
+    for name, val in (("lx_m", lx_m), ("ly_m", ly_m)):
+        if not (np.isfinite(val) and val > 0):
+            raise ParameterError(f"{name}={val!r} must be > 0")
+    w_lo, w_hi = (float(w) for w in window)
+    if not 0.0 <= w_lo < w_hi <= 1.0:
+        raise ParameterError(f"window={tuple(window)!r} must satisfy 0 <= lower < upper <= 1")
+    if int(n_sub) != n_sub or n_sub < 1:
+        raise ParameterError(f"n_sub={n_sub!r} must be a positive integer")
+    n_sub = int(n_sub)
+    z_top = float(np.max(pos[:, 2] + rad))
+    height = z_top - z_floor_m
+    if not height > 0:
+        raise ParameterError(f"all particles lie below the floor z_floor_m={z_floor_m!r}")
+    h_lo = z_floor_m + w_lo * height
+    h_hi = z_floor_m + w_hi * height
+    # sub-box of each centre (periodic wrap into [0, L))
+    ix = np.floor(np.mod(pos[:, 0], lx_m) / (lx_m / n_sub)).astype(np.int64)
+    iy = np.floor(np.mod(pos[:, 1], ly_m) / (ly_m / n_sub)).astype(np.int64)
+    box = np.clip(ix, 0, n_sub - 1) * n_sub + np.clip(iy, 0, n_sub - 1)
+    return pos, rad, n_sub, z_top, h_lo, h_hi, box
+
+
+def _result(vol, box, n_sub, lx_m, ly_m, z_top, h_lo, h_hi, n_in):
+    slab = lx_m * ly_m * (h_hi - h_lo)
+    per_box = np.bincount(box, weights=vol, minlength=n_sub * n_sub)
+    phi_boxes = (per_box / (slab / (n_sub * n_sub))).reshape(n_sub, n_sub)
+    return {
+        "phi_mean": float(phi_boxes.mean()),
+        "phi_std": float(phi_boxes.std(ddof=1)) if n_sub > 1 else math.nan,
+        "phi_boxes": phi_boxes,
+        "phi_total": float(vol.sum() / slab),
+        "z_max_m": z_top,
+        "h_lower_m": h_lo,
+        "h_upper_m": h_hi,
+        "n_in_window": int(n_in),
+    }
+
+
+def packing_fraction(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), n_sub=2,
+                     z_floor_m=0.0) -> dict:
+    """Packing fraction by STUDY.md Eq. 11 (whole spheres with centre in the slab).
+
+    Parameters
+    ----------
+    positions_m : array_like, shape (N, 3)
+        Sphere centres, m (x, y may lie outside ``[0, L)``; they are wrapped).
+    radii_m : array_like, shape (N,)
+        Sphere radii, m.
+    lx_m, ly_m : float
+        Periodic box lengths in x and y, m.
+    window : (float, float)
+        ``(H_l, H_u)`` as fractions of the bed height ``z_max - z_floor``.
+    n_sub : int
+        Number of sub-boxes along x and along y (``n_sub**2`` boxes).
+    z_floor_m : float
+        Height of the floor, m.
+
+    Returns
+    -------
+    dict
+        ``phi_mean`` (mean over the sub-boxes), ``phi_std`` (sample std, ddof=1),
+        ``phi_boxes`` (ndarray (n_sub, n_sub), index [ix, iy]), ``phi_total`` (whole box),
+        ``z_max_m`` (top of the highest sphere), ``h_lower_m``, ``h_upper_m`` (slab,
+        absolute z), ``n_in_window`` (particles with centre in the slab).
+    """
+    pos, rad, n_sub, z_top, h_lo, h_hi, box = _prepare(
+        positions_m, radii_m, lx_m, ly_m, window, n_sub, z_floor_m)
+    inside = (pos[:, 2] > h_lo) & (pos[:, 2] < h_hi)
+    vol = np.where(inside, (4.0 / 3.0) * math.pi * rad**3, 0.0)
+    return _result(vol, box, n_sub, lx_m, ly_m, z_top, h_lo, h_hi, inside.sum())
+
+
+def sphere_slab_volume(z_c, r, z_lo, z_hi):
+    """Volume of spheres (centre height ``z_c``, radius ``r``) between ``z_lo < z < z_hi``.
+
+    ``V = pi [R^2 t - t^3/3]`` evaluated between ``t = clip(z_lo - z_c)`` and
+    ``clip(z_hi - z_c)`` (clipped to ``[-R, R]``): the spherical-segment formula.
+
+    Parameters
+    ----------
+    z_c, r : array_like, shape (N,)
+        Centre heights and radii, m.
+    z_lo, z_hi : float
+        Slab faces, m.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        Volumes, m^3.
+    """
+    z_c = np.asarray(z_c, dtype=float)
+    r = np.asarray(r, dtype=float)
+    t_lo = np.clip(z_lo - z_c, -r, r)
+    t_hi = np.clip(z_hi - z_c, -r, r)
+    return math.pi * (r * r * (t_hi - t_lo) - (t_hi**3 - t_lo**3) / 3.0)
+
+
+def packing_fraction_exact(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), n_sub=2,
+                           z_floor_m=0.0) -> dict:
+    """Exact solid fraction of the Eq. 11 slab (sphere parts inside the slab).
+
+    Same parameters and slab as :func:`packing_fraction`; each sphere contributes the
+    volume of its part between ``H_l`` and ``H_u``.  The whole-box value ``phi_total``
+    (= ``phi_mean``) is exact for a periodic box; per sub-box, a sphere's slab volume is
+    assigned to the sub-box of its centre (its lateral overhang is not split).
+
+    Returns
+    -------
+    dict
+        Keys as :func:`packing_fraction`; ``n_in_window`` counts the spheres that
+        intersect the slab.
+    """
+    pos, rad, n_sub, z_top, h_lo, h_hi, box = _prepare(
+        positions_m, radii_m, lx_m, ly_m, window, n_sub, z_floor_m)
+    vol = sphere_slab_volume(pos[:, 2], rad, h_lo, h_hi)
+    return _result(vol, box, n_sub, lx_m, ly_m, z_top, h_lo, h_hi, np.count_nonzero(vol > 0))
+
+
+# ---------------------------------------------------------------------------
+# LAMMPS text dumps
+# ---------------------------------------------------------------------------
+def read_lammps_dump(path: str | Path) -> dict:
+    """Read the last complete frame of a LAMMPS text dump (``dump ... custom ...``).
+
+    The ``ITEM: ATOMS`` header names the columns (any order); required are ``id``,
+    ``radius`` or ``diameter``, and positions as ``x y z``, unwrapped ``xu yu zu`` or
+    scaled ``xs ys zs``.  Orthogonal boxes only.  Values are taken in the dump's units,
+    i.e. metres for ``units si``.  A trailing frame that is still being written
+    (fewer atom lines than announced) is skipped.
+
+    Returns
+    -------
+    dict
+        ``positions`` ndarray (N, 3), ``radii`` (N,), ``ids`` (N,) int, ``types`` (N,) int
+        or None, sorted by id; ``box`` dict with ``xlo, xhi, ylo, yhi, zlo, zhi, lx, ly,
+        lz, boundary``; ``step`` int.
+    """
+    path = Path(path)
+    try:
+        lines = path.read_text().splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"{path}: cannot read dump ({exc})") from None
+    starts = [k for k, ln in enumerate(lines) if ln.startswith("ITEM: TIMESTEP")]
+    if not starts:
+        raise ParameterError(f"{path}: not a LAMMPS text dump (no 'ITEM: TIMESTEP' line)")
+    last_error = None
+    for start in reversed(starts):
+        try:
+            return _parse_frame(path, lines, start)
+        except _IncompleteFrame as exc:
+            last_error = exc
+    raise ParameterError(f"{path}: no complete frame ({last_error})")
+
+
+class _IncompleteFrame(Exception):
+    pass
+
+
+def _parse_frame(path, lines, k):
+    def need(j, prefix):
+        if j >= len(lines):
+            raise _IncompleteFrame(f"line {j + 1}: file ends before '{prefix}'")
+        if not lines[j].startswith(prefix):
+            raise ParameterError(f"{path}: line {j + 1}: expected '{prefix}', got "
+                                 f"{lines[j][:60]!r}")
+
+    try:
+        need(k + 1, "")
+        step = int(lines[k + 1].split()[0])
+        need(k + 2, "ITEM: NUMBER OF ATOMS")
+        need(k + 3, "")
+        n = int(lines[k + 3].split()[0])
+        need(k + 4, "ITEM: BOX BOUNDS")
+        header = lines[k + 4].split()[3:]
+        if any(t in ("xy", "xz", "yz") for t in header):
+            raise ParameterError(f"{path}: line {k + 5}: triclinic boxes are not supported")
+        need(k + 7, "")
+        bounds = [[float(v) for v in lines[k + 5 + j].split()[:2]] for j in range(3)]
+        need(k + 8, "ITEM: ATOMS")
+    except (ValueError, IndexError) as exc:
+        raise ParameterError(f"{path}: malformed frame header near line {k + 1} ({exc})") \
+            from None
+    cols = lines[k + 8].split()[2:]
+    first = k + 9
+    if first + n > len(lines):
+        raise _IncompleteFrame(f"frame at step {step} has {len(lines) - first} of {n} atoms")
+    try:
+        data = np.array(" ".join(lines[first:first + n]).split(), dtype=float)
+        data = data.reshape(n, len(cols))
+    except ValueError:
+        if first + n == len(lines):  # last frame, last line still being written
+            raise _IncompleteFrame(f"frame at step {step} ends in a partial line") from None
+        raise ParameterError(f"{path}: atom lines {first + 1}-{first + n} of step {step} do "
+                             f"not hold {len(cols)} numbers each") from None
+    col = {c: j for j, c in enumerate(cols)}
+    (xlo, xhi), (ylo, yhi), (zlo, zhi) = bounds
+    lengths = np.array([xhi - xlo, yhi - ylo, zhi - zlo])
+    origin = np.array([xlo, ylo, zlo])
+    for names, scaled in ((("x", "y", "z"), False), (("xu", "yu", "zu"), False),
+                          (("xs", "ys", "zs"), True)):
+        if all(c in col for c in names):
+            pos = data[:, [col[c] for c in names]]
+            if scaled:
+                pos = origin + pos * lengths
+            break
+    else:
+        raise ParameterError(f"{path}: line {k + 9}: ATOMS columns {cols} lack positions "
+                             f"(x y z, xu yu zu or xs ys zs)")
+    if "radius" in col:
+        radii = data[:, col["radius"]]
+    elif "diameter" in col:
+        radii = 0.5 * data[:, col["diameter"]]
+    else:
+        raise ParameterError(f"{path}: line {k + 9}: ATOMS columns {cols} lack 'radius' "
+                             f"or 'diameter'")
+    if "id" not in col:
+        raise ParameterError(f"{path}: line {k + 9}: ATOMS columns {cols} lack 'id'")
+    ids = data[:, col["id"]].astype(np.int64)
+    types = data[:, col["type"]].astype(np.int64) if "type" in col else None
+    order = np.argsort(ids, kind="stable")
+    box = {"xlo": xlo, "xhi": xhi, "ylo": ylo, "yhi": yhi, "zlo": zlo, "zhi": zhi,
+           "lx": lengths[0], "ly": lengths[1], "lz": lengths[2], "boundary": header}
+    return {"positions": pos[order], "radii": radii[order], "ids": ids[order],
+            "types": None if types is None else types[order], "box": box, "step": step}
+
+
+def phi_of_dump(path: str | Path, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0) -> dict:
+    """Eq. 11 and exact-slab packing fractions of the last frame of a dump.
+
+    x and y are taken relative to the box origin (``xlo``, ``ylo``) and the box lengths
+    are the periodic lengths; ``z_floor_m`` is the floor height (the protocol puts it at
+    z = 0).
+
+    Returns
+    -------
+    dict
+        ``eq11`` and ``exact`` (the dicts of :func:`packing_fraction` and
+        :func:`packing_fraction_exact`), ``step``, ``n_particles``, ``box``, ``path``.
+    """
+    frame = read_lammps_dump(path)
+    box = frame["box"]
+    pos = frame["positions"] - np.array([box["xlo"], box["ylo"], 0.0])
+    args = (pos, frame["radii"], box["lx"], box["ly"])
+    kw = {"window": window, "n_sub": n_sub, "z_floor_m": z_floor_m}
+    return {
+        "eq11": packing_fraction(*args, **kw),
+        "exact": packing_fraction_exact(*args, **kw),
+        "step": frame["step"],
+        "n_particles": int(frame["radii"].size),
+        "box": box,
+        "path": str(path),
+    }
