@@ -10,7 +10,9 @@ JOBS ?= 2
 STUDY ?= studies/quick.csv
 OUT ?= results/quick
 
-.PHONY: all venv plugin test study bench clean capture-check
+RESULTS ?= $(OUT)/results.csv
+
+.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost
 
 all: test
 
@@ -35,6 +37,12 @@ test: $(PLUGIN)
 study: $(PLUGIN)
 	$(VENV)/bin/powderpack batch $(STUDY) --jobs $(JOBS) --out $(OUT)
 	$(VENV)/bin/powderpack table $(OUT)/results.csv
+
+figures: $(VENV)/.installed
+	$(PY) -m analysis.figures --results $(RESULTS) --out figures
+
+report: figures
+	$(PY) -m analysis.report --results $(RESULTS) --out reports/study.md --figures figures
 
 # the time-step capture check of STUDY.md for the two pairs of issue 2
 capture-check: $(PLUGIN)

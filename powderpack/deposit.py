@@ -51,6 +51,7 @@ class Preset:
     phi0: float = 0.2
     ke_relative: float = 1e-6
     rattler_fraction: float = 0.01
+    frozen_tolerance: float = 1e-3
     time_limit_falls: float = 20.0
     dt_fraction: float = 50.0
 
@@ -242,36 +243,42 @@ def _bulk_kinetic_energy(lmp, n_excluded: int) -> float:
     return float(np.partition(per_atom, len(per_atom) - n_excluded - 1)[: len(per_atom) - n_excluded].sum())
 
 
-def run(cfg: RunConfig, out_dir: Path, progress=True) -> dict:
-    """Run one deposition; writes result.json, final.dump, final.vtk, log.lammps,
-    snapshots/ and particles.data under out_dir and returns the result dict."""
-    from powderpack.engine import LAMMPS_VERSION, new_lammps
+def _packing_frozen(history: list, preset: Preset) -> bool:
+    """history rows [t, phi, z_max, ke, ke_bulk] every half fall time."""
+    if len(history) < 3:
+        return False
+    last = np.array(history[-3:], dtype=float)
+    dphi = np.ptp(last[:, 1])
+    dz = np.ptp(last[:, 2]) / last[:, 2].mean()
+    return bool(dphi < preset.frozen_tolerance and dz < preset.frozen_tolerance
+                and last[-1, 4] <= 1.5 * last[0, 4])
 
-    out_dir = Path(out_dir)
-    if (out_dir / "result.json").exists():
-        raise ParameterError(f"{out_dir / 'result.json'} exists: not overwriting a finished run")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    wall0 = time.time()
-    s = prepare(cfg)
-    n = len(s.diameters_m)
-    write_data_file(out_dir / "particles.data", s)
-    (out_dir / "snapshots").mkdir(exist_ok=True)
 
-    mat, law, preset = s.material, s.law, s.preset
-    masses = npforces.sphere_mass(s.diameters_m / 2, mat)
-    ke_target = preset.ke_relative * float(masses.mean()) * n * mat.gravity_m_s2 * s.mean_d_m
-    time_limit = cfg.time_limit_s if cfg.time_limit_s is not None else preset.time_limit_falls * s.fall_time_s
-    skin = neighbor_skin_m(mat, law, float(s.diameters_m.min()))
-    n_rattlers = max(1, int(math.ceil(preset.rattler_fraction * n)))
+class Interrupted(Exception):
+    """SIGINT/SIGTERM arrived; a checkpoint was written."""
 
-    lmp = new_lammps(log=str(out_dir / "log.lammps"))
-    lmp.commands_string(f"""
+
+def _config_to_json(cfg: RunConfig) -> dict:
+    d = dataclasses.asdict(cfg)
+    d["material"] = dataclasses.asdict(cfg.material)
+    return d
+
+
+def _config_from_json(d: dict) -> RunConfig:
+    d = dict(d)
+    d["material"] = Material(**d["material"])
+    return RunConfig(**d)
+
+
+def _lammps_setup(s: Setup, source: str, skin: float) -> str:
+    mat, law = s.material, s.law
+    return f"""
 units si
 atom_style sphere
 atom_modify map array
 boundary p p f
 comm_modify vel yes
-read_data {out_dir / 'particles.data'}
+{source}
 {pair_style_command(mat, law)}
 pair_coeff * *
 neighbor {skin:.17g} bin
@@ -281,62 +288,178 @@ fix gravity all gravity {mat.gravity_m_s2:.17g} vector 0 0 -1
 fix integrate all nve/sphere
 compute ke all ke
 compute rot all erotate/sphere
-compute zmax all reduce max z
 variable ekin equal c_ke+c_rot
-thermo_style custom step time v_ekin c_zmax
-thermo_modify norm no
+thermo_style custom step time v_ekin
+thermo_modify norm no lost error
 thermo 100000
 timestep {s.dt_s:.17g}
-""")
+"""
+
+
+def _write_json_atomic(path: Path, data: dict):
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1))
+    os.replace(tmp, path)
+
+
+def _check_state(lmp, steps: int, n: int, ke: float, ke_runaway: float, lz: float):
+    """Numerical guards: NaN, runaway kinetic energy, particles lost or outside the box."""
+    natoms = int(lmp.get_natoms())
+    if natoms != n:
+        raise RuntimeError(f"step {steps}: {n - natoms} particles left the box")
+    if math.isfinite(ke) and ke < ke_runaway:
+        return
+    x = np.ctypeslib.as_array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)
+    v = np.ctypeslib.as_array(lmp.gather_atoms("v", 1, 3)).reshape(-1, 3)
+    bad = ~np.isfinite(v).all(axis=1) | ~np.isfinite(x).all(axis=1)
+    k = int(np.argmax(bad)) if bad.any() else int(np.argmax((v * v).sum(axis=1)))
+    cause = "NaN position/velocity" if bad.any() else (
+        f"runaway kinetic energy {ke:.3e} J (> {ke_runaway:.3e} J, ten times the potential "
+        f"energy of the column)")
+    raise RuntimeError(f"step {steps}: {cause}; particle id {k + 1} at x = {x[k].tolist()} m, "
+                       f"v = {v[k].tolist()} m/s: time step too large or parameters unphysical")
+
+
+def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
+        checkpoint_minutes: float = 10.0) -> dict:
+    """Run (or, with resume=True, continue from its checkpoint) one deposition.
+
+    Writes under out_dir: particles.data (initial state), log.lammps, snapshots/,
+    checkpoint.restart + checkpoint.json (every checkpoint_minutes of wall time and on
+    SIGINT/SIGTERM, which then raises Interrupted), and at the end final.dump (OVITO),
+    final.vtk (ParaView) and result.json (written last, atomically)."""
+    import signal
+
+    from powderpack.engine import LAMMPS_VERSION, new_lammps
+
+    out_dir = Path(out_dir)
+    if (out_dir / "result.json").exists():
+        raise ParameterError(f"{out_dir / 'result.json'} exists: not overwriting a finished run")
+    wall0 = time.time()
+    state = {"steps": 0, "below": 0, "snap_k": 0, "next_snap": 0.0, "wall_before_s": 0.0,
+             "phi_history": []}
+    if resume:
+        ck = out_dir / "checkpoint.json"
+        if not ck.exists():
+            raise ParameterError(f"--resume {out_dir}: no checkpoint.json there")
+        saved = json.loads(ck.read_text())
+        cfg = _config_from_json(saved["config"])
+        cfg.dt_s = saved["dt_s"]    # the step chosen at the start (skips the capture check)
+        state.update(saved["state"])
+    elif cfg is None:
+        raise ParameterError("run needs a configuration or resume=True")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    s = prepare(cfg)
+    if resume:
+        s.dt_capture_s = saved.get("dt_capture_s")
+        s.dt_eq13_s = saved.get("dt_eq13_s", s.dt_eq13_s)
+    n = len(s.diameters_m)
+    if not resume:
+        write_data_file(out_dir / "particles.data", s)
+    (out_dir / "snapshots").mkdir(exist_ok=True)
+
+    mat, law, preset = s.material, s.law, s.preset
+    masses = npforces.sphere_mass(s.diameters_m / 2, mat)
+    ke_target = preset.ke_relative * float(masses.mean()) * n * mat.gravity_m_s2 * s.mean_d_m
+    ke_runaway = 10.0 * float(masses.sum()) * mat.gravity_m_s2 * s.fill_height_m
+    time_limit = cfg.time_limit_s if cfg.time_limit_s is not None else preset.time_limit_falls * s.fall_time_s
+    skin = neighbor_skin_m(mat, law, float(s.diameters_m.min()))
+    n_rattlers = max(1, int(math.ceil(preset.rattler_fraction * n)))
+
+    lmp = new_lammps(log=str(out_dir / "log.lammps"))
+    source = (f"read_restart {out_dir / 'checkpoint.restart'}" if resume
+              else f"read_data {out_dir / 'particles.data'}")
+    lmp.commands_string(_lammps_setup(s, source, skin))
+    if resume:
+        lmp.command(f"reset_timestep {state['steps']}")
+
+    def checkpoint():
+        lmp.command(f"write_restart {out_dir / 'checkpoint.restart.tmp'}")
+        os.replace(out_dir / "checkpoint.restart.tmp", out_dir / "checkpoint.restart")
+        state["wall_before_s"] = state_wall()
+        _write_json_atomic(out_dir / "checkpoint.json", {
+            "config": _config_to_json(cfg), "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s,
+            "dt_capture_s": s.dt_capture_s, "state": dict(state),
+            "written": time.strftime("%Y-%m-%d %H:%M:%S"), "code_version": code_version()})
+
+    wall_start = time.time()
+
+    def state_wall():
+        return state["wall_before_s"] + (time.time() - wall_start)
+
+    stop = {"signal": None}
+
+    def on_signal(signum, frame):
+        stop["signal"] = signum
+
+    old_handlers = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     # check interval: 1/200 of the fall time, at least 200 steps
     chunk = max(200, int(s.fall_time_s / 200 / s.dt_s))
     snap_every_s = s.fall_time_s * 2 / max(1, cfg.snapshots - 1)
-    next_snap, snap_k = 0.0, 0
-    steps, t, relaxed, below = 0, 0.0, False, 0
-    ke = 0.0
+    relaxed, relaxed_by, ke, ke_bulk = False, None, 0.0, 0.0
     first = True
-    tick = time.time()
-    while t < time_limit:
-        if t >= next_snap and snap_k < cfg.snapshots:
-            lmp.command(f"write_dump all custom {out_dir / 'snapshots' / f'snap_{snap_k:03d}.dump'} "
-                        "id type radius x y z")
-            snap_k += 1
-            next_snap += snap_every_s
-        lmp.command(f"run {chunk}" + ("" if first else " pre no post no"))
-        first = False
-        steps += chunk
-        t = steps * s.dt_s
-        ke = float(lmp.extract_variable("ekin"))
-        if not math.isfinite(ke):
-            raise RuntimeError(f"kinetic energy is {ke} at step {steps}: unstable time step?")
-        ke_bulk = _bulk_kinetic_energy(lmp, n_rattlers)
-        if t > s.fall_time_s and ke_bulk < ke_target:
-            below += 1
-            if below >= 3:    # three consecutive checks, 3/200 of a fall time
-                relaxed = True
-                break
-        else:
-            below = 0
-        if progress and (time.time() - tick > 2.0):
-            tick = time.time()
-            wall = tick - wall0
-            t_est = max(2.0 * s.fall_time_s, 1.2 * t)
-            eta = wall / t * (t_est - t) if t > 0 else math.inf
-            print(f"\r[{cfg.sample or 'file'} {cfg.model} {cfg.preset}] t = {t * 1e3:.3f} ms "
-                  f"(fall {s.fall_time_s * 1e3:.2f} ms)  KE = {ke:.3e} J, w/o {n_rattlers} rattlers "
-                  f"{ke_bulk:.3e} J (target {ke_target:.1e})  "
-                  f"steps {steps}  wall {_fmt_time(wall)}  ETA ~{_fmt_time(eta)}   ",
-                  end="", file=sys.stderr, flush=True)
+    tick = last_ck = time.time()
+    steps = state["steps"]
+    t = t_start = steps * s.dt_s
+    try:
+        while t < time_limit:
+            if t >= state["next_snap"] and state["snap_k"] < cfg.snapshots:
+                lmp.command(f"write_dump all custom {out_dir / 'snapshots' / ('snap_%03d.dump' % state['snap_k'])} "
+                            "id type radius x y z")
+                state["snap_k"] += 1
+                state["next_snap"] += snap_every_s
+            lmp.command(f"run {chunk}" + ("" if first else " pre no post no"))
+            first = False
+            steps += chunk
+            state["steps"] = steps
+            t = steps * s.dt_s
+            ke = float(lmp.extract_variable("ekin"))
+            _check_state(lmp, steps, n, ke, ke_runaway, 0.0)
+            ke_bulk = _bulk_kinetic_energy(lmp, n_rattlers)
+            if t > s.fall_time_s and ke_bulk < ke_target:
+                state["below"] += 1
+                if state["below"] >= 3:    # three consecutive checks, 3/200 of a fall time
+                    relaxed, relaxed_by = True, "kinetic energy"
+                    break
+            else:
+                state["below"] = 0
+            if len(state["phi_history"]) < int(t / (0.5 * s.fall_time_s)):
+                pos = np.ctypeslib.as_array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)
+                rad = np.ctypeslib.as_array(lmp.gather_atoms("radius", 1, 1))
+                ph = packing.packing_fraction(pos, rad, s.lx_m, s.lx_m)
+                state["phi_history"].append([t, float(ph["phi_mean"]), float(ph["z_max_m"]), ke, ke_bulk])
+                if t > 2.0 * s.fall_time_s and _packing_frozen(state["phi_history"], preset):
+                    relaxed, relaxed_by = True, "frozen packing"
+                    break
+            if stop["signal"] is not None:
+                checkpoint()
+                raise Interrupted(f"signal {stop['signal']} at step {steps}: checkpoint written to "
+                                  f"{out_dir}; continue with powderpack run --resume {out_dir}")
+            if time.time() - last_ck > 60.0 * checkpoint_minutes:
+                checkpoint()
+                last_ck = time.time()
+            if progress and (time.time() - tick > 2.0):
+                tick = time.time()
+                wall = state_wall()
+                t_est = max(2.0 * s.fall_time_s, 1.2 * t)
+                rate = (time.time() - wall_start) / max(t - t_start, 1e-30)    # wall s per sim s
+                eta = rate * (t_est - t)
+                print(f"\r[{cfg.sample or 'file'} {cfg.model} {cfg.preset}] t = {t * 1e3:.3f} ms "
+                      f"(fall {s.fall_time_s * 1e3:.2f} ms, limit {time_limit * 1e3:.0f} ms)  "
+                      f"KE = {ke:.3e} J, w/o {n_rattlers} rattlers {ke_bulk:.3e} J (target {ke_target:.1e})  "
+                      f"wall {_fmt_time(wall)}  ETA ~{_fmt_time(eta)}   ",
+                      end="", file=sys.stderr, flush=True)
+    finally:
+        for sig, h in old_handlers.items():
+            signal.signal(sig, h)
     if progress:
         print(file=sys.stderr)
-    lmp.command(f"write_dump all custom {out_dir / 'final.dump'} id type radius x y z vx vy vz")
+    lmp.command(f"write_dump all custom {out_dir / 'final.dump'} id type radius x y z vx vy vz "
+                "modify format float %.17g")
     lmp.command(f"write_dump all custom {out_dir / 'snapshots' / 'snap_final.dump'} id type radius x y z")
     pos = np.array(lmp.gather_atoms("x", 1, 3), dtype=float).reshape(-1, 3)
     rad = np.array(lmp.gather_atoms("radius", 1, 1), dtype=float)
-    natoms = int(lmp.get_natoms())
     lmp.close()
-    if natoms != n:
-        raise RuntimeError(f"{n - natoms} particles left the box")
 
     eq11 = packing.packing_fraction(pos, rad, s.lx_m, s.lx_m)
     exact = packing.packing_fraction_exact(pos, rad, s.lx_m, s.lx_m)
@@ -348,7 +471,9 @@ timestep {s.dt_s:.17g}
         "phi_mean": float(eq11["phi_mean"]), "phi_std": float(eq11["phi_std"]),
         "phi_exact_mean": float(exact["phi_mean"]), "phi_exact_std": float(exact["phi_std"]),
         "z_max_m": float(eq11["z_max_m"]), "sim_time_s": t, "steps": steps,
-        "wall_s": time.time() - wall0, "relaxed": relaxed,
+        "wall_s": state_wall(), "relaxed": relaxed, "relaxed_by": relaxed_by or "time limit",
+        "resumed": bool(resume), "frozen_tolerance": preset.frozen_tolerance,
+        "phi_history": json.dumps(state["phi_history"]),
         "ke_final_j": ke, "ke_bulk_final_j": ke_bulk, "n_rattlers_excluded": n_rattlers,
         "rattler_fraction": preset.rattler_fraction, "ke_target_j": ke_target, "time_limit_s": time_limit,
         "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s, "dt_capture_s": s.dt_capture_s,
@@ -367,7 +492,8 @@ timestep {s.dt_s:.17g}
         "code_version": code_version(), "engine_version": f"LAMMPS {LAMMPS_VERSION}",
         "python": platform.python_version(), "host": platform.node(),
     }
-    tmp = out_dir / "result.json.tmp"
-    tmp.write_text(json.dumps(result, indent=1))
-    os.replace(tmp, out_dir / "result.json")
+    _write_json_atomic(out_dir / "result.json", result)
+    for f in ("checkpoint.restart", "checkpoint.json"):
+        if (out_dir / f).exists():
+            os.replace(out_dir / f, out_dir / (f + ".done"))
     return result

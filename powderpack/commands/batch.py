@@ -89,6 +89,8 @@ def default_name(row: dict) -> str:
 
 
 def row_argv(row: dict, out_dir: Path) -> list[str]:
+    if (out_dir / "checkpoint.json").exists():    # interrupted before: continue it
+        return [sys.executable, "-m", "powderpack.cli", "run", "--no-progress", "--resume", str(out_dir)]
     argv = [sys.executable, "-m", "powderpack.cli", "run", "--no-progress", "--out", str(out_dir)]
     for key, value in row.items():
         if key != "name":
@@ -143,9 +145,23 @@ def run(args) -> int:
           f"with {args.jobs} jobs -> {out}", flush=True)
     lock = threading.Lock()
     state = {"done": 0, "failed": [], "running": 0}
+    children = set()
+    stopping = {"signal": None}
+
+    def on_signal(signum, frame):
+        # pass the signal on: each run writes a checkpoint and stops; no new rows start
+        stopping["signal"] = signum
+        for c in list(children):    # no lock here: the handler runs in the main thread
+            c.send_signal(signum)
+
+    import signal
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_signal)
     t0 = time.time()
 
     def one(row):
+        if stopping["signal"] is not None:
+            return
         run_dir = out / row["name"]
         run_dir.mkdir(parents=True, exist_ok=True)
         with lock:
@@ -153,11 +169,18 @@ def run(args) -> int:
         with open(run_dir / "run.log", "a") as log:
             log.write(f"# {time.strftime('%Y-%m-%d %H:%M:%S')} {' '.join(row_argv(row, run_dir))}\n")
             log.flush()
-            proc = subprocess.run(row_argv(row, run_dir), stdout=log, stderr=subprocess.STDOUT)
+            proc = subprocess.Popen(row_argv(row, run_dir), stdout=log, stderr=subprocess.STDOUT)
+            with lock:
+                children.add(proc)
+            proc.wait()
+            with lock:
+                children.discard(proc)
         with lock:
             state["running"] -= 1
             if proc.returncode == 0 and (run_dir / "result.json").exists():
                 state["done"] += 1
+            elif proc.returncode == 3 or stopping["signal"] is not None:
+                state.setdefault("interrupted", []).append(row["name"])
             else:
                 tail = (run_dir / "run.log").read_text().strip().splitlines()[-1:] or ["?"]
                 state["failed"].append({"name": row["name"], "exit_status": proc.returncode,
@@ -175,6 +198,11 @@ def run(args) -> int:
         list(pool.map(one, todo))
     results = collect(out, rows)
     write_csv_atomic(out / "results.csv", results)
+    if stopping["signal"] is not None:
+        print(f"interrupted by signal {stopping['signal']}: {len(results)} finished rows kept in "
+              f"{out / 'results.csv'}; rerun the same command to continue "
+              f"(interrupted rows resume from their checkpoints)", file=sys.stderr)
+        return 3
     if state["failed"]:
         write_csv_atomic(out / "failed.csv", state["failed"])
         print(f"{len(state['failed'])} rows failed: see {out / 'failed.csv'}", file=sys.stderr)

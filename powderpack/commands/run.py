@@ -65,17 +65,35 @@ def add_parser(sub):
     add_run_options(p)
     p.add_argument("--out", default=None, help="output folder (default runs/<sample>_<model>_<preset>_s<seed>)")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--resume", metavar="DIR", default=None,
+                   help="continue the interrupted run in DIR from its checkpoint (other options ignored)")
+    p.add_argument("--checkpoint-minutes", type=float, default=10.0,
+                   help="write a checkpoint every this many minutes of wall time (default 10)")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    import sys
+
     from powderpack import deposit
 
-    cfg = config_from_args(args)
-    cfg.validate()
-    name = f"{cfg.sample or Path(cfg.psd_file).stem}_{cfg.model.replace('+', '')}_{cfg.preset}_s{cfg.seed}"
-    out = Path(args.out) if args.out else Path("runs") / name
-    result = deposit.run(cfg, out, progress=not args.no_progress)
+    if args.checkpoint_minutes <= 0:
+        raise ParameterError(f"--checkpoint-minutes={args.checkpoint_minutes} must be > 0")
+    if args.resume:
+        cfg, out = None, Path(args.resume)
+    else:
+        cfg = config_from_args(args)
+        cfg.validate()
+        name = f"{cfg.sample or Path(cfg.psd_file).stem}_{cfg.model.replace('+', '')}_{cfg.preset}_s{cfg.seed}"
+        out = Path(args.out) if args.out else Path("runs") / name
+        if (out / "checkpoint.json").exists():
+            raise ParameterError(f"{out} holds an interrupted run: continue it with --resume {out}")
+    try:
+        result = deposit.run(cfg, out, progress=not args.no_progress, resume=bool(args.resume),
+                             checkpoint_minutes=args.checkpoint_minutes)
+    except deposit.Interrupted as exc:
+        print(f"powderpack run: interrupted: {exc}", file=sys.stderr)
+        return 3
     keys = ("sample", "model", "preset", "n_particles", "phi_mean", "phi_std", "phi_exact_mean",
             "relaxed", "sim_time_s", "steps", "dt_s", "dt_eq13_s", "dt_capture_s", "wall_s")
     print(json.dumps({k: result[k] for k in keys}, indent=1))

@@ -1,0 +1,499 @@
+"""Figures of the study (after Figs. 1-3 of Parteli et al., Sci. Rep. 4:6227, 2014).
+
+* :func:`figure_psd` (Fig. 1): reconstructed size distributions of samples a-i;
+* :func:`figure_deposition` (Fig. 2): side views of one deposition run at three times;
+* :func:`figure_phi` (Fig. 3): packing fraction versus mean particle size, experiment and
+  model sets I-III, with the Eq. 12 fits.
+
+Each function writes ``<path_stem>.png`` (200 dpi) and ``<path_stem>.pdf`` and returns
+the two paths.  Rendering uses :class:`matplotlib.figure.Figure` with the Agg canvas
+directly (no ``pyplot``), so importing this module changes no global matplotlib state
+and needs no display.
+
+Command line::
+
+    python -m analysis.figures [--results RESULTS.csv] [--run-dir DIR] [--out figures/]
+
+Units: SI inside (dumps are in metres); micrometres on every axis.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import EllipseCollection
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from matplotlib.ticker import MaxNLocator
+from scipy import special
+
+from analysis.fit import MODELS, PHI_INF_DEFAULT, fit_experiment, fit_results, read_results
+from analysis.material import ParameterError
+
+__all__ = ["figure_psd", "figure_deposition", "figure_phi", "find_snapshots",
+           "default_run_dir", "main", "MODEL_STYLE", "FIGURE_STEMS"]
+
+UM = 1e-6
+DPI = 200
+UNRELAXED_COLOR = "#d62728"
+
+MODEL_STYLE = {
+    "none": {"label": "set I: viscoelastic + friction (none)", "color": "#1f77b4", "marker": "s"},
+    "jkr": {"label": "set II: + JKR (jkr)", "color": "#ff7f0e", "marker": "^"},
+    "jkr+vdw": {"label": "set III: + JKR + vdW (jkr+vdw)", "color": "#2ca02c", "marker": "D"},
+}
+"""Legend label, colour and marker of each model set."""
+
+FIGURE_STEMS = {"psd": "fig1_psd", "deposition": "fig2_deposition", "phi": "fig3_phi"}
+"""File stems written by :func:`main` into the output folder."""
+
+
+def _save(fig: Figure, path_stem) -> tuple[Path, Path]:
+    stem = Path(path_stem)
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    FigureCanvasAgg(fig)
+    png = stem.with_name(stem.name + ".png")
+    pdf = stem.with_name(stem.name + ".pdf")
+    fig.savefig(png, dpi=DPI)
+    fig.savefig(pdf)
+    return png, pdf
+
+
+# ---------------------------------------------------------------------------
+# Fig. 1: size distributions
+# ---------------------------------------------------------------------------
+def _psd_grid(full):
+    """Diameters (m) resolving a reconstructed q3: uniform in z of the S_B plus log-uniform."""
+    z = np.linspace(-8.5, 8.5, 1701)
+    d_z = np.asarray(full.quantile(special.ndtr(z)), dtype=float)
+    d_log = np.geomspace(full.d_min_m, full.d_max_m, 800)
+    d = np.unique(np.concatenate([d_z, d_log]))
+    return d[(d > full.d_min_m) & (d < full.d_max_m)]
+
+
+def figure_psd(path_stem, samples=None, d_range_um=(0.5, 150.0)):
+    """Fig. 1: reconstructed mass density of the sizes of samples a-i (3 x 3 panels).
+
+    Each panel shows ``d q3(d) = dQ3/d(ln d)`` of the untruncated reconstruction
+    (:func:`analysis.psd.reconstruct`) on logarithmic axes, the part below the truncation
+    size (the published ``d1``, where the simulated sizes start) shaded, and the
+    published ``d1``, ``d50``, ``d99`` as vertical lines.  The area under the curve over
+    an interval of ``ln d`` is the mass fraction in it.
+
+    Parameters
+    ----------
+    path_stem : str or Path
+        Output path without extension (``.png`` and ``.pdf`` are written).
+    samples : DataFrame, optional
+        Sample table as from :func:`analysis.psd.load_samples`; default
+        ``data/samples.csv``.
+    d_range_um : (float, float)
+        Common diameter axis, um.
+
+    Returns
+    -------
+    (Path, Path)
+        The PNG and PDF written.
+    """
+    from analysis.psd import load_samples, psd_summary, reconstruct
+
+    table = load_samples() if samples is None else samples
+    letters = list(table.index)[:9]
+    fig = Figure(figsize=(9.0, 7.6), layout="constrained")
+    axes = fig.subplots(3, 3, sharex=True, sharey=True)
+    qcol = {"d1_3_um": ("#d62728", ":"), "d50_3_um": ("#9467bd", "--"),
+            "d99_3_um": ("#8c564b", "-.")}
+    y_lo = 1e-3
+    for ax, s in zip(axes.flat, letters):
+        row = table.loc[s]
+        psd = reconstruct(s, samples=table)
+        full = psd.untruncated()
+        summ = psd_summary(psd)
+        err = max(abs(summ[f"rel_err_{k}"]) for k in ("d1", "d50", "d99", "mean_d"))
+        d = _psd_grid(full)
+        y = full.q3(d) * d
+        d_um = d / UM
+        cut_um = psd.d_cut_m / UM if psd.d_cut_m is not None else None
+        ax.plot(d_um, np.maximum(y, y_lo * 0.1), color="k", lw=1.2)
+        if cut_um is not None:
+            below = d_um <= cut_um
+            ax.fill_between(d_um[below], y_lo * 0.1, np.maximum(y[below], y_lo * 0.1),
+                            color="0.6", alpha=0.6, lw=0)
+            ax.axvspan(d_range_um[0], cut_um, color="0.85", alpha=0.5, lw=0, zorder=0)
+        for col, (c, ls) in qcol.items():
+            ax.axvline(row[col], color=c, ls=ls, lw=1.1)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlim(*d_range_um)
+        ax.set_ylim(y_lo, 1e3)
+        ax.text(0.04, 0.95, f"({s})  " + r"$\langle d\rangle$" + f" = {row['mean_d_um']:.4g} µm",
+                transform=ax.transAxes, va="top", ha="left", fontsize=9,
+                bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.5})
+        if cut_um is not None:
+            if err < 1e-3:
+                how = rf"$d_{{1}}, d_{{50}}, d_{{99}}, \langle d\rangle$ met to {err:.0e}"
+            else:
+                worst = max(("d1", "d50", "d99", "mean_d"),
+                            key=lambda k: abs(summ[f"rel_err_{k}"]))
+                sym = {"d1": "$d_{1}$", "d50": "$d_{50}$", "d99": "$d_{99}$",
+                       "mean_d": r"$\langle d\rangle$"}[worst]
+                how = f"reconstruction misses {sym} by {summ[f'rel_err_{worst}']:+.1%}"
+            ax.text(0.04, 0.82, f"cut at {cut_um:.3g} µm: {psd.lost_mass_fraction:.1%} of mass removed"
+                    f"\n{how}", transform=ax.transAxes, va="top", ha="left", fontsize=7.5,
+                    color="0.25", bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.0})
+        ax.grid(True, which="major", lw=0.3, alpha=0.5)
+    for ax in axes.flat[len(letters):]:
+        ax.set_visible(False)
+    for ax in axes[-1, :]:
+        ax.set_xlabel("particle diameter $d$ (µm)")
+    for ax in axes[:, 0]:
+        ax.set_ylabel(r"$d\,q_3(d) = \mathrm{d}Q_3/\mathrm{d}\ln d$")
+    handles = [Line2D([], [], color="k", lw=1.2, label=r"reconstruction (log-Johnson $S_B$), untruncated")]
+    names = {"d1_3_um": r"published $d_{1}$", "d50_3_um": r"published $d_{50}$",
+             "d99_3_um": r"published $d_{99}$"}
+    handles += [Line2D([], [], color=c, ls=ls, lw=1.1, label=names[col])
+                for col, (c, ls) in qcol.items()]
+    handles.append(Patch(color="0.8", label="below the truncation size (not simulated)"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=3, fontsize=8.5,
+               frameon=False)
+    fig.suptitle("Fig. 1  Reconstructed volume (mass) size distributions of samples a-i",
+                 fontsize=11)
+    return _save(fig, path_stem)
+
+
+# ---------------------------------------------------------------------------
+# Fig. 2: deposition snapshots
+# ---------------------------------------------------------------------------
+_SNAP_RE = re.compile(r"snap_(\d+)\.dump$")
+
+
+def find_snapshots(run_dir) -> list[Path]:
+    """Start, middle and final dump of a run folder (up to three paths, in time order).
+
+    The start is ``snapshots/snap_000.dump`` (the lowest number), the middle the
+    numbered snapshot in the middle of the numbered ones, the final ``final.dump``, or
+    else ``snapshots/snap_final.dump``, or else the last numbered snapshot.  Returns an
+    empty list if the folder has no dumps.
+    """
+    run_dir = Path(run_dir)
+    snap_dir = run_dir / "snapshots"
+    numbered = []
+    if snap_dir.is_dir():
+        for p in snap_dir.iterdir():
+            m = _SNAP_RE.match(p.name)
+            if m:
+                numbered.append((int(m.group(1)), p))
+    numbered = [p for _, p in sorted(numbered)]
+    final = None
+    for cand in (run_dir / "final.dump", snap_dir / "snap_final.dump"):
+        if cand.is_file():
+            final = cand
+            break
+    if final is None and len(numbered) >= 2:
+        final = numbered.pop()
+    out = []
+    if numbered:
+        out.append(numbered[0])
+        if len(numbered) >= 2:
+            out.append(numbered[len(numbered) // 2])
+    if final is not None:
+        out.append(final)
+    return out
+
+
+def _run_info(run_dir: Path) -> dict:
+    f = run_dir / "result.json"
+    if f.is_file():
+        try:
+            return json.loads(f.read_text())
+        except (OSError, ValueError):
+            return {}
+    return {}
+
+
+def _fmt_time_s(t):
+    if t < 1e-3:
+        return f"t = {t * 1e6:.3g} µs"
+    if t < 1.0:
+        return f"t = {t * 1e3:.3g} ms"
+    return f"t = {t:.3g} s"
+
+
+def figure_deposition(run_dir, path_stem, color_by="size"):
+    """Fig. 2: side views (x-z projection) of a run at the start, during deposition and
+    at the end.
+
+    Every sphere is drawn as a circle of its true radius in data units, the spheres
+    nearer the viewer (smaller y) on top.  If the run folder holds ``result.json`` with
+    ``dt_s``, the panel titles give the simulated time ``step * dt``; otherwise
+    "start", "during deposition", "final".
+
+    Parameters
+    ----------
+    run_dir : str or Path
+        Run folder with ``snapshots/snap_NNN.dump`` and ``final.dump``
+        (LAMMPS text dumps ``id type radius x y z``, metres).
+    path_stem : str or Path
+        Output path without extension.
+    color_by : {'size', 'z'}
+        Colour by diameter (um) or by height z (um).
+
+    Returns
+    -------
+    (Path, Path)
+
+    Raises
+    ------
+    ParameterError
+        If the folder holds fewer than two dumps, or ``color_by`` is unknown.
+    """
+    from analysis.packing import read_lammps_dump
+
+    if color_by not in ("size", "z"):
+        raise ParameterError(f"color_by={color_by!r} must be 'size' or 'z'")
+    run_dir = Path(run_dir)
+    paths = find_snapshots(run_dir)
+    if len(paths) < 2:
+        raise ParameterError(f"{run_dir}: need at least two dumps (snapshots/snap_NNN.dump, "
+                             f"final.dump), found {len(paths)}")
+    frames = [read_lammps_dump(p) for p in paths]
+    info = _run_info(run_dir)
+    dt = info.get("dt_s")
+    names = ["start", "during deposition", "final"] if len(frames) == 3 else ["start", "final"]
+
+    box = frames[0]["box"]
+    xlo, xhi = box["xlo"], box["xhi"]
+    zmax = max(float(np.max(f["positions"][:, 2] + f["radii"])) for f in frames)
+    zmin = min(0.0, min(float(np.min(f["positions"][:, 2] - f["radii"])) for f in frames))
+    pad = 0.02 * (xhi - xlo)
+    if color_by == "size":
+        cval = [2 * f["radii"] / UM for f in frames]
+        clabel = "diameter $d$ (µm)"
+        cmap = "viridis"
+    else:
+        cval = [f["positions"][:, 2] / UM for f in frames]
+        clabel = "height $z$ (µm)"
+        cmap = "plasma"
+    vmin = min(float(v.min()) for v in cval)
+    vmax = max(float(v.max()) for v in cval)
+    if vmax <= vmin:
+        vmax = vmin + 1.0
+
+    width_um = (xhi - xlo + 2 * pad) / UM
+    height_um = (zmax - zmin) / UM * 1.02
+    aspect = height_um / width_um
+    # panels as large as fits in ~ 7.5 in x 3.2 in each, figure sized to them
+    panel_h = min(7.5, 3.2 * aspect)
+    panel_w = max(0.8, panel_h / aspect)
+    n_pan = len(frames)
+    fig = Figure(figsize=(n_pan * (panel_w + 0.3) + 2.2, max(panel_h, 2.0) + 1.3),
+                 layout="constrained")
+    axes = fig.subplots(1, n_pan, sharex=True, sharey=True, squeeze=False)[0]
+    coll = None
+    for ax, frame, name, c, path in zip(axes, frames, names, cval, paths):
+        pos = frame["positions"] / UM
+        dia = 2 * frame["radii"] / UM
+        order = np.argsort(-pos[:, 1])  # far (large y) first, near ones on top
+        coll = EllipseCollection(dia[order], dia[order], np.zeros(dia.size), units="xy",
+                                 offsets=pos[order][:, [0, 2]], offset_transform=ax.transData,
+                                 cmap=cmap, edgecolors="k", linewidths=0.15)
+        coll.set_array(c[order])
+        coll.set_clim(vmin, vmax)
+        ax.add_collection(coll)
+        ax.axhline(0.0, color="k", lw=1.0)
+        ax.set_xlim((xlo - pad) / UM, (xhi + pad) / UM)
+        ax.set_ylim(zmin / UM, zmin / UM + height_um)
+        ax.set_aspect("equal")
+        title = name
+        if dt is not None and math.isfinite(float(dt)):
+            title = f"{name}\n{_fmt_time_s(frame['step'] * float(dt))}"
+        ax.set_title(title, fontsize=9.5)
+        ax.set_xlabel("$x$ (µm)")
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=3 if panel_w < 1.8 else 5))
+    axes[0].set_ylabel("$z$ (µm)")
+    cb = fig.colorbar(coll, ax=list(axes), shrink=0.8, pad=0.02)
+    cb.set_label(clabel)
+    what = ""
+    if info:
+        what = (f": sample {info.get('sample', '?')}, model {info.get('model', '?')}, "
+                f"{info.get('n_particles', len(frames[-1]['radii']))} particles")
+    else:
+        what = f": {len(frames[-1]['radii'])} particles"
+    fig.suptitle(f"Fig. 2  Deposition, side view (x-z){what}", fontsize=10.5)
+    return _save(fig, path_stem)
+
+
+# ---------------------------------------------------------------------------
+# Fig. 3: packing fraction versus size
+# ---------------------------------------------------------------------------
+def _fit_label(name, f):
+    pi = (rf"$\Phi_\infty$ = {f.phi_inf:.3f} ± {f.phi_inf_err:.3f}" if f.free_phi_inf
+          else rf"$\Phi_\infty$ = {f.phi_inf:g} (fixed)")
+    return (f"Eq. 12, {name}: {pi},\n    $C$ = {f.C:.3g} ± {f.C_err:.2g}, "
+            rf"$\alpha$ = {f.alpha:.3g} ± {f.alpha_err:.2g}, $r$ = {f.r:.3f}")
+
+
+def figure_phi(results_csv, path_stem, samples=None, phi_inf=PHI_INF_DEFAULT,
+               free_phi_inf=False):
+    """Fig. 3: packing fraction Phi versus the mean particle size <d>.
+
+    The experiment is drawn as open circles, each model set present in the results as
+    filled symbols with error bars ``phi_std`` (std over the four sub-boxes, Eq. 11).
+    Runs that hit the time limit before relaxing (``relaxed == False``) get a black
+    dashed ring.  Eq. 12 is fitted (:mod:`analysis.fit`) to the experiment and to set III
+    (when it has >= 3 points) and drawn as lines, the parameters in the legend.
+
+    Parameters
+    ----------
+    results_csv : str, Path, DataFrame or None
+        Results table (``model, mean_d_um, phi_mean``, optionally ``phi_std``,
+        ``relaxed``); None: experiment only.
+    path_stem : str or Path
+        Output path without extension.
+    samples : DataFrame, optional
+        Sample table (:func:`analysis.psd.load_samples`); default ``data/samples.csv``.
+    phi_inf, free_phi_inf
+        Passed to the fits (:func:`analysis.fit.fit_eq12`).
+
+    Returns
+    -------
+    (Path, Path)
+    """
+    from analysis.psd import load_samples
+
+    table = load_samples() if samples is None else samples
+    res = None if results_csv is None else read_results(results_csv)
+    fig = Figure(figsize=(7.6, 6.6), layout="constrained")
+    ax = fig.add_subplot()
+    handles = []
+    d_all = list(table["mean_d_um"])
+    h = ax.scatter(table["mean_d_um"], table["phi_exp"], s=55, facecolors="none",
+                   edgecolors="k", linewidths=1.4, zorder=5, label="experiment")
+    handles.append(h)
+    any_unrelaxed = False
+    fits = []
+    phi_max = [float(table["phi_exp"].max())]
+    if res is not None:
+        extra = sorted(set(res["model"]) - set(MODELS))
+        for model in list(MODELS) + extra:
+            sel = res[res["model"] == model]
+            if sel.empty:
+                continue
+            st = MODEL_STYLE.get(model, {"label": model, "color": "0.4", "marker": "o"})
+            d = pd.to_numeric(sel["mean_d_um"], errors="coerce").to_numpy(float)
+            p = pd.to_numeric(sel["phi_mean"], errors="coerce").to_numpy(float)
+            e = (pd.to_numeric(sel["phi_std"], errors="coerce").to_numpy(float)
+                 if "phi_std" in sel.columns else np.full(d.size, np.nan))
+            d_all += list(d[np.isfinite(d)])
+            phi_max.append(float(np.nanmax(p + np.nan_to_num(e))) if p.size else np.nan)
+            eb = ax.errorbar(d, p, yerr=np.where(np.isfinite(e), e, 0.0), fmt=st["marker"],
+                             color=st["color"], ms=6.5, mec="k", mew=0.5, capsize=2.5,
+                             elinewidth=1.0, label=st["label"], zorder=4)
+            handles.append(eb)
+            if "relaxed" in sel.columns:
+                bad = ~sel["relaxed"].to_numpy(bool)
+                if bad.any():
+                    any_unrelaxed = True
+                    ax.scatter(d[bad], p[bad], s=230, facecolors="none",
+                               edgecolors=UNRELAXED_COLOR, linewidths=1.4, zorder=6)
+    if any_unrelaxed:
+        handles.append(Line2D([], [], ls="none", marker="o", ms=11, mfc="none",
+                              mec=UNRELAXED_COLOR, mew=1.4,
+                              label="ring: not relaxed (time limit reached)"))
+    d_lo = max(0.5, 0.8 * min(d_all))
+    d_hi = 1.1 * max(d_all)
+    grid = np.linspace(d_lo, d_hi, 400)
+    try:
+        fe = fit_experiment(table, phi_inf=phi_inf, free_phi_inf=free_phi_inf)
+        fits.append(("experiment", fe, "k", "-"))
+    except ParameterError:
+        pass
+    if res is not None:
+        try:
+            fm = fit_results(res, "jkr+vdw", phi_inf=phi_inf, free_phi_inf=free_phi_inf)
+            fits.append(("set III", fm, MODEL_STYLE["jkr+vdw"]["color"], "--"))
+        except ParameterError:
+            pass
+    for name, f, color, ls in fits:
+        (ln,) = ax.plot(grid, f(grid), color=color, ls=ls, lw=1.5, zorder=3,
+                        label=_fit_label(name, f))
+        handles.append(ln)
+    ax.axhline(phi_inf, color="0.5", lw=0.8, ls=":", zorder=1)
+    ax.text(0.985 * d_hi, phi_inf + 0.005, r"$\Phi_\infty$" + f" = {phi_inf:g}", ha="right", va="bottom",
+            fontsize=8, color="0.35")
+    ax.set_xlim(0.0, d_hi)
+    y_top = max([0.7] + [float(v) + 0.05 for v in phi_max if np.isfinite(v)])
+    ax.set_ylim(0.0, y_top)
+    ax.set_xlabel(r"volume-weighted mean particle diameter $\langle d\rangle$ (µm)")
+    ax.set_ylabel(r"packing fraction $\Phi$")
+    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.set_title("Fig. 3  Packing fraction versus particle size", fontsize=11)
+    ax.legend(handles=handles, loc="lower right", fontsize=7.8, framealpha=0.9)
+    return _save(fig, path_stem)
+
+
+# ---------------------------------------------------------------------------
+# command line
+# ---------------------------------------------------------------------------
+def default_run_dir(results_csv, sample="i", model="jkr+vdw"):
+    """Folder of the first run of ``sample`` with ``model`` in a results table:
+    ``results_csv.parent / name`` (None if there is no such row or ``name`` column)."""
+    try:
+        df = read_results(results_csv)
+    except ParameterError:
+        return None
+    if "name" not in df.columns or "sample" not in df.columns:
+        return None
+    sel = df[(df["sample"] == sample) & (df["model"] == model)]
+    for name in sel["name"].astype(str):
+        cand = Path(results_csv).parent / name
+        if cand.is_dir():
+            return cand
+    return None
+
+
+def main(argv=None) -> int:
+    """``python -m analysis.figures``: write Figs. 1-3 into the output folder."""
+    p = argparse.ArgumentParser(prog="python -m analysis.figures",
+                                description="Figures 1-3 of the study (PNG and PDF).")
+    p.add_argument("--results", default=None, help="results.csv of a batch (Figs. 2 and 3)")
+    p.add_argument("--run-dir", default=None,
+                   help="run folder with snapshots/ for Fig. 2 (default: the jkr+vdw run of "
+                        "sample i named in the results table, next to it)")
+    p.add_argument("--out", default="figures", help="output folder (default figures/)")
+    p.add_argument("--free-phi-inf", action="store_true",
+                   help="fit Phi_inf too in the Eq. 12 fits of Fig. 3")
+    args = p.parse_args(argv)
+    out = Path(args.out)
+    prog = "analysis.figures"
+    try:
+        for path in figure_psd(out / FIGURE_STEMS["psd"]):
+            print(f"wrote {path}")
+        run_dir = Path(args.run_dir) if args.run_dir else (
+            default_run_dir(args.results) if args.results else None)
+        if run_dir is None or len(find_snapshots(run_dir)) < 2:
+            where = f" in {run_dir}" if run_dir is not None else ""
+            print(f"{prog}: Fig. 2 skipped: no run folder with snapshots found{where}",
+                  file=sys.stderr)
+        else:
+            for path in figure_deposition(run_dir, out / FIGURE_STEMS["deposition"]):
+                print(f"wrote {path}")
+        for path in figure_phi(args.results, out / FIGURE_STEMS["phi"],
+                               free_phi_inf=args.free_phi_inf):
+            print(f"wrote {path}")
+    except ParameterError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

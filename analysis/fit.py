@@ -1,0 +1,392 @@
+"""Fit of STUDY.md Eq. 12, ``Phi = Phi_inf - C / <d>^alpha``, to packing fractions.
+
+The paper describes both the experiment and model set III by Eq. 12 with
+``Phi_inf ~ 0.64`` (random close packing) and two free parameters ``C`` and ``alpha``.
+:func:`fit_eq12` does that fit by (weighted) least squares *in Phi*
+(:func:`scipy.optimize.curve_fit`), either with ``Phi_inf`` fixed (default 0.64) or free.
+
+Units
+-----
+``<d>`` is in **micrometres** here (the paper's convention: ``C`` then has the units
+``um^alpha`` and its value depends on that choice); ``Phi`` is dimensionless.
+
+Uncertainties
+-------------
+The standard uncertainties are the square roots of the diagonal of the covariance
+matrix of :func:`scipy.optimize.curve_fit`.  By default (``absolute_sigma=False``) the
+``sigma`` given are relative weights and the covariance is scaled by the reduced
+chi-square, i.e. the scatter of the points about the fit sets the size of the errors;
+this is the appropriate choice for ``phi_std`` of a run (a spread over four sub-boxes,
+not a calibrated standard error, and blind to the systematic error of the model).
+``absolute_sigma=True`` takes ``sigma`` as standard errors.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy import optimize
+
+from analysis.material import SAMPLES_CSV, ParameterError
+
+__all__ = ["Eq12Fit", "eq12", "fit_eq12", "fit_experiment", "fit_results", "MODELS",
+           "PHI_INF_DEFAULT"]
+
+PHI_INF_DEFAULT = 0.64
+"""Random close packing, the ``Phi_inf`` of the paper's fits."""
+
+MODELS = ("none", "jkr", "jkr+vdw")
+"""Model sets I, II and III of the study (the ``model`` column of a results table)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Eq12Fit:
+    """Result of a fit of Eq. 12, ``Phi = phi_inf - C / d^alpha`` (d in um).
+
+    Attributes
+    ----------
+    phi_inf, C, alpha : float
+        Fitted (or, for ``phi_inf`` when fixed, given) parameters; ``C`` in
+        ``um^alpha``.
+    phi_inf_err, C_err, alpha_err : float
+        Standard uncertainties (``phi_inf_err = 0`` when ``phi_inf`` is fixed).
+    r : float
+        Pearson correlation coefficient between the data and the fitted values.
+    rms : float
+        Root mean square of the (unweighted) residuals ``Phi - Phi_fit``.
+    n : int
+        Number of data points.
+    free_phi_inf : bool
+        Whether ``phi_inf`` was a fit parameter.
+    weighted : bool
+        Whether ``sigma`` was used.
+    absolute_sigma : bool
+        Whether ``sigma`` was taken as absolute standard errors.
+    chi2_red : float
+        Reduced chi-square (weighted if ``sigma`` was given), ``sum(res^2 / sigma^2) / dof``.
+    covariance : ndarray, shape (p, p)
+        Covariance of the free parameters, in the order ``(phi_inf,) C, alpha``.
+    label : str
+        What was fitted (e.g. ``"experiment"`` or ``"jkr+vdw"``).
+    """
+
+    phi_inf: float
+    C: float
+    alpha: float
+    phi_inf_err: float
+    C_err: float
+    alpha_err: float
+    r: float
+    rms: float
+    n: int
+    free_phi_inf: bool
+    weighted: bool
+    absolute_sigma: bool
+    chi2_red: float
+    covariance: np.ndarray = dataclasses.field(repr=False, compare=False)
+    label: str = ""
+
+    def __call__(self, d_um):
+        """Fitted ``Phi`` at the mean sizes ``d_um`` (um, array_like, any shape)."""
+        return eq12(d_um, self.phi_inf, self.C, self.alpha)
+
+    def as_dict(self) -> dict:
+        """JSON-ready dict (floats, no arrays; NaN -> None)."""
+        out = {}
+        for f in dataclasses.fields(self):
+            if f.name == "covariance":
+                continue
+            v = getattr(self, f.name)
+            if isinstance(v, (np.floating, float)):
+                v = float(v)
+                v = v if math.isfinite(v) else None
+            elif isinstance(v, np.integer):
+                v = int(v)
+            out[f.name] = v
+        return out
+
+    def describe(self, digits: int = 3) -> str:
+        """One-line text, e.g. ``Phi_inf = 0.64 (fixed), C = 1.05 +- 0.11, ...``."""
+        pi = (f"Phi_inf = {self.phi_inf:.{digits}f} +- {self.phi_inf_err:.{digits}f}"
+              if self.free_phi_inf else f"Phi_inf = {self.phi_inf:g} (fixed)")
+        return (f"{pi}, C = {self.C:.{digits}g} +- {self.C_err:.2g} um^alpha, "
+                f"alpha = {self.alpha:.{digits}g} +- {self.alpha_err:.2g}, r = {self.r:.4f}, "
+                f"rms = {self.rms:.3g}, n = {self.n}")
+
+
+def _model(d, phi_inf, C, alpha):
+    return phi_inf - C * np.power(d, -alpha)
+
+
+def eq12(d_um, phi_inf, C, alpha):
+    """Eq. 12 of STUDY.md: ``Phi = phi_inf - C / d^alpha``.
+
+    Parameters
+    ----------
+    d_um : array_like
+        Volume-weighted mean diameters ``<d>``, um, any shape, all > 0.
+    phi_inf : float
+        Packing fraction for ``<d> -> infinity``.
+    C : float
+        Amplitude, ``um^alpha``.
+    alpha : float
+        Exponent.
+
+    Returns
+    -------
+    ndarray
+        ``Phi``, same shape as ``d_um``.
+
+    Raises
+    ------
+    ParameterError
+        If a size is not a positive finite number.
+    """
+    d = np.asarray(d_um, dtype=float)
+    if not np.all(np.isfinite(d) & (d > 0)):
+        raise ParameterError(f"mean sizes d_um must be positive finite numbers, got {d_um!r}")
+    return _model(d, float(phi_inf), float(C), float(alpha))
+
+
+def _start(d, phi, phi_inf):
+    """Starting (C, alpha) from the straight line ln(phi_inf - phi) = ln C - alpha ln d."""
+    gap = phi_inf - phi
+    ok = gap > 0
+    if ok.sum() >= 2 and np.ptp(np.log(d[ok])) > 0:
+        slope, icpt = np.polyfit(np.log(d[ok]), np.log(gap[ok]), 1)
+        alpha = float(np.clip(-slope, 0.05, 5.0))
+        C = float(np.exp(icpt))
+        if math.isfinite(C) and C > 0:
+            return C, alpha
+    return max(float(np.mean(np.abs(gap))), 1e-3) * float(np.median(d)), 1.0
+
+
+def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
+             absolute_sigma=False, label=""):
+    """Least-squares fit of Eq. 12, ``Phi = phi_inf - C / <d>^alpha``, in Phi.
+
+    Parameters
+    ----------
+    mean_d_um : array_like, shape (n,)
+        Volume-weighted mean diameters ``<d>``, um (> 0).
+    phi : array_like, shape (n,)
+        Packing fractions.
+    sigma : array_like, shape (n,), optional
+        Standard deviations of ``phi`` (> 0); the residuals are weighted by ``1/sigma``.
+        None: unweighted.
+    phi_inf : float
+        ``Phi_inf`` when fixed (default 0.64); the starting value when free.
+    free_phi_inf : bool
+        Fit ``phi_inf`` too (needs >= 4 points), otherwise keep it fixed (>= 3 points).
+    absolute_sigma : bool
+        Take ``sigma`` as absolute standard errors (see the module notes); default False,
+        the covariance is scaled by the reduced chi-square.
+    label : str
+        Stored in the result.
+
+    Returns
+    -------
+    Eq12Fit
+
+    Raises
+    ------
+    ParameterError
+        Too few points (fewer than 3, or 4 with ``free_phi_inf``) or too few distinct
+        sizes, a non-positive or non-finite size, a non-finite ``phi``, a non-positive
+        ``sigma``, mismatched shapes, or a fit that does not converge.
+    """
+    d = np.asarray(mean_d_um, dtype=float).ravel()
+    y = np.asarray(phi, dtype=float).ravel()
+    what = f" ({label})" if label else ""
+    if d.shape != y.shape:
+        raise ParameterError(f"mean_d_um and phi have different lengths ({d.size} and "
+                             f"{y.size}){what}")
+    n_par = 3 if free_phi_inf else 2
+    need = n_par + 1
+    if d.size < need:
+        how = "free" if free_phi_inf else "fixed"
+        raise ParameterError(f"Eq. 12 fit with Phi_inf {how} needs at least {need} points, "
+                             f"got {d.size}{what}")
+    if not np.all(np.isfinite(d) & (d > 0)):
+        bad = d[~(np.isfinite(d) & (d > 0))][0]
+        raise ParameterError(f"mean size <d> = {bad!r} um must be a positive number{what}")
+    if not np.all(np.isfinite(y)):
+        raise ParameterError(f"packing fractions must be finite numbers{what}")
+    if np.unique(d).size < n_par:
+        raise ParameterError(f"Eq. 12 fit needs at least {n_par} distinct sizes, got "
+                             f"{np.unique(d).size}{what}")
+    if not (isinstance(phi_inf, (int, float, np.floating)) and math.isfinite(phi_inf)):
+        raise ParameterError(f"phi_inf={phi_inf!r} must be a finite number")
+    s = None
+    if sigma is not None:
+        s = np.asarray(sigma, dtype=float).ravel()
+        if s.shape != d.shape:
+            raise ParameterError(f"sigma has {s.size} values for {d.size} points{what}")
+        if not np.all(np.isfinite(s) & (s > 0)):
+            raise ParameterError(f"sigma must be positive finite numbers{what}")
+
+    C0, a0 = _start(d, y, phi_inf if not free_phi_inf else max(phi_inf, y.max() + 0.02))
+    try:
+        if free_phi_inf:
+            p0 = (max(phi_inf, float(y.max()) + 0.02), C0, a0)
+            popt, pcov = optimize.curve_fit(_model, d, y, p0=p0, sigma=s,
+                                            absolute_sigma=absolute_sigma, maxfev=20000)
+            pi, C, alpha = popt
+            errs = np.sqrt(np.diag(pcov))
+            pi_err, C_err, a_err = errs
+        else:
+            pi = float(phi_inf)
+            f = lambda x, C, alpha: _model(x, pi, C, alpha)  # noqa: E731
+            popt, pcov = optimize.curve_fit(f, d, y, p0=(C0, a0), sigma=s,
+                                            absolute_sigma=absolute_sigma, maxfev=20000)
+            C, alpha = popt
+            C_err, a_err = np.sqrt(np.diag(pcov))
+            pi_err = 0.0
+    except (RuntimeError, ValueError, optimize.OptimizeWarning) as exc:
+        raise ParameterError(f"Eq. 12 fit did not converge{what}: {exc}") from None
+    fitted = _model(d, pi, C, alpha)
+    res = y - fitted
+    w = 1.0 if s is None else 1.0 / s
+    dof = d.size - n_par
+    chi2_red = float(np.sum((res * w) ** 2) / dof)
+    if np.ptp(fitted) > 0 and np.ptp(y) > 0:
+        r = float(np.corrcoef(y, fitted)[0, 1])
+    else:
+        r = math.nan
+    return Eq12Fit(phi_inf=float(pi), C=float(C), alpha=float(alpha),
+                   phi_inf_err=float(pi_err), C_err=float(C_err), alpha_err=float(a_err),
+                   r=r, rms=float(np.sqrt(np.mean(res ** 2))), n=int(d.size),
+                   free_phi_inf=bool(free_phi_inf), weighted=s is not None,
+                   absolute_sigma=bool(absolute_sigma), chi2_red=chi2_red,
+                   covariance=np.asarray(pcov, dtype=float), label=str(label))
+
+
+def fit_experiment(samples=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
+                   exclude=()):
+    """Fit Eq. 12 to the measured packing fractions (``data/samples.csv``).
+
+    Parameters
+    ----------
+    samples : DataFrame, str, Path or None
+        Sample table as from :func:`analysis.psd.load_samples` (columns ``mean_d_um``,
+        ``phi_exp``), or the path of such a CSV; None: ``data/samples.csv``.
+    phi_inf, free_phi_inf
+        As in :func:`fit_eq12`.
+    exclude : sequence of str
+        Sample letters to leave out.
+
+    Returns
+    -------
+    Eq12Fit
+        Unweighted fit (the paper gives no uncertainties), label ``"experiment"``.
+    """
+    from analysis.psd import load_samples
+
+    if samples is None:
+        table = load_samples(SAMPLES_CSV)
+    elif isinstance(samples, (str, Path)):
+        table = load_samples(samples)
+    else:
+        table = samples
+    for col in ("mean_d_um", "phi_exp"):
+        if col not in table.columns:
+            raise ParameterError(f"sample table lacks the column {col!r}")
+    keep = ~pd.Index(table.index).astype(str).isin([str(e) for e in exclude])
+    t = table[keep]
+    return fit_eq12(t["mean_d_um"].to_numpy(float), t["phi_exp"].to_numpy(float),
+                    phi_inf=phi_inf, free_phi_inf=free_phi_inf, label="experiment")
+
+
+def read_results(results) -> pd.DataFrame:
+    """A results table (``results.csv`` of a batch) as a DataFrame.
+
+    Parameters
+    ----------
+    results : DataFrame, str or Path
+        The table itself or its path.
+
+    Raises
+    ------
+    ParameterError
+        If the file does not exist, cannot be parsed, or lacks ``model``, ``mean_d_um``
+        or ``phi_mean``.
+    """
+    if isinstance(results, pd.DataFrame):
+        df = results.copy()
+        where = "results table"
+    else:
+        path = Path(results)
+        where = str(path)
+        if not path.exists():
+            raise ParameterError(f"results table {path} does not exist")
+        try:
+            df = pd.read_csv(path)
+        except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+            raise ParameterError(f"{path}: cannot read results table ({exc})") from None
+    missing = [c for c in ("model", "mean_d_um", "phi_mean") if c not in df.columns]
+    if missing:
+        raise ParameterError(f"{where}: missing column(s) {', '.join(missing)}")
+    df["model"] = df["model"].astype(str).str.strip()
+    if "sample" in df.columns:
+        df["sample"] = df["sample"].astype(str).str.strip()
+    if "relaxed" in df.columns:
+        df["relaxed"] = df["relaxed"].map(_as_bool)
+    return df
+
+
+def _as_bool(v):
+    if isinstance(v, str):
+        return v.strip().lower() in ("true", "1", "yes")
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return False
+    return bool(v)
+
+
+def fit_results(results_df, model, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
+                use_sigma=True, relaxed_only=False, absolute_sigma=False):
+    """Fit Eq. 12 to the simulated packing fractions of one model set.
+
+    Parameters
+    ----------
+    results_df : DataFrame, str or Path
+        Results table (one row per run; columns ``model``, ``mean_d_um``, ``phi_mean``
+        and optionally ``phi_std``, ``relaxed``), or its path.
+    model : {'none', 'jkr', 'jkr+vdw'}
+        Model set whose rows are fitted (each row is one point: several seeds of one
+        sample give several points).
+    phi_inf, free_phi_inf, absolute_sigma
+        As in :func:`fit_eq12`.
+    use_sigma : bool
+        Weight by ``sigma = phi_std`` when that column exists and all its values of the
+        selected rows are positive and finite; otherwise unweighted.
+    relaxed_only : bool
+        Use only rows with ``relaxed == True``.
+
+    Returns
+    -------
+    Eq12Fit
+        Label = ``model``.
+
+    Raises
+    ------
+    ParameterError
+        Unknown model, a malformed table, or too few points for the fit.
+    """
+    if model not in MODELS:
+        raise ParameterError(f"unknown model {model!r} (choose from {', '.join(MODELS)})")
+    df = read_results(results_df)
+    sel = df[df["model"] == model]
+    if relaxed_only and "relaxed" in sel.columns:
+        sel = sel[sel["relaxed"]]
+    sigma = None
+    if use_sigma and "phi_std" in sel.columns and len(sel):
+        s = pd.to_numeric(sel["phi_std"], errors="coerce").to_numpy(float)
+        if np.all(np.isfinite(s) & (s > 0)):
+            sigma = s
+    d = pd.to_numeric(sel["mean_d_um"], errors="coerce").to_numpy(float)
+    phi = pd.to_numeric(sel["phi_mean"], errors="coerce").to_numpy(float)
+    return fit_eq12(d, phi, sigma=sigma, phi_inf=phi_inf, free_phi_inf=free_phi_inf,
+                    absolute_sigma=absolute_sigma, label=model)

@@ -1,0 +1,110 @@
+"""Depositions and the batch runner (issue 3)."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from analysis import packing
+from analysis.material import ParameterError
+from powderpack import deposit, placement
+from powderpack.commands import batch
+
+
+def _small(**over):
+    """<= 300 particles of sample i, quick settings in a 3 <d> box, bed > 5 <d>."""
+    kw = dict(sample="i", model="jkr+vdw", preset="quick", seed=3, box_factor=3.0,
+              bed_depth_factor=5.0)
+    kw.update(over)
+    return deposit.RunConfig(**kw)
+
+
+def test_setup_protocol():
+    """Sizes, box and placement follow the protocol: Lx = Ly = 3 <d> here, Phi(0) = 0.2
+    +- 0.02 in the filled column, no overlaps, all above the floor, seeded."""
+    s = deposit.prepare(_small(capture_check=False))
+    n = len(s.diameters_m)
+    assert 50 < n <= 300
+    assert s.lx_m == pytest.approx(3.0 * s.mean_d_m)
+    phi0 = (np.pi / 6 * s.diameters_m ** 3).sum() / (s.lx_m ** 2 * s.fill_height_m)
+    assert abs(phi0 - 0.2) <= 0.02
+    assert placement.check_no_overlaps(s.positions_m, s.diameters_m / 2, s.lx_m, s.lx_m) >= 0
+    assert (s.positions_m[:, 2] - s.diameters_m / 2 >= 0).all()
+    again = deposit.prepare(_small(capture_check=False))
+    np.testing.assert_array_equal(again.positions_m, s.positions_m)
+    # the reduced stiffness is what sets the Eq. 13 step
+    assert s.material.youngs_pa == pytest.approx(63e9 * 1e-3)
+
+
+def test_small_deposition_relaxes(tmp_path):
+    """A <= 300-particle jkr+vdw deposition (Y/10^4 to keep it short) relaxes within its
+    time limit and packs in a physically sane range (between the loosest cohesive packings
+    and random close packing: 0.25 < Phi < 0.66); every particle stays in the box."""
+    r = deposit.run(_small(stiffness_scale=1e-4), tmp_path / "run", progress=False)
+    assert r["relaxed"] is True
+    assert r["n_particles"] <= 300
+    assert 0.25 < r["phi_mean"] < 0.66
+    assert abs(r["phi_exact_mean"] - r["phi_mean"]) < 0.1
+    assert r["relaxed_by"] in ("kinetic energy", "frozen packing")
+    if r["relaxed_by"] == "kinetic energy":
+        assert r["ke_bulk_final_j"] < r["ke_target_j"]
+    else:    # Phi and z_max did not move over the last fall time
+        hist = json.loads(r["phi_history"])
+        assert np.ptp([h[1] for h in hist[-3:]]) < 1e-3
+    for f in ("result.json", "final.dump", "final.vtk", "log.lammps", "particles.data"):
+        assert (tmp_path / "run" / f).exists()
+    # Eq. 11 re-measured from the dump equals the run's own number
+    dump = packing.read_lammps_dump(tmp_path / "run" / "final.dump")
+    again = packing.packing_fraction(dump["positions"], dump["radii"], r["box_lx_m"], r["box_lx_m"])
+    assert again["phi_mean"] == pytest.approx(r["phi_mean"], rel=1e-9)
+    # a finished run is never overwritten
+    with pytest.raises(ParameterError, match="exists"):
+        deposit.run(_small(stiffness_scale=1e-4), tmp_path / "run", progress=False)
+
+
+def test_batch_table_validation(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("sample,model,colour\na,none,red\n")
+    with pytest.raises(ParameterError, match="colour"):
+        batch.read_table(bad)
+    bad.write_text("sample,model,seed\na,none,x\n")
+    with pytest.raises(ParameterError, match="row 1.*seed"):
+        batch.read_table(bad)
+    bad.write_text("sample,model\nq,none\n")
+    with pytest.raises(ParameterError, match="'q'"):
+        batch.read_table(bad)
+    good = tmp_path / "good.csv"
+    good.write_text("# comment\nsample,model,preset,seed,stiffness_scale\na,none,quick,2,0.01\n")
+    (row,) = batch.read_table(good)
+    assert row == {"sample": "a", "model": "none", "preset": "quick", "seed": 2,
+                   "stiffness-scale": 0.01, "name": "a_none_quick_s2_stiffness0.01"}
+
+
+def test_batch_skips_finished_rows(tmp_path):
+    """A rerun of a batch does not redo rows whose result.json exists (and does not touch
+    them); results.csv collects every finished row."""
+    table = tmp_path / "t.csv"
+    table.write_text("name,sample,model,box_factor,bed_depth_factor,time_limit_s\n"
+                     "done,i,none,3,5,1e-3\nnew,i,none,3,5,1e-3\n")
+    out = tmp_path / "out"
+    (out / "done").mkdir(parents=True)
+    fake = {"sample": "i", "model": "none", "phi_mean": 0.5, "phi_std": 0.01, "relaxed": True}
+    (out / "done" / "result.json").write_text(json.dumps(fake))
+    before = (out / "done" / "result.json").stat().st_mtime_ns
+    res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(table), "--jobs", "2",
+                          "--out", str(out)], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "1 already finished, 1 to run" in res.stdout
+    assert (out / "done" / "result.json").stat().st_mtime_ns == before
+    assert not (out / "done" / "run.log").exists()
+    assert (out / "new" / "result.json").exists()
+    import pandas as pd
+    table_out = pd.read_csv(out / "results.csv")
+    assert sorted(table_out["name"]) == ["done", "new"]
+    # and a second rerun runs nothing
+    res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(table), "--out", str(out)],
+                         capture_output=True, text=True, timeout=120)
+    assert "2 already finished, 0 to run" in res.stdout

@@ -1,0 +1,315 @@
+"""Tests of the results layer: the Eq. 12 fit (analysis.fit), the figures
+(analysis.figures), the report (analysis.report) and ``powderpack fit``.
+
+No LAMMPS: the figures and the report are made from a small committed, synthetic results
+table (tests/data/results_small.csv, 3 models x 4 samples, one run not relaxed) and a
+tiny synthetic deposition (tests/data/run_small: 30 spheres, start / during / final).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis import figures, report
+from analysis.fit import eq12, fit_eq12, fit_experiment, fit_results, read_results
+from analysis.material import REPO_ROOT, ParameterError
+from analysis.psd import load_samples
+from powderpack.commands import fit as fit_cmd
+
+DATA = Path(__file__).resolve().parent / "data"
+RESULTS_SMALL = DATA / "results_small.csv"
+RUN_SMALL = DATA / "run_small"
+SAMPLES = list("abcdefghi")
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+TRUE = {"phi_inf": 0.64, "C": 1.2, "alpha": 1.1}
+
+
+def _synthetic(n=20, noise=0.005, seed=20140827):
+    d = np.geomspace(4.0, 52.0, n)
+    rng = np.random.default_rng(seed)
+    phi = eq12(d, TRUE["phi_inf"], TRUE["C"], TRUE["alpha"]) + rng.normal(0.0, noise, n)
+    return d, phi
+
+
+# ---------------------------------------------------------------------------
+# Eq. 12 fit
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("seed", [20140827, 1, 2])
+def test_fit_recovers_parameters_phi_inf_fixed(seed):
+    """Phi_inf = 0.64 fixed, C = 1.2, alpha = 1.1, 20 sizes 4-52 um, noise sd 0.005:
+    C and alpha within 3 standard uncertainties and within 10 % of the truth."""
+    d, phi = _synthetic(seed=seed)
+    f = fit_eq12(d, phi)
+    assert not f.free_phi_inf and f.phi_inf == 0.64 and f.phi_inf_err == 0.0
+    for key in ("C", "alpha"):
+        est, err = getattr(f, key), getattr(f, f"{key}_err")
+        assert 0 < err < 0.1 * TRUE[key]
+        assert abs(est - TRUE[key]) < 3 * err, (key, est, err)
+        assert abs(est - TRUE[key]) < 0.1 * TRUE[key]
+    # the rms residual estimates the noise (sd 0.005; 18 degrees of freedom)
+    assert 0.5 * 0.005 < f.rms < 1.6 * 0.005
+    assert f.n == 20 and f.r > 0.99
+
+
+@pytest.mark.parametrize("seed", [20140827, 1, 2])
+def test_fit_recovers_parameters_phi_inf_free(seed):
+    """As above with Phi_inf fitted too: all three within 3 sigma and 10 %."""
+    d, phi = _synthetic(seed=seed)
+    f = fit_eq12(d, phi, free_phi_inf=True)
+    assert f.free_phi_inf and f.phi_inf_err > 0
+    for key in ("phi_inf", "C", "alpha"):
+        est, err = getattr(f, key), getattr(f, f"{key}_err")
+        assert abs(est - TRUE[key]) < 3 * err, (key, est, err)
+        assert abs(est - TRUE[key]) < 0.1 * TRUE[key]
+    assert f.covariance.shape == (3, 3)
+
+
+def test_fit_noise_free_is_exact():
+    """Noise-free data: parameters to 1e-6 relative, r > 0.99 (in fact 1), rms ~ 0."""
+    d = np.geomspace(4.0, 52.0, 9)
+    phi = eq12(d, **TRUE)
+    for free in (False, True):
+        f = fit_eq12(d, phi, free_phi_inf=free)
+        assert f.r > 0.99
+        assert f.rms < 1e-9
+        assert f.C == pytest.approx(TRUE["C"], rel=1e-6)
+        assert f.alpha == pytest.approx(TRUE["alpha"], rel=1e-6)
+        assert f.phi_inf == pytest.approx(TRUE["phi_inf"], rel=1e-6)
+        np.testing.assert_allclose(f(d), phi, atol=1e-9)
+
+
+def test_fit_weights():
+    """Equal sigma = unweighted estimates; absolute_sigma=True with the true noise gives
+    errors close to the chi2-scaled ones (reduced chi2 ~ 1); weights change the fit when
+    one point is declared much less certain."""
+    d, phi = _synthetic()
+    plain = fit_eq12(d, phi)
+    same = fit_eq12(d, phi, sigma=np.full(d.size, 0.005))
+    assert same.weighted and not plain.weighted
+    assert same.C == pytest.approx(plain.C, rel=1e-8)
+    assert same.alpha == pytest.approx(plain.alpha, rel=1e-8)
+    absolute = fit_eq12(d, phi, sigma=np.full(d.size, 0.005), absolute_sigma=True)
+    ratio = absolute.C_err / same.C_err
+    assert ratio == pytest.approx(1.0 / np.sqrt(same.chi2_red), rel=1e-6)
+    assert 0.5 < same.chi2_red < 2.0
+    phi_out = phi.copy()
+    phi_out[0] -= 0.1     # an outlier at the smallest size ...
+    s = np.full(d.size, 0.005)
+    s[0] = 1.0            # ... declared uncertain: the weighted fit nearly ignores it
+    w = fit_eq12(d, phi_out, sigma=s)
+    u = fit_eq12(d, phi_out)
+    assert abs(w.C - plain.C) < 0.2 * abs(u.C - plain.C)
+
+
+def test_fit_experiment_is_physical():
+    """data/samples.csv with Phi_inf = 0.64 fixed: C > 0, alpha > 0, r > 0.9; with
+    Phi_inf free: Phi_inf above every measured Phi."""
+    f = fit_experiment()
+    assert f.n == 9 and f.label == "experiment" and not f.weighted
+    assert f.C > 0 and f.alpha > 0 and f.r > 0.9
+    assert f.phi_inf == 0.64 and f.phi_inf_err == 0.0
+    # Eq. 12 at the smallest and largest sizes brackets the data range
+    assert f(3.88) < 0.3 and f(52.04) > 0.5
+    g = fit_experiment(free_phi_inf=True)
+    assert g.phi_inf > load_samples()["phi_exp"].max()
+    assert g.C > 0 and g.alpha > 0 and g.r > 0.9
+    assert fit_experiment(exclude=["f"]).n == 8
+
+
+def test_fit_errors():
+    """Fewer than 3 points (4 with Phi_inf free), bad sizes, bad sigma, unknown model."""
+    with pytest.raises(ParameterError, match="at least 3 points"):
+        fit_eq12([4.0, 10.0], [0.2, 0.4])
+    with pytest.raises(ParameterError, match="at least 4 points"):
+        fit_eq12([4.0, 10.0, 50.0], [0.2, 0.4, 0.5], free_phi_inf=True)
+    with pytest.raises(ParameterError, match="positive"):
+        fit_eq12([0.0, 10.0, 50.0], [0.2, 0.4, 0.5])
+    with pytest.raises(ParameterError, match="positive"):
+        fit_eq12([-4.0, 10.0, 50.0], [0.2, 0.4, 0.5])
+    with pytest.raises(ParameterError, match="distinct sizes"):
+        fit_eq12([10.0, 10.0, 10.0], [0.2, 0.4, 0.5])
+    with pytest.raises(ParameterError, match="sigma"):
+        fit_eq12([4.0, 10.0, 50.0], [0.2, 0.4, 0.5], sigma=[0.01, 0.0, 0.01])
+    with pytest.raises(ParameterError, match="different lengths"):
+        fit_eq12([4.0, 10.0, 50.0], [0.2, 0.4])
+    with pytest.raises(ParameterError, match="positive"):
+        eq12([-1.0], 0.64, 1.0, 1.0)
+    with pytest.raises(ParameterError, match="unknown model"):
+        fit_results(RESULTS_SMALL, "hertz")
+    df = read_results(RESULTS_SMALL)
+    with pytest.raises(ParameterError, match="at least 3 points"):
+        fit_results(df[df["sample"] != "a"].iloc[:5], "jkr")   # 2 jkr rows left
+    with pytest.raises(ParameterError, match="does not exist"):
+        fit_results(DATA / "no_such.csv", "jkr")
+
+
+def test_fit_results_table():
+    """Rows of one model; weighted by phi_std (all > 0); relaxed_only drops the run that
+    hit the time limit (sample a, jkr+vdw)."""
+    f = fit_results(RESULTS_SMALL, "jkr+vdw")
+    assert f.n == 4 and f.weighted and f.label == "jkr+vdw"
+    assert f.C > 0 and f.alpha > 0 and f.r > 0.99
+    assert fit_results(RESULTS_SMALL, "jkr+vdw", relaxed_only=True).n == 3
+    assert not fit_results(RESULTS_SMALL, "jkr", use_sigma=False).weighted
+    df = pd.read_csv(RESULTS_SMALL)
+    df.loc[df["model"] == "none", "phi_std"] = np.nan   # e.g. n_sub = 1: no sigma
+    assert not fit_results(df, "none").weighted
+    d = fit_results(RESULTS_SMALL, "jkr").as_dict()
+    for key in ("phi_inf", "phi_inf_err", "C", "C_err", "alpha", "alpha_err", "r", "rms", "n"):
+        assert key in d
+    json.dumps(d)
+
+
+# ---------------------------------------------------------------------------
+# figures
+# ---------------------------------------------------------------------------
+def _check_pair(paths):
+    png, pdf = paths
+    assert png.suffix == ".png" and pdf.suffix == ".pdf"
+    assert png.stat().st_size > 10_000 and pdf.stat().st_size > 2_000
+    assert png.read_bytes()[:8] == PNG_MAGIC
+    assert pdf.read_bytes()[:5] == b"%PDF-"
+
+
+@pytest.fixture(scope="module")
+def figure_dir(tmp_path_factory):
+    """Figs. 1-3 made by the command line from the committed small data; the default run
+    folder of Fig. 2 is the jkr+vdw run of sample i named in the table (run_small)."""
+    out = tmp_path_factory.mktemp("figures")
+    assert figures.main(["--results", str(RESULTS_SMALL), "--out", str(out)]) == 0
+    return out
+
+
+def test_figures_main_makes_all_three(figure_dir):
+    for stem in figures.FIGURE_STEMS.values():
+        _check_pair((figure_dir / f"{stem}.png", figure_dir / f"{stem}.pdf"))
+
+
+def test_find_snapshots():
+    paths = figures.find_snapshots(RUN_SMALL)
+    assert [p.name for p in paths] == ["snap_000.dump", "snap_001.dump", "final.dump"]
+    assert figures.default_run_dir(RESULTS_SMALL) == RUN_SMALL
+    assert figures.find_snapshots(DATA / "no_such_run") == []
+
+
+def test_figure_deposition_with_times(tmp_path):
+    """With result.json (dt_s) the panels get times; colour by z works too; a folder with
+    no dumps is a ParameterError."""
+    run = tmp_path / "run"
+    shutil.copytree(RUN_SMALL, run)
+    (run / "result.json").write_text(json.dumps({"dt_s": 1.6e-8, "sample": "i",
+                                                 "model": "jkr+vdw", "n_particles": 30}))
+    _check_pair(figures.figure_deposition(run, tmp_path / "fig2", color_by="z"))
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ParameterError, match="at least two dumps"):
+        figures.figure_deposition(tmp_path / "empty", tmp_path / "x")
+
+
+def test_figure_phi_missing_models(tmp_path):
+    """Fig. 3 with only set III, with only set I (no set III fit), and experiment only."""
+    df = read_results(RESULTS_SMALL)
+    _check_pair(figures.figure_phi(df[df["model"] == "jkr+vdw"], tmp_path / "iii"))
+    _check_pair(figures.figure_phi(df[df["model"] == "none"], tmp_path / "i"))
+    _check_pair(figures.figure_phi(df[df["model"] == "jkr+vdw"].iloc[:2], tmp_path / "two"))
+    _check_pair(figures.figure_phi(None, tmp_path / "exp"))
+
+
+def test_figures_main_skips_fig2_without_snapshots(tmp_path, capsys):
+    """A results table whose runs are not next to it: Fig. 2 skipped with a message."""
+    table = tmp_path / "results.csv"
+    shutil.copy(RESULTS_SMALL, table)
+    out = tmp_path / "figs"
+    assert figures.main(["--results", str(table), "--out", str(out)]) == 0
+    assert "Fig. 2 skipped" in capsys.readouterr().err
+    assert not (out / "fig2_deposition.png").exists()
+    assert (out / "fig3_phi.png").stat().st_size > 0
+
+
+# ---------------------------------------------------------------------------
+# report
+# ---------------------------------------------------------------------------
+def test_report(figure_dir, tmp_path):
+    """Markdown + HTML: every sample, the fit parameters, settings and provenance, the
+    figures by relative paths that resolve, the paper-cost section only if its file
+    exists."""
+    cost = tmp_path / "paper_cost.json"
+    cost.write_text(json.dumps({"n_particles": 6172, "wall_per_run_h": 12.5,
+                                "estimate": {"total_core_h": 340.0}}))
+    out_md = tmp_path / "reports" / "study.md"
+    rc = report.main(["--results", str(RESULTS_SMALL), "--out", str(out_md),
+                      "--figures", str(figure_dir), "--paper-cost", str(cost)])
+    assert rc == 0
+    md = out_md.read_text(encoding="utf-8")
+    page = out_md.with_suffix(".html").read_text(encoding="utf-8")
+    for s in SAMPLES:
+        assert f"\n| {s} |" in md
+        assert f"<td>{s}</td>" in page
+    fe = fit_experiment()
+    fm = fit_results(RESULTS_SMALL, "jkr+vdw")
+    for f in (fe, fm):
+        assert f"{f.C:.3f} ± {f.C_err:.3f}" in md
+        assert f"{f.alpha:.3f} ± {f.alpha_err:.3f}" in md
+        assert f"{f.r:.4f}" in md
+    for word in ("set I (none)", "set II (jkr)", "set III (jkr+vdw)", "stiffness_scale",
+                 "box_factor", "bed_depth_factor", "dt (ns)", "time limit (ms)",
+                 "ec5bc2f", "LAMMPS 22 Jul 2025", "wall time, total",
+                 "a_jkrvdw_quick_s1", "Cost of the paper preset", "6172",
+                 "estimate.total_core_h"):
+        assert word in md, word
+    for stem in figures.FIGURE_STEMS.values():
+        src = next(part.split('"')[0] for part in page.split('<img src="')[1:]
+                   if stem in part.split('"')[0])
+        assert not Path(src).is_absolute()
+        assert (out_md.parent / src).resolve() == (figure_dir / f"{stem}.png").resolve()
+        assert f"]({src})" in md
+    # without the cost file and without figures: no cost section, a hint instead
+    md2, _ = report.write_report(RESULTS_SMALL, tmp_path / "r2" / "s.md",
+                                 figures_dir=tmp_path / "none", paper_cost=tmp_path / "x.json")
+    text = md2.read_text(encoding="utf-8")
+    assert "Cost of the paper preset" not in text
+    assert "python -m analysis.figures" in text
+
+
+# ---------------------------------------------------------------------------
+# powderpack fit
+# ---------------------------------------------------------------------------
+def _fit_cli(argv):
+    p = argparse.ArgumentParser(prog="powderpack")
+    fit_cmd.add_parser(p.add_subparsers(dest="command"))
+    args = p.parse_args(["fit"] + argv)
+    return args.func(args)
+
+
+def test_fit_command(capsys):
+    assert _fit_cli(["--experiment", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    fe = fit_experiment()
+    for key in ("phi_inf", "C", "alpha", "r", "phi_inf_err", "C_err", "alpha_err"):
+        assert out[key] == pytest.approx(getattr(fe, key))
+    assert _fit_cli([str(RESULTS_SMALL), "--model", "jkr+vdw", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["n"] == 4 and out["weighted"] and out["phi_inf_err"] == 0.0
+    assert _fit_cli([str(RESULTS_SMALL), "--model", "jkr", "--free-phi-inf"]) == 0
+    assert "Phi_inf = " in capsys.readouterr().out
+    for argv, msg in (([str(RESULTS_SMALL)], "--model"),
+                      ([], "--experiment"),
+                      (["--experiment", str(RESULTS_SMALL)], "not both"),
+                      ([str(DATA / "no_such.csv"), "--model", "jkr"], "does not exist")):
+        assert _fit_cli(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("powderpack fit: error:") and msg in err
+
+
+def test_analysis_never_imports_lammps():
+    code = ("import sys, analysis.fit, analysis.figures, analysis.report; "
+            "sys.exit(1 if any(m.split('.')[0] == 'lammps' for m in sys.modules) else 0)")
+    assert subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT).returncode == 0
