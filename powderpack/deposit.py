@@ -35,7 +35,8 @@ class Preset:
 
     box_factor: Lx = Ly = box_factor <d>;  bed_depth_factor: the solid volume is
     PHI_RCP * bed_depth_factor <d> Lx Ly, so the settled bed is deeper than
-    bed_depth_factor <d> at any Phi <= PHI_RCP;  stiffness_scale: Y used = scale * Y;
+    bed_depth_factor <d> at any Phi <= PHI_RCP;  stiffness_scale: Y used = scale * Y
+    (None: the automatic rule of `auto_stiffness_scale`);
     ke_relative: relaxed when the kinetic energy (translation + rotation) of all but the
     rattler_fraction most energetic particles is < ke_relative * N m_mean g <d>, at three
     consecutive checks after the fall time (rattlers: loose particles under an adhesive
@@ -47,7 +48,7 @@ class Preset:
     name: str
     box_factor: float
     bed_depth_factor: float
-    stiffness_scale: float
+    stiffness_scale: float | None
     phi0: float = 0.2
     ke_relative: float = 1e-6
     rattler_fraction: float = 0.01
@@ -60,7 +61,7 @@ PRESETS = {
     # STUDY.md protocol, Y = 63 GPa
     "paper": Preset("paper", box_factor=12.0, bed_depth_factor=30.0, stiffness_scale=1.0),
     # the embedded default of `make study`: see README "quick preset"
-    "quick": Preset("quick", box_factor=6.0, bed_depth_factor=10.0, stiffness_scale=1e-3),
+    "quick": Preset("quick", box_factor=6.0, bed_depth_factor=10.0, stiffness_scale=None),
 }
 
 
@@ -109,6 +110,25 @@ class RunConfig:
         if self.ke_relative is not None:
             changes["ke_relative"] = self.ke_relative
         return dataclasses.replace(p, **changes)
+
+
+MAX_SOFTENING = 1000.0          # quick preset: Y is never reduced by more than this
+MAX_OVERLAP_FRACTION = 0.01     # ... nor so far that the smallest pair's adhesive overlap > 1 % of d
+
+
+def auto_stiffness_scale(d_small_m: float, mat: Material) -> float:
+    """Quick-preset rule: the smallest Y/S (S from the 1-2-5 series, S <= MAX_SOFTENING) at
+    which two of the smallest particles, adhered at rest (jkr+vdw equilibrium), overlap by
+    at most MAX_OVERLAP_FRACTION of their diameter.  Softening raises the adhesive overlap
+    (roughly as S^(2/3)) and the energy released at capture; this bounds both.  The same S
+    is used for all three models of a sample, so they stay comparable."""
+    series = [s * 10.0 ** k for k in range(4) for s in (1.0, 2.0, 5.0)]
+    for softening in sorted((x for x in series if x <= MAX_SOFTENING), reverse=True):
+        trial = mat.replace(youngs_pa=mat.youngs_pa / softening)
+        xi = float(collision.equilibrium_overlap(d_small_m / 2, d_small_m / 2, "jkr+vdw", trial))
+        if xi <= MAX_OVERLAP_FRACTION * d_small_m:
+            return 1.0 / softening
+    return 1.0
 
 
 def code_version() -> str:
@@ -163,6 +183,9 @@ def prepare(cfg: RunConfig, log=print) -> Setup:
     positions, fill_height = placement.random_placement(diameters, lx, lx, phi0=preset.phi0, rng=rng)
 
     # reduced stiffness: Y -> s Y; gamma and A_H unchanged (see README, quick preset)
+    if preset.stiffness_scale is None:
+        preset = dataclasses.replace(
+            preset, stiffness_scale=auto_stiffness_scale(float(diameters.min()), cfg.material))
     mat = cfg.material.replace(youngs_pa=cfg.material.youngs_pa * preset.stiffness_scale)
     damping = float(collision.damping_time_from_restitution(
         cfg.restitution, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S,
@@ -181,8 +204,11 @@ def prepare(cfg: RunConfig, log=print) -> Setup:
     else:
         dt = dt_eq13
         if cfg.capture_check and cfg.model != "none":
+            # the capture from 20 nm needs the Hamaker pull: run it with jkr+vdw for both
+            # adhesive models, so sets II and III share one time step
             from powderpack.two_body import capture_time_step
-            dt_capture, _ = capture_time_step(d_small, d_small, mat, law, dt_start_s=dt_eq13)
+            capture_law = dataclasses.replace(law, model="jkr+vdw")
+            dt_capture, _ = capture_time_step(d_small, d_small, mat, capture_law, dt_start_s=dt_eq13)
             dt = min(dt, dt_capture)
     if dt > t_col / 20:
         raise ParameterError(f"time step dt={dt:.4g} s exceeds T_col/20 = {t_col / 20:.4g} s of the "
@@ -438,17 +464,18 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
             if time.time() - last_ck > 60.0 * checkpoint_minutes:
                 checkpoint()
                 last_ck = time.time()
-            if progress and (time.time() - tick > 2.0):
+            if time.time() - tick > (2.0 if progress else 60.0):
+                # a live line on a terminal; a line a minute in a batch row's log
                 tick = time.time()
                 wall = state_wall()
                 t_est = max(2.0 * s.fall_time_s, 1.2 * t)
                 rate = (time.time() - wall_start) / max(t - t_start, 1e-30)    # wall s per sim s
                 eta = rate * (t_est - t)
-                print(f"\r[{cfg.sample or 'file'} {cfg.model} {cfg.preset}] t = {t * 1e3:.3f} ms "
+                print(f"{chr(13) if progress else ''}[{cfg.sample or 'file'} {cfg.model} {cfg.preset}] t = {t * 1e3:.3f} ms "
                       f"(fall {s.fall_time_s * 1e3:.2f} ms, limit {time_limit * 1e3:.0f} ms)  "
                       f"KE = {ke:.3e} J, w/o {n_rattlers} rattlers {ke_bulk:.3e} J (target {ke_target:.1e})  "
                       f"wall {_fmt_time(wall)}  ETA ~{_fmt_time(eta)}   ",
-                      end="", file=sys.stderr, flush=True)
+                      end="" if progress else "\n", file=sys.stderr, flush=True)
     finally:
         for sig, h in old_handlers.items():
             signal.signal(sig, h)

@@ -1,0 +1,115 @@
+"""Extrapolated cost of the paper preset (Y = 63 GPa, box 12 <d>, bed 30 <d>) per sample.
+
+For each sample: the particle count of the real paper bed (sizes + placement exactly as
+`powderpack run --preset paper` builds them), its time step (Eq. 13 and, for the adhesive
+sets, the capture check), the free-fall time of the column, and so the number of steps to
+relaxation, taken as 3 fall times (what the quick runs needed: two fall times before the
+frozen-packing criterion can fire, plus its one-fall window).  The speed in
+particle-steps per second is measured, not assumed: a short LAMMPS run of a contact-rich
+settled bed (a finished quick run's final state, same plugin), and, for comparison, the
+speed of the paper bed itself during its first (free-fall) steps.  64-core node: the
+1-core time / (64 x parallel efficiency), efficiency taken as 0.8 (an assumption, stated).
+
+    python benchmarks/paper_cost.py [--results results/quick] [--out results/paper_cost.json]
+"""
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from powderpack import deposit
+from powderpack.engine import LAMMPS_VERSION, new_lammps
+from powderpack.lammps_input import neighbor_skin_m
+
+EFFICIENCY_64 = 0.8
+FALLS_TO_RELAX = 3.0
+
+
+def measured_bed_rate(results_dir: Path, steps: int = 3000):
+    """Particle-steps/s of pair_style powder (jkr+vdw) on the relaxed bed of a finished quick
+    run, restarted from its final dump with zero velocities."""
+    found = sorted(glob.glob(str(results_dir / "*jkrvdw*" / "result.json")))
+    if not found:
+        return None
+    run_dir = Path(found[0]).parent
+    res = json.loads(Path(found[0]).read_text())
+    cfg = deposit.RunConfig(sample=res["sample"], model="jkr+vdw", preset=res["preset"],
+                            seed=res["seed"], capture_check=False, dt_s=res["dt_s"])
+    s = deposit.prepare(cfg)
+    deposit.write_data_file(run_dir / "bench.data", s)
+    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
+    lmp = new_lammps()
+    lmp.commands_string(deposit._lammps_setup(s, f"read_data {run_dir / 'bench.data'}", skin))
+    lmp.command(f"read_dump {run_dir / 'final.dump'} 0 x y z box no replace yes")
+    lmp.command("velocity all set 0 0 0")
+    lmp.command("run 100")
+    t0 = time.time()
+    lmp.command(f"run {steps} pre no post no")
+    wall = time.time() - t0
+    n = int(lmp.get_natoms())
+    lmp.close()
+    os.remove(run_dir / "bench.data")
+    return {"bed": str(run_dir), "n_particles": n, "steps": steps, "wall_s": wall,
+            "particle_steps_per_s": n * steps / wall}
+
+
+def paper_bed(sample: str, model: str = "jkr+vdw", seed: int = 1, steps: int = 200):
+    cfg = deposit.RunConfig(sample=sample, model=model, preset="paper", seed=seed)
+    t0 = time.time()
+    s = deposit.prepare(cfg)
+    prep = time.time() - t0
+    n = len(s.diameters_m)
+    out = Path("/tmp") / f"paper_cost_{sample}"
+    out.mkdir(exist_ok=True)
+    deposit.write_data_file(out / "p.data", s)
+    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
+    lmp = new_lammps()
+    lmp.commands_string(deposit._lammps_setup(s, f"read_data {out / 'p.data'}", skin))
+    lmp.command("run 10")
+    t0 = time.time()
+    lmp.command(f"run {steps} pre no post no")
+    wall = time.time() - t0
+    lmp.close()
+    steps_relax = FALLS_TO_RELAX * s.fall_time_s / s.dt_s
+    return {"sample": sample, "n_particles": n, "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s,
+            "dt_capture_s": s.dt_capture_s, "fall_time_s": s.fall_time_s,
+            "steps_to_relax_est": steps_relax, "particle_steps_est": n * steps_relax,
+            "free_fall_particle_steps_per_s": n * steps / wall, "prepare_wall_s": prep}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser()
+    p.add_argument("--results", default="results/quick")
+    p.add_argument("--out", default="results/paper_cost.json")
+    p.add_argument("--samples", default="abcdefghi")
+    args = p.parse_args(argv)
+    bed = measured_bed_rate(Path(args.results))
+    rate = bed["particle_steps_per_s"] if bed else None
+    rows = []
+    for smp in args.samples:
+        r = paper_bed(smp)
+        use = rate if rate else r["free_fall_particle_steps_per_s"]
+        r["hours_1_core"] = r["particle_steps_est"] / use / 3600
+        r["hours_64_cores"] = r["hours_1_core"] / (64 * EFFICIENCY_64)
+        rows.append(r)
+        print(f"{smp}: N = {r['n_particles']}, dt = {r['dt_s']:.3g} s, fall = {r['fall_time_s'] * 1e3:.1f} ms, "
+              f"{r['particle_steps_est']:.2e} particle-steps -> {r['hours_1_core']:.0f} h on 1 core, "
+              f"{r['hours_64_cores']:.1f} h on 64 cores", flush=True)
+    out = {"command": "python benchmarks/paper_cost.py " + " ".join(argv or []),
+           "engine_version": f"LAMMPS {LAMMPS_VERSION}", "code_version": deposit.code_version(),
+           "contact_rich_bed": bed, "efficiency_64_cores_assumed": EFFICIENCY_64,
+           "falls_to_relax_assumed": FALLS_TO_RELAX, "samples": rows,
+           "written": time.strftime("%Y-%m-%d %H:%M:%S")}
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(out, indent=1))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
