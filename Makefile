@@ -51,3 +51,11 @@ capture-check: $(PLUGIN)
 
 clean:
 	rm -rf build
+
+# speed of our law against LAMMPS's native granular styles (prints ratios, writes benchmarks/results.csv)
+bench: $(PLUGIN)
+	$(PY) benchmarks/bench.py
+
+# extrapolated cost of the paper preset (needs a finished quick jkr+vdw run for the bed speed)
+paper-cost: $(PLUGIN)
+	$(PY) benchmarks/paper_cost.py --results $(OUT) --out results/paper_cost.json

@@ -328,7 +328,7 @@ def _write_json_atomic(path: Path, data: dict):
     os.replace(tmp, path)
 
 
-def _check_state(lmp, steps: int, n: int, ke: float, ke_runaway: float, lz: float):
+def _check_state(lmp, steps: int, n: int, ke: float, ke_runaway: float):
     """Numerical guards: NaN, runaway kinetic energy, particles lost or outside the box."""
     natoms = int(lmp.get_natoms())
     if natoms != n:
@@ -361,7 +361,6 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     out_dir = Path(out_dir)
     if (out_dir / "result.json").exists():
         raise ParameterError(f"{out_dir / 'result.json'} exists: not overwriting a finished run")
-    wall0 = time.time()
     state = {"steps": 0, "below": 0, "snap_k": 0, "next_snap": 0.0, "wall_before_s": 0.0,
              "phi_history": []}
     if resume:
@@ -402,16 +401,16 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     def checkpoint():
         lmp.command(f"write_restart {out_dir / 'checkpoint.restart.tmp'}")
         os.replace(out_dir / "checkpoint.restart.tmp", out_dir / "checkpoint.restart")
-        state["wall_before_s"] = state_wall()
         _write_json_atomic(out_dir / "checkpoint.json", {
             "config": _config_to_json(cfg), "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s,
-            "dt_capture_s": s.dt_capture_s, "state": dict(state),
+            "dt_capture_s": s.dt_capture_s, "state": dict(state, wall_before_s=state_wall()),
             "written": time.strftime("%Y-%m-%d %H:%M:%S"), "code_version": code_version()})
 
-    wall_start = time.time()
+    wall_start, wall_base = time.time(), float(state["wall_before_s"])
 
     def state_wall():
-        return state["wall_before_s"] + (time.time() - wall_start)
+        """wall time of this run over all its sessions (s)"""
+        return wall_base + (time.time() - wall_start)
 
     stop = {"signal": None}
 
@@ -440,7 +439,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
             state["steps"] = steps
             t = steps * s.dt_s
             ke = float(lmp.extract_variable("ekin"))
-            _check_state(lmp, steps, n, ke, ke_runaway, 0.0)
+            _check_state(lmp, steps, n, ke, ke_runaway)
             ke_bulk = _bulk_kinetic_energy(lmp, n_rattlers)
             if t > s.fall_time_s and ke_bulk < ke_target:
                 state["below"] += 1

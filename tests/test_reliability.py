@@ -23,13 +23,15 @@ def _run(args, **kw):
 
 
 def test_sigterm_checkpoint_and_resume(tmp_path):
-    """A small deposition stopped by SIGTERM part-way writes a checkpoint and exits 3;
-    `run --resume` continues it to relaxation with the same particles, and Phi is within
-    0.005 of the uninterrupted run with the same seed."""
+    """A small deposition stopped by SIGTERM halfway (about 1.5 of its ~3 fall times) writes
+    a checkpoint and exits 3; `run --resume` continues it to relaxation with the same
+    particles, and Phi is within 0.005 of the uninterrupted run with the same seed.
+    (Not bit-identical: LAMMPS restarts velocity-dependent forces from full-step
+    velocities, and a bed still in free fall would amplify that chaotically.)"""
     ref = _run([*SMALL, "--out", str(tmp_path / "ref")])
     cut = _run([*SMALL, "--out", str(tmp_path / "cut")])
-    # stop once the deposition is under way (its fourth snapshot, about half a fall time)
-    snap = tmp_path / "cut" / "snapshots" / "snap_003.dump"
+    # stop halfway: the ninth snapshot is written at 16/11 fall times
+    snap = tmp_path / "cut" / "snapshots" / "snap_008.dump"
     for _ in range(6000):
         if snap.exists() or cut.poll() is not None:
             break

@@ -1,0 +1,207 @@
+"""`make bench`: particle-steps per second of our pair style against LAMMPS's native
+granular styles, on the same settled bed, same dt, same neighbour settings.
+
+1. A bed is built by a real deposition (model none, relaxed by the kinetic-energy
+   criterion) of monodisperse 4 um spheres and of sample a's PSD, at Y/10^4 so that the
+   bed is ready in a minute or two; every style is then timed on that bed at that
+   stiffness and time step (the ratio, not the absolute speed, is the point).
+2. Styles, run one after the other in one process, several rounds, median taken:
+   ours none / jkr / jkr+vdw with fix powder/floor; native `granular hertz/material +
+   mindlin + viscoelastic` and native `granular jkr + mindlin + viscoelastic`, both with
+   fix wall/gran.  Ratios ours/native: none vs hertz, jkr+vdw vs jkr.
+3. Scaling: the bed replicated to ~1k ... 64k particles (ours, jkr+vdw): cost per
+   particle-step.  MPI: the same on 1 and 2 ranks (separate processes).
+
+Writes benchmarks/results.csv (one row per measurement) with the machine description.
+    python benchmarks/bench.py [--quick]
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from analysis.material import REPO_ROOT
+from powderpack import deposit
+from powderpack.engine import LAMMPS_VERSION, new_lammps
+from powderpack.lammps_input import LawSettings, neighbor_skin_m, pair_style_command
+
+BENCH = REPO_ROOT / "benchmarks"
+WORK = Path(os.environ.get("POWDERPACK_BENCH_DIR", "/tmp/powderpack_bench"))
+STIFFNESS = 1e-4
+
+
+def build_bed(kind: str) -> Path:
+    """Relaxed bed (model none) -> WORK/<kind>/final.dump; cached."""
+    out = WORK / kind
+    if (out / "result.json").exists():
+        return out
+    if kind == "mono4":
+        table = WORK / "mono4_psd.csv"
+        WORK.mkdir(parents=True, exist_ok=True)
+        table.write_text("d_um,Q3\n3.999,0\n4.001,1\n")
+        cfg = deposit.RunConfig(sample=None, psd_file=str(table), model="none", preset="quick",
+                                stiffness_scale=STIFFNESS, box_factor=8, bed_depth_factor=8)
+    else:
+        cfg = deposit.RunConfig(sample="a", model="none", preset="quick", stiffness_scale=STIFFNESS,
+                                box_factor=5, bed_depth_factor=6)
+    if out.exists():
+        import shutil
+        shutil.rmtree(out)
+    deposit.run(cfg, out, progress=True)
+    return out
+
+
+STYLES = ("ours none", "ours jkr", "ours jkr+vdw", "native hertz", "native jkr")
+
+
+def _style_commands(style: str, res: dict) -> str:
+    from analysis.material import GLASS
+
+    mat = GLASS.replace(youngs_pa=res["youngs_pa"])
+    E, nu, mu, gamma = mat.youngs_pa, mat.poisson, mat.friction, mat.surface_energy_j_m2
+    if style.startswith("ours"):
+        model = style.split()[1]
+        law = LawSettings(model=model, damping_time_s=res["damping_time_s"])
+        return f"""{pair_style_command(mat, law)}
+pair_coeff * *
+fix floor all powder/floor zplane 0.0
+"""
+    normal = f"hertz/material {E:.17g} 0.5 {nu}" if style == "native hertz" else f"jkr {E:.17g} 0.5 {nu} {gamma}"
+    model = f"{normal} tangential mindlin NULL 1.0 {mu} damping viscoelastic"
+    return f"""pair_style granular
+pair_coeff * * {model}
+fix floor all wall/gran granular {model} zplane 0.0 NULL
+"""
+
+
+def setup_bed(lmp, bed: Path, res: dict, style: str, replicate=(1, 1)):
+    from analysis.material import GLASS
+
+    mat = GLASS.replace(youngs_pa=res["youngs_pa"])
+    # one neighbour setting for all: the skin our jkr+vdw needs
+    skin = neighbor_skin_m(mat, LawSettings(model="jkr+vdw"), res["d_small_um"] * 1e-6)
+    lmp.commands_string(f"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p f
+comm_modify vel yes
+read_data {bed / 'particles.data'}
+{_style_commands(style, res)}
+neighbor {skin:.17g} bin
+neigh_modify every 1 delay 0 check yes
+fix gravity all gravity 9.81 vector 0 0 -1
+fix integrate all nve/sphere
+timestep {res['dt_s']:.17g}
+""")
+    lmp.command(f"read_dump {bed / 'final.dump'} 0 x y z vx vy vz box no replace yes")
+    if replicate != (1, 1):
+        lmp.command(f"replicate {replicate[0]} {replicate[1]} 1")
+
+
+def time_style(bed: Path, res: dict, style: str, steps: int, replicate=(1, 1)) -> tuple[float, int]:
+    lmp = new_lammps()
+    setup_bed(lmp, bed, res, style, replicate)
+    lmp.command("run 50")
+    t0 = time.perf_counter()
+    lmp.command(f"run {steps} pre no post no")
+    wall = time.perf_counter() - t0
+    n = int(lmp.get_natoms())
+    lmp.close()
+    return n * steps / wall, n
+
+
+def machine() -> str:
+    cpu = "?"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{platform.node()} {cpu} x{os.cpu_count()} {platform.system()} {platform.release()}"
+
+
+def mpi_rate(bed: Path, res: dict, nprocs: int, steps: int, replicate) -> float:
+    code = (f"import json,sys; sys.path.insert(0, {str(REPO_ROOT)!r}); from benchmarks.bench import *; "
+            f"r = json.loads({json.dumps(json.dumps(res))}); "
+            f"rate, n = time_style(Path({str(bed)!r}), r, 'ours jkr+vdw', {steps}, {tuple(replicate)!r}); "
+            f"print('RATE', rate, n)")
+    cmd = [sys.executable, "-c", code]
+    if nprocs > 1:
+        cmd = [os.path.join(sys.prefix, "bin", "mpiexec"), "-n", str(nprocs)] + cmd
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=3600, cwd=REPO_ROOT)
+    for line in out.stdout.splitlines():
+        if line.startswith("RATE"):
+            return float(line.split()[1])
+    raise RuntimeError(out.stdout + out.stderr)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser()
+    p.add_argument("--quick", action="store_true", help="fewer steps and rounds")
+    p.add_argument("--out", default=str(BENCH / "results.csv"))
+    args = p.parse_args(argv)
+    steps, rounds = (300, 3) if args.quick else (1000, 5)
+    rows = []
+    stamp = time.strftime("%Y-%m-%d %H:%M:%S")
+    common = {"machine": machine(), "engine": f"LAMMPS {LAMMPS_VERSION}", "code_version": deposit.code_version(),
+              "date": stamp}
+    for kind in ("mono4", "sample_a"):
+        bed = build_bed(kind)
+        res = json.loads((bed / "result.json").read_text())
+        rates = {s: [] for s in STYLES}
+        for _ in range(rounds):    # interleaved: every style once per round
+            for s in STYLES:
+                rate, n = time_style(bed, res, s, steps)
+                rates[s].append(rate)
+        med = {s: statistics.median(v) for s, v in rates.items()}
+        for s in STYLES:
+            rows.append({**common, "bed": kind, "measure": "particle_steps_per_s", "style": s,
+                         "n_particles": n, "value": med[s], "repeats": rounds, "steps": steps})
+        for ours, native in (("ours none", "native hertz"), ("ours jkr+vdw", "native jkr"),
+                             ("ours jkr", "native jkr")):
+            ratio = med[ours] / med[native]
+            rows.append({**common, "bed": kind, "measure": "ratio", "style": f"{ours} / {native}",
+                         "n_particles": n, "value": ratio, "repeats": rounds, "steps": steps})
+            print(f"{kind}: {ours} / {native} = {ratio:.3f} ({med[ours]:.3e} vs {med[native]:.3e} "
+                  f"particle-steps/s, N = {n})", flush=True)
+    # scaling with N (monodisperse bed replicated), ours jkr+vdw
+    bed = WORK / "mono4"
+    res = json.loads((bed / "result.json").read_text())
+    base = res["n_particles"]
+    for target in (1000, 4000, 16000, 64000):
+        k = max(1, int(round((target / base) ** 0.5)))
+        rate, n = time_style(bed, res, "ours jkr+vdw", max(20, steps * 1000 // max(target, 1000)), (k, k))
+        rows.append({**common, "bed": "mono4", "measure": "seconds_per_particle_step", "style": "ours jkr+vdw",
+                     "n_particles": n, "value": 1.0 / rate, "repeats": 1, "steps": steps})
+        print(f"scaling: N = {n}: {1e6 / rate:.3f} us per particle-step", flush=True)
+    k = max(1, int(round((64000 / base) ** 0.5)))
+    one = mpi_rate(bed, res, 1, max(20, steps // 20), (k, k))
+    two = mpi_rate(bed, res, 2, max(20, steps // 20), (k, k))
+    rows.append({**common, "bed": "mono4", "measure": "mpi_speedup_2_ranks", "style": "ours jkr+vdw",
+                 "n_particles": base * k * k, "value": two / one, "repeats": 1, "steps": steps // 20})
+    print(f"MPI: 2 ranks / 1 rank = {two / one:.2f} on {base * k * k} particles", flush=True)
+    out = Path(args.out)
+    tmp = out.with_name(out.name + ".tmp")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(tmp, out)
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
