@@ -59,3 +59,8 @@ bench: $(PLUGIN)
 # extrapolated cost of the paper preset (needs a finished quick jkr+vdw run for the bed speed)
 paper-cost: $(PLUGIN)
 	$(PY) benchmarks/paper_cost.py --results $(OUT) --out results/paper_cost.json
+
+# stiffness/box convergence of the quick preset (long: hours; resumable)
+convergence: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/convergence.csv --jobs $(JOBS) --out results/convergence
+	$(VENV)/bin/powderpack table results/convergence/results.csv

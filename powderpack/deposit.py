@@ -83,6 +83,7 @@ class RunConfig:
     ke_relative: float | None = None
     dt_s: float | None = None
     capture_check: bool = True
+    force_dt: bool = False      # accept a time step above T_col/20 (numerically unsafe)
     snapshots: int = 12
     material: Material = GLASS
 
@@ -210,9 +211,9 @@ def prepare(cfg: RunConfig, log=print) -> Setup:
             capture_law = dataclasses.replace(law, model="jkr+vdw")
             dt_capture, _ = capture_time_step(d_small, d_small, mat, capture_law, dt_start_s=dt_eq13)
             dt = min(dt, dt_capture)
-    if dt > t_col / 20:
+    if dt > t_col / 20 and not cfg.force_dt:
         raise ParameterError(f"time step dt={dt:.4g} s exceeds T_col/20 = {t_col / 20:.4g} s of the "
-                             f"smallest pair (d = {d_small / UM:.3g} um)")
+                             f"smallest pair (d = {d_small / UM:.3g} um); --force-dt to run anyway")
     fall_time = math.sqrt(2 * fill_height / mat.gravity_m_s2)
     return Setup(cfg, preset, dist, mat, law, mean_d, lx, diameters, positions, fill_height,
                  dt_eq13, dt_capture, dt, fall_time)

@@ -35,8 +35,15 @@ def test_setup_protocol():
     assert (s.positions_m[:, 2] - s.diameters_m / 2 >= 0).all()
     again = deposit.prepare(_small(capture_check=False))
     np.testing.assert_array_equal(again.positions_m, s.positions_m)
-    # the reduced stiffness is what sets the Eq. 13 step
-    assert s.material.youngs_pa == pytest.approx(63e9 * 1e-3)
+    # quick softens Y by the automatic rule: the smallest pair's adhesive overlap at
+    # rest stays <= 1 % of its diameter, and one softening step more would break that
+    from analysis import collision
+    d = float(s.diameters_m.min())
+    assert s.material.youngs_pa == pytest.approx(63e9 * deposit.auto_stiffness_scale(d, s.config.material))
+    xi = float(collision.equilibrium_overlap(d / 2, d / 2, "jkr+vdw", s.material))
+    assert xi <= 0.01 * d
+    softer = s.material.replace(youngs_pa=s.material.youngs_pa / 2.5)    # S = 200 -> 500
+    assert float(collision.equilibrium_overlap(d / 2, d / 2, "jkr+vdw", softer)) > 0.01 * d
 
 
 def test_small_deposition_relaxes(tmp_path):
@@ -65,6 +72,16 @@ def test_small_deposition_relaxes(tmp_path):
         deposit.run(_small(stiffness_scale=1e-4), tmp_path / "run", progress=False)
 
 
+def test_time_step_guard():
+    """A step above T_col/20 of the smallest pair is refused unless forced."""
+    s = deposit.prepare(_small(capture_check=False, model="none"))
+    with pytest.raises(ParameterError, match="T_col/20"):
+        deposit.prepare(_small(capture_check=False, model="none", dt_s=3 * s.dt_eq13_s))
+    forced = deposit.prepare(_small(capture_check=False, model="none", dt_s=3 * s.dt_eq13_s,
+                                    force_dt=True))
+    assert forced.dt_s == pytest.approx(3 * s.dt_eq13_s)
+
+
 def test_batch_table_validation(tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("sample,model,colour\na,none,red\n")
@@ -85,26 +102,31 @@ def test_batch_table_validation(tmp_path):
 
 def test_batch_skips_finished_rows(tmp_path):
     """A rerun of a batch does not redo rows whose result.json exists (and does not touch
-    them); results.csv collects every finished row."""
+    them); results.csv collects every finished row; a failing row is recorded with its
+    error in failed.csv, the other rows still run, and the exit status is 1."""
     table = tmp_path / "t.csv"
-    table.write_text("name,sample,model,box_factor,bed_depth_factor,time_limit_s\n"
-                     "done,i,none,3,5,1e-3\nnew,i,none,3,5,1e-3\n")
+    table.write_text("name,sample,psd_file,model,box_factor,bed_depth_factor,time_limit_s\n"
+                     "done,i,,none,3,5,1e-3\nnew,i,,none,3,5,1e-3\n")
     out = tmp_path / "out"
     (out / "done").mkdir(parents=True)
     fake = {"sample": "i", "model": "none", "phi_mean": 0.5, "phi_std": 0.01, "relaxed": True}
     (out / "done" / "result.json").write_text(json.dumps(fake))
     before = (out / "done" / "result.json").stat().st_mtime_ns
+    with open(table, "a") as fh:
+        fh.write(f"broken,,{tmp_path / 'missing_psd.csv'},none,3,5,1e-3\n")
     res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(table), "--jobs", "2",
                           "--out", str(out)], capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stdout + res.stderr
-    assert "1 already finished, 1 to run" in res.stdout
+    assert res.returncode == 1, res.stdout + res.stderr
+    import pandas as pd
+    failed = pd.read_csv(out / "failed.csv")
+    assert list(failed["name"]) == ["broken"] and "missing_psd.csv" in failed["error"][0]
+    assert "1 already finished, 2 to run" in res.stdout
     assert (out / "done" / "result.json").stat().st_mtime_ns == before
     assert not (out / "done" / "run.log").exists()
     assert (out / "new" / "result.json").exists()
-    import pandas as pd
     table_out = pd.read_csv(out / "results.csv")
     assert sorted(table_out["name"]) == ["done", "new"]
-    # and a second rerun runs nothing
+    # and a rerun runs only the broken row again
     res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(table), "--out", str(out)],
                          capture_output=True, text=True, timeout=120)
-    assert "2 already finished, 0 to run" in res.stdout
+    assert "2 already finished, 1 to run" in res.stdout

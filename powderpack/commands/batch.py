@@ -188,9 +188,11 @@ def run(args) -> int:
             finished = state["done"] + len(state["failed"])
             elapsed = time.time() - t0
             eta = elapsed / finished * (len(todo) - finished) if finished else math.inf
+            outcome = ("ok" if proc.returncode == 0 else
+                       "interrupted (checkpoint kept)" if row["name"] in state.get("interrupted", []) else "FAILED")
             print(f"[{done_before + state['done']}/{len(rows)} done, {len(state['failed'])} failed, "
                   f"{state['running']} running] {row['name']}: "
-                  f"{'ok' if proc.returncode == 0 else 'FAILED'}  elapsed {elapsed / 60:.1f} min  "
+                  f"{outcome}  elapsed {elapsed / 60:.1f} min  "
                   f"ETA {eta / 60:.1f} min", flush=True)
             write_csv_atomic(out / "results.csv", collect(out, rows))
 

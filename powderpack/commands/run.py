@@ -39,6 +39,8 @@ def add_run_options(p, required_sample=False):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--tension-damping", choices=TENSION_DAMPING, default="allow")
     p.add_argument("--friction-normal", choices=FRICTION_NORMAL, default="ve")
+    p.add_argument("--force-dt", action="store_true",
+                   help="accept a --dt-s above T_col/20 of the smallest pair (unsafe)")
     for name in ("stiffness-scale", "box-factor", "bed-depth-factor", "restitution", "d-cut-um",
                  "time-limit-s", "ke-relative", "dt-s"):
         p.add_argument(f"--{name}", type=float, default=None, help=RUN_OPTIONS[name][1])
@@ -57,7 +59,7 @@ def config_from_args(args):
         restitution=collision.DEFAULT_RESTITUTION if args.restitution is None else args.restitution,
         tension_damping=args.tension_damping, friction_normal=args.friction_normal,
         d_cut_um=args.d_cut_um, time_limit_s=args.time_limit_s, ke_relative=args.ke_relative,
-        dt_s=args.dt_s)
+        dt_s=args.dt_s, force_dt=bool(getattr(args, "force_dt", False)))
 
 
 def add_parser(sub):

@@ -37,6 +37,16 @@ def format_table(results_csv: Path) -> str:
                 cells.append(f"{'-':>17}")
         lines.append(f"{s:>6} {row['mean_d_um']:7.2f} {row['phi_exp']:6.2f} " + " ".join(f"{c:>17}" for c in cells))
     lines.append("Phi = mean +- std over the 4 sub-boxes (Eq. 11); * = time limit hit before relaxation")
+    if "sample" in res and res.duplicated(["sample", "model"]).any():
+        # several runs per sample and model (a convergence study): list them all
+        lines.append("")
+        lines.append(f"{'name':>24} {'sample':>6} {'model':>8} {'Y scale':>8} {'box':>5} {'N':>6} "
+                     f"{'Phi':>7} {'std':>6} {'exact':>7} {'relaxed_by':>15}")
+        for _, r in res.sort_values(["sample", "model", "stiffness_scale", "box_factor"]).iterrows():
+            lines.append(f"{str(r.get('name', '')):>24} {r['sample']:>6} {r['model']:>8} "
+                         f"{r['stiffness_scale']:8.3g} {r['box_factor']:5.1f} {int(r['n_particles']):6d} "
+                         f"{r['phi_mean']:7.4f} {r['phi_std']:6.3f} {r['phi_exact_mean']:7.4f} "
+                         f"{str(r.get('relaxed_by', '')):>15}")
     return "\n".join(lines)
 
 
