@@ -53,7 +53,7 @@ def build_bed(kind: str) -> Path:
                                 stiffness_scale=STIFFNESS, box_factor=8, bed_depth_factor=8)
     else:
         cfg = deposit.RunConfig(sample="a", model="none", preset="quick", stiffness_scale=STIFFNESS,
-                                box_factor=5, bed_depth_factor=6)
+                                box_factor=4, bed_depth_factor=4)
     if out.exists():
         import shutil
         shutil.rmtree(out)
@@ -97,6 +97,11 @@ atom_modify map array
 boundary p p f
 comm_modify vel yes
 read_data {bed / 'particles.data'}
+""")
+    lmp.command(f"read_dump {bed / 'final.dump'} {res['steps']} x y z vx vy vz box no replace yes")
+    if replicate != (1, 1):    # before any fix that stores per-atom state
+        lmp.command(f"replicate {replicate[0]} {replicate[1]} 1")
+    lmp.commands_string(f"""
 {_style_commands(style, res)}
 neighbor {skin:.17g} bin
 neigh_modify every 1 delay 0 check yes
@@ -104,9 +109,6 @@ fix gravity all gravity 9.81 vector 0 0 -1
 fix integrate all nve/sphere
 timestep {res['dt_s']:.17g}
 """)
-    lmp.command(f"read_dump {bed / 'final.dump'} 0 x y z vx vy vz box no replace yes")
-    if replicate != (1, 1):
-        lmp.command(f"replicate {replicate[0]} {replicate[1]} 1")
 
 
 def time_style(bed: Path, res: dict, style: str, steps: int, replicate=(1, 1)) -> tuple[float, int]:
@@ -177,6 +179,7 @@ def main(argv=None):
                          "n_particles": n, "value": ratio, "repeats": rounds, "steps": steps})
             print(f"{kind}: {ours} / {native} = {ratio:.3f} ({med[ours]:.3e} vs {med[native]:.3e} "
                   f"particle-steps/s, N = {n})", flush=True)
+    write_rows(args.out, rows)
     # scaling with N (monodisperse bed replicated), ours jkr+vdw
     bed = WORK / "mono4"
     res = json.loads((bed / "result.json").read_text())
@@ -187,20 +190,25 @@ def main(argv=None):
         rows.append({**common, "bed": "mono4", "measure": "seconds_per_particle_step", "style": "ours jkr+vdw",
                      "n_particles": n, "value": 1.0 / rate, "repeats": 1, "steps": steps})
         print(f"scaling: N = {n}: {1e6 / rate:.3f} us per particle-step", flush=True)
+    write_rows(args.out, rows)
     k = max(1, int(round((64000 / base) ** 0.5)))
     one = mpi_rate(bed, res, 1, max(20, steps // 20), (k, k))
     two = mpi_rate(bed, res, 2, max(20, steps // 20), (k, k))
     rows.append({**common, "bed": "mono4", "measure": "mpi_speedup_2_ranks", "style": "ours jkr+vdw",
                  "n_particles": base * k * k, "value": two / one, "repeats": 1, "steps": steps // 20})
     print(f"MPI: 2 ranks / 1 rank = {two / one:.2f} on {base * k * k} particles", flush=True)
-    out = Path(args.out)
+    write_rows(args.out, rows)
+    print(f"wrote {args.out}")
+
+
+def write_rows(path, rows):
+    out = Path(path)
     tmp = out.with_name(out.name + ".tmp")
     with open(tmp, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
     os.replace(tmp, out)
-    print(f"wrote {out}")
 
 
 if __name__ == "__main__":

@@ -46,7 +46,7 @@ def measured_bed_rate(results_dir: Path, steps: int = 3000):
     skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
     lmp = new_lammps()
     lmp.commands_string(deposit._lammps_setup(s, f"read_data {run_dir / 'bench.data'}", skin))
-    lmp.command(f"read_dump {run_dir / 'final.dump'} 0 x y z box no replace yes")
+    lmp.command(f"read_dump {run_dir / 'final.dump'} {res['steps']} x y z box no replace yes")
     lmp.command("velocity all set 0 0 0")
     lmp.command("run 100")
     t0 = time.time()
