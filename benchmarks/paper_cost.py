@@ -15,6 +15,7 @@ speed of the paper bed itself during its first (free-fall) steps.  64-core node:
 from __future__ import annotations
 
 import argparse
+import sys
 import glob
 import json
 import os
@@ -101,7 +102,7 @@ def main(argv=None):
         print(f"{smp}: N = {r['n_particles']}, dt = {r['dt_s']:.3g} s, fall = {r['fall_time_s'] * 1e3:.1f} ms, "
               f"{r['particle_steps_est']:.2e} particle-steps -> {r['hours_1_core']:.0f} h on 1 core, "
               f"{r['hours_64_cores']:.1f} h on 64 cores", flush=True)
-    out = {"command": "python benchmarks/paper_cost.py " + " ".join(argv or []),
+    out = {"command": "python benchmarks/paper_cost.py " + " ".join(sys.argv[1:] if argv is None else argv),
            "engine_version": f"LAMMPS {LAMMPS_VERSION}", "code_version": deposit.code_version(),
            "contact_rich_bed": bed, "efficiency_64_cores_assumed": EFFICIENCY_64,
            "falls_to_relax_assumed": FALLS_TO_RELAX, "samples": rows,

@@ -50,6 +50,10 @@ def interaction_range_m(mat: Material, law: LawSettings) -> float:
 
 
 def neighbor_skin_m(mat: Material, law: LawSettings, d_small_m: float) -> float:
-    """Neighbour skin: the interaction range plus a travel margin of 10 % of the smallest
-    diameter (the plugin rebuilds the list before any atom uses up half the margin)."""
-    return interaction_range_m(mat, law) + 0.1 * d_small_m
+    """Neighbour skin: the interaction range plus a travel margin (the plugin rebuilds the
+    list as soon as an atom has used up half the margin).  The margin is 10 % of the
+    smallest diameter, but never less than the range itself: with D_max = 1 um and 1 um
+    fines a 0.1 um margin made jkr+vdw rebuild its list almost every step (measured:
+    249 builds in 300 steps, 74 % of the time in Neigh)."""
+    rng = interaction_range_m(mat, law)
+    return rng + max(0.1 * d_small_m, rng)
