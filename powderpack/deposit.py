@@ -281,6 +281,15 @@ def _packing_frozen(history: list, preset: Preset) -> bool:
                 and last[-1, 4] <= 1.5 * last[0, 4])
 
 
+def mpi_rank() -> int:
+    """This process's rank under mpiexec (MPICH/Hydra or Open MPI), 0 when serial.  Every
+    rank runs the same Python driver (LAMMPS is collective); only rank 0 writes files."""
+    for var in ("PMI_RANK", "OMPI_COMM_WORLD_RANK"):
+        if var in os.environ:
+            return int(os.environ[var])
+    return 0
+
+
 class Interrupted(Exception):
     """SIGINT/SIGTERM arrived; a checkpoint was written."""
 
@@ -380,8 +389,15 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         s.dt_capture_s = saved.get("dt_capture_s")
         s.dt_eq13_s = saved.get("dt_eq13_s", s.dt_eq13_s)
     n = len(s.diameters_m)
-    if not resume:
+    root = mpi_rank() == 0
+    if not resume and root:
         write_data_file(out_dir / "particles.data", s)
+    if not resume and not root:    # wait for rank 0's data file
+        for _ in range(6000):
+            if (out_dir / "particles.data").exists():
+                break
+            time.sleep(0.05)
+        time.sleep(0.5)
     (out_dir / "snapshots").mkdir(exist_ok=True)
 
     mat, law, preset = s.material, s.law, s.preset
@@ -400,7 +416,9 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         lmp.command(f"reset_timestep {state['steps']}")
 
     def checkpoint():
-        lmp.command(f"write_restart {out_dir / 'checkpoint.restart.tmp'}")
+        lmp.command(f"write_restart {out_dir / 'checkpoint.restart.tmp'}")    # collective
+        if not root:
+            return
         os.replace(out_dir / "checkpoint.restart.tmp", out_dir / "checkpoint.restart")
         _write_json_atomic(out_dir / "checkpoint.json", {
             "config": _config_to_json(cfg), "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s,
@@ -425,6 +443,9 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     relaxed, relaxed_by, ke, ke_bulk = False, None, 0.0, 0.0
     first = True
     tick = last_ck = time.time()
+    nranks = int(lmp.extract_setting("world_size"))
+    request = out_dir / ".checkpoint_request.json"
+    n_chunk, due, stop_now = 0, None, False
     steps = state["steps"]
     t = t_start = steps * s.dt_s
     try:
@@ -457,14 +478,27 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
                 if t > 2.0 * s.fall_time_s and _packing_frozen(state["phi_history"], preset):
                     relaxed, relaxed_by = True, "frozen packing"
                     break
-            if stop["signal"] is not None:
+            # rank 0 decides when to checkpoint; under MPI it announces the chunk through a
+            # file, a few chunks ahead, so that every rank calls write_restart together
+            n_chunk += 1
+            if root and due is None and (stop["signal"] is not None
+                                         or time.time() - last_ck > 60.0 * checkpoint_minutes):
+                due = n_chunk + (0 if nranks == 1 else 5)
+                if nranks > 1:
+                    _write_json_atomic(request, {"chunk": due, "stop": stop["signal"] is not None})
+            if not root and request.exists():
+                ask = json.loads(request.read_text())
+                due, stop_now = ask["chunk"], ask["stop"]
+            if due is not None and n_chunk >= due:
+                stopping = stop["signal"] is not None if root else stop_now
                 checkpoint()
-                raise Interrupted(f"signal {stop['signal']} at step {steps}: checkpoint written to "
-                                  f"{out_dir}; continue with powderpack run --resume {out_dir}")
-            if time.time() - last_ck > 60.0 * checkpoint_minutes:
-                checkpoint()
-                last_ck = time.time()
-            if time.time() - tick > (2.0 if progress else 60.0):
+                due, last_ck = None, time.time()
+                if root and request.exists():
+                    request.unlink()
+                if stopping:
+                    raise Interrupted(f"signal at step {steps}: checkpoint written to "
+                                      f"{out_dir}; continue with powderpack run --resume {out_dir}")
+            if root and time.time() - tick > (2.0 if progress else 60.0):
                 # a live line on a terminal; a line a minute in a batch row's log
                 tick = time.time()
                 wall = state_wall()
@@ -479,7 +513,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     finally:
         for sig, h in old_handlers.items():
             signal.signal(sig, h)
-    if progress:
+    if progress and root:
         print(file=sys.stderr)
     lmp.command(f"write_dump all custom {out_dir / 'final.dump'} id type radius x y z vx vy vz "
                 "modify format float %.17g")
@@ -490,6 +524,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
 
     eq11 = packing.packing_fraction(pos, rad, s.lx_m, s.lx_m)
     exact = packing.packing_fraction_exact(pos, rad, s.lx_m, s.lx_m)
+    if not root:
+        return {}
     write_vtk(out_dir / "final.vtk", pos, rad)
     summary = psdmod.psd_summary(s.psd)
     result = {
