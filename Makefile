@@ -34,9 +34,10 @@ plugin: $(PLUGIN)
 test: $(PLUGIN)
 	$(PY) -m pytest -q
 
+# the table is printed even when some rows failed or were interrupted; the exit status tells
 study: $(PLUGIN)
-	$(VENV)/bin/powderpack batch $(STUDY) --jobs $(JOBS) --out $(OUT)
-	$(VENV)/bin/powderpack table $(OUT)/results.csv
+	$(VENV)/bin/powderpack batch $(STUDY) --jobs $(JOBS) --out $(OUT); status=$$?; \
+	  $(VENV)/bin/powderpack table $(OUT)/results.csv; exit $$status
 
 figures: $(VENV)/.installed
 	$(PY) -m analysis.figures --results $(RESULTS) --out figures
