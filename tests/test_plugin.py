@@ -99,6 +99,22 @@ def test_header_normal_force_equals_numpy():
         np.testing.assert_allclose(out, F.normal_force(h, d1 / 2, d2 / 2, "jkr+vdw", GLASS), rtol=1e-9)
 
 
+def _two_atoms(d1, d2, x2, half, diameters):
+    """LAMMPS input: SI units, two spheres on the x axis (particle 1 at the origin)."""
+    return f"""
+units si
+atom_style sphere
+atom_modify map array sort 0 0
+boundary f f f
+region box block {-half} {half} {-half} {half} {-half} {half}
+create_box 1 box
+create_atoms 1 single 0 0 0 units box
+create_atoms 1 single {x2:.17g} 0 0 units box
+{diameters}
+set type 1 density 2500
+"""
+
+
 def test_hertz_equals_native_lammps_granular():
     """Model none with A_n = 0 is the Hertz force, which LAMMPS's own GRANULAR package
     (pair_style granular, hertz/material) computes independently: equal to 1e-12."""
@@ -107,18 +123,8 @@ def test_hertz_equals_native_lammps_granular():
     h_real, ours = tb.lammps_normal_force_curve(d1, d2, -overlaps, GLASS, LawSettings(model="none"))
     lmp = new_lammps()
     half = 4 * (d1 + d2)
-    lmp.commands_string(f"""
-units si
-atom_style sphere
-atom_modify map array sort 0 0
-boundary f f f
-region box block {-half} {half} {-half} {half} {-half} {half}
-create_box 1 box
-create_atoms 1 single 0 0 0 units box
-create_atoms 1 single {(d1 + d2) / 2} 0 0 units box
-set atom 1 diameter {d1:.17g}
-set atom 2 diameter {d2:.17g}
-set type 1 density 2500
+    lmp.commands_string(_two_atoms(d1, d2, (d1 + d2) / 2, half,
+                                   f"set atom 1 diameter {d1:.17g}\nset atom 2 diameter {d2:.17g}") + f"""
 pair_style granular
 pair_coeff * * hertz/material {GLASS.youngs_pa:.17g} 0.0 {GLASS.poisson:.17g} tangential linear_nohistory 0.0 0.0 damping viscoelastic
 comm_modify vel yes
@@ -204,17 +210,7 @@ def _stick_slip(ratio: float, chunks: int, chunk_steps: int):
     ft_load = ratio * GLASS.friction * fn_load
     lmp = new_lammps()
     half = 4 * d
-    lmp.commands_string(f"""
-units si
-atom_style sphere
-atom_modify map array sort 0 0
-boundary f f f
-region box block {-half} {half} {-half} {half} {-half} {half}
-create_box 1 box
-create_atoms 1 single 0 0 0 units box
-create_atoms 1 single {d - overlap0:.17g} 0 0 units box
-set type 1 diameter {d:.17g}
-set type 1 density 2500
+    lmp.commands_string(_two_atoms(d, d, d - overlap0, half, f"set type 1 diameter {d:.17g}") + f"""
 {pair_style_command(GLASS, law)}
 pair_coeff * *
 comm_modify vel yes
