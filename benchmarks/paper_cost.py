@@ -18,11 +18,9 @@ import argparse
 import sys
 import glob
 import json
-import os
 import time
 from pathlib import Path
 
-import numpy as np
 
 from powderpack import deposit
 from powderpack.engine import LAMMPS_VERSION, new_lammps
@@ -34,30 +32,19 @@ FALLS_TO_RELAX = 3.0
 
 def measured_bed_rate(results_dir: Path, steps: int = 3000):
     """Particle-steps/s of pair_style powder (jkr+vdw) on the relaxed bed of a finished quick
-    run, restarted from its final dump with zero velocities."""
+    run (its particles.data and final.dump), timed as `make bench` times a style."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))    # the repo, for benchmarks/
+    from benchmarks.bench import time_style
+
     found = sorted(glob.glob(str(results_dir / "*jkrvdw*" / "result.json")))
     if not found:
         return None
     run_dir = Path(found[0]).parent
     res = json.loads(Path(found[0]).read_text())
-    cfg = deposit.RunConfig(sample=res["sample"], model="jkr+vdw", preset=res["preset"],
-                            seed=res["seed"], capture_check=False, dt_s=res["dt_s"])
-    s = deposit.prepare(cfg)
-    deposit.write_data_file(run_dir / "bench.data", s)
-    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
-    lmp = new_lammps()
-    lmp.commands_string(deposit._lammps_setup(s, f"read_data {run_dir / 'bench.data'}", skin))
-    lmp.command(f"read_dump {run_dir / 'final.dump'} {res['steps']} x y z box no replace yes")
-    lmp.command("velocity all set 0 0 0")
-    lmp.command("run 100")
     t0 = time.time()
-    lmp.command(f"run {steps} pre no post no")
-    wall = time.time() - t0
-    n = int(lmp.get_natoms())
-    lmp.close()
-    os.remove(run_dir / "bench.data")
-    return {"bed": str(run_dir), "n_particles": n, "steps": steps, "wall_s": wall,
-            "particle_steps_per_s": n * steps / wall}
+    rate, n = time_style(run_dir, res, "ours jkr+vdw", steps)
+    return {"bed": str(run_dir), "n_particles": n, "steps": steps, "wall_s": time.time() - t0,
+            "particle_steps_per_s": rate}
 
 
 def paper_bed(sample: str, model: str = "jkr+vdw", seed: int = 1, steps: int = 200):

@@ -177,7 +177,7 @@ def prepare(cfg: RunConfig, log=print) -> Setup:
     preset = cfg.resolved_preset()
     rng = np.random.default_rng(cfg.seed)
     dist = build_psd(cfg)
-    mean_d = float(dist.untruncated().mean_d_m) if hasattr(dist, "untruncated") else float(dist.mean_d_m)
+    mean_d = float(dist.untruncated().mean_d_m)    # the sample's <d>, not the truncated one
     lx = preset.box_factor * mean_d
     solid_volume = PHI_RCP * preset.bed_depth_factor * mean_d * lx * lx
     diameters = psdmod.sample_diameters(dist, total_solid_volume_m3=solid_volume, rng=rng)
@@ -194,10 +194,10 @@ def prepare(cfg: RunConfig, log=print) -> Setup:
     law = LawSettings(model=cfg.model, damping_time_s=damping, tension_damping=cfg.tension_damping,
                       friction_normal=cfg.friction_normal)
 
+    from powderpack.two_body import REFERENCE_IMPACT_M_S, pair_collision_time
+
     d_small = float(diameters.min())
-    r = d_small / 2
-    m_small = float(npforces.sphere_mass(r, mat))
-    t_col = float(npforces.collision_time(m_small / 2, r / 2, mat, 1.0))
+    t_col = pair_collision_time(d_small, d_small, mat, REFERENCE_IMPACT_M_S)    # Eq. 13
     dt_eq13 = t_col / preset.dt_fraction
     dt_capture = None
     if cfg.dt_s is not None:
@@ -208,6 +208,7 @@ def prepare(cfg: RunConfig, log=print) -> Setup:
             # the capture from 20 nm needs the Hamaker pull: run it with jkr+vdw for both
             # adhesive models, so sets II and III share one time step
             from powderpack.two_body import capture_time_step
+
             capture_law = dataclasses.replace(law, model="jkr+vdw")
             dt_capture, _ = capture_time_step(d_small, d_small, mat, capture_law, dt_start_s=dt_eq13)
             dt = min(dt, dt_capture)
@@ -257,13 +258,13 @@ def _fmt_time(s: float) -> str:
 
 # -------------------------------------------------------------- run ----
 
-def _bulk_kinetic_energy(lmp, n_excluded: int) -> float:
+def _bulk_kinetic_energy(lmp, n_excluded: int, masses_kg: np.ndarray, radii_m: np.ndarray) -> float:
     """Kinetic energy (J, translation + rotation) of all particles but the n_excluded
-    most energetic ones (gathered over all ranks)."""
+    most energetic ones.  Velocities are gathered over all ranks in atom-ID order; the
+    masses and radii (constant, ID k+1 = entry k) are passed in, not gathered each check."""
     v = np.ctypeslib.as_array(lmp.gather_atoms("v", 1, 3)).reshape(-1, 3)
     w = np.ctypeslib.as_array(lmp.gather_atoms("omega", 1, 3)).reshape(-1, 3)
-    m = np.ctypeslib.as_array(lmp.gather_atoms("rmass", 1, 1))
-    r = np.ctypeslib.as_array(lmp.gather_atoms("radius", 1, 1))
+    m, r = masses_kg, radii_m
     per_atom = 0.5 * m * (v * v).sum(axis=1) + 0.2 * m * r * r * (w * w).sum(axis=1)
     if n_excluded >= len(per_atom):
         return 0.0
@@ -401,7 +402,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     (out_dir / "snapshots").mkdir(exist_ok=True)
 
     mat, law, preset = s.material, s.law, s.preset
-    masses = npforces.sphere_mass(s.diameters_m / 2, mat)
+    radii = s.diameters_m / 2    # atom ID k+1 has diameters_m[k] (write_data_file)
+    masses = npforces.sphere_mass(radii, mat)
     ke_target = preset.ke_relative * float(masses.mean()) * n * mat.gravity_m_s2 * s.mean_d_m
     ke_runaway = 10.0 * float(masses.sum()) * mat.gravity_m_s2 * s.fill_height_m
     time_limit = cfg.time_limit_s if cfg.time_limit_s is not None else preset.time_limit_falls * s.fall_time_s
@@ -462,7 +464,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
             t = steps * s.dt_s
             ke = float(lmp.extract_variable("ekin"))
             _check_state(lmp, steps, n, ke, ke_runaway)
-            ke_bulk = _bulk_kinetic_energy(lmp, n_rattlers)
+            ke_bulk = _bulk_kinetic_energy(lmp, n_rattlers, masses, radii)
             if t > s.fall_time_s and ke_bulk < ke_target:
                 state["below"] += 1
                 if state["below"] >= 3:    # three consecutive checks, 3/200 of a fall time
@@ -472,8 +474,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
                 state["below"] = 0
             if len(state["phi_history"]) < int(t / (0.5 * s.fall_time_s)):
                 pos = np.ctypeslib.as_array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)
-                rad = np.ctypeslib.as_array(lmp.gather_atoms("radius", 1, 1))
-                ph = packing.packing_fraction(pos, rad, s.lx_m, s.lx_m)
+                ph = packing.packing_fraction(pos, radii, s.lx_m, s.lx_m)
                 state["phi_history"].append([t, float(ph["phi_mean"]), float(ph["z_max_m"]), ke, ke_bulk])
                 if t > 2.0 * s.fall_time_s and _packing_frozen(state["phi_history"], preset):
                     relaxed, relaxed_by = True, "frozen packing"

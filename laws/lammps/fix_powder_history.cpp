@@ -139,13 +139,6 @@ double FixPowderHistory::compute_scalar()
   return all;
 }
 
-int FixPowderHistory::count_records() const
-{
-  int n = 0;
-  for (int i = 0; i < atom->nlocal; i++) n += static_cast<int>(records_[i].size());
-  return n;
-}
-
 /* ---- hooks ---------------------------------------------------------------- */
 
 void FixPowderHistory::setup_pre_exchange()

@@ -57,8 +57,6 @@ class FixPowderHistory : public Fix {
   double *entry(int i) { return zeta_.data() + 3 * first_[i]; }
   // called by the pair style once per force computation: entries are newer than records
   void mark_dirty() { dirty_ = true; }
-  // number of stored contacts on this rank (records), for tests
-  int count_records() const;
 
  private:
   struct Record {
