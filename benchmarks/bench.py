@@ -33,7 +33,8 @@ import numpy as np
 from analysis.material import REPO_ROOT
 from powderpack import deposit
 from powderpack.engine import LAMMPS_VERSION, new_lammps
-from powderpack.lammps_input import LawSettings, neighbor_skin_m, pair_style_command
+from powderpack.lammps_input import (HEADER, LawSettings, neighbor_commands, neighbor_skin_m,
+                                     pair_style_command)
 
 BENCH = REPO_ROOT / "benchmarks"
 WORK = Path(os.environ.get("POWDERPACK_BENCH_DIR", "/tmp/powderpack_bench"))
@@ -61,7 +62,7 @@ def build_bed(kind: str) -> Path:
     return out
 
 
-STYLES = ("ours none", "ours jkr", "ours jkr+vdw", "native hertz", "native jkr")
+STYLES = ("ours none", "ours jkr", "ours jkr+vdw", "native hertz", "native jkr", "ours jkr+vdw plain")
 
 
 def _style_commands(style: str, res: dict) -> str:
@@ -84,18 +85,21 @@ fix floor all wall/gran granular {model} zplane 0.0 NULL
 """
 
 
-def setup_bed(lmp, bed: Path, res: dict, style: str, replicate=(1, 1)):
+def bed_diameters_m(bed: Path) -> np.ndarray:
+    return 2.0 * np.loadtxt(bed / "final.dump", skiprows=9, usecols=2, ndmin=1)
+
+
+def setup_bed(lmp, bed: Path, res: dict, style: str, replicate=(1, 1), plain: bool = False):
+    """Load the settled bed with one style.  Every style gets the run settings of a
+    deposition (newton off, size collections); plain=True gives the LAMMPS defaults
+    instead (newton on, one bin size), to measure what those settings gain."""
     from analysis.material import GLASS
 
     mat = GLASS.replace(youngs_pa=res["youngs_pa"])
     # one neighbour setting for all: the skin our jkr+vdw needs
     skin = neighbor_skin_m(mat, LawSettings(model="jkr+vdw"), res["d_small_um"] * 1e-6)
     lmp.commands_string(f"""
-units si
-atom_style sphere
-atom_modify map array
-boundary p p f
-comm_modify vel yes
+{HEADER.replace("newton off", "newton on") if plain else HEADER}
 read_data {bed / 'particles.data'}
 """)
     lmp.command(f"read_dump {bed / 'final.dump'} {res['steps']} x y z vx vy vz box no replace yes")
@@ -103,8 +107,7 @@ read_data {bed / 'particles.data'}
         lmp.command(f"replicate {replicate[0]} {replicate[1]} 1")
     lmp.commands_string(f"""
 {_style_commands(style, res)}
-neighbor {skin:.17g} bin
-neigh_modify every 1 delay 0 check yes
+{neighbor_commands(skin, None if plain else bed_diameters_m(bed))}
 fix gravity all gravity 9.81 vector 0 0 -1
 fix integrate all nve/sphere
 timestep {res['dt_s']:.17g}
@@ -113,7 +116,8 @@ timestep {res['dt_s']:.17g}
 
 def time_style(bed: Path, res: dict, style: str, steps: int, replicate=(1, 1)) -> tuple[float, int]:
     lmp = new_lammps()
-    setup_bed(lmp, bed, res, style, replicate)
+    plain = style.endswith(" plain")
+    setup_bed(lmp, bed, res, style.removesuffix(" plain"), replicate, plain=plain)
     lmp.command("run 50")
     t0 = time.perf_counter()
     lmp.command(f"run {steps} pre no post no")
@@ -173,7 +177,7 @@ def main(argv=None):
             rows.append({**common, "bed": kind, "measure": "particle_steps_per_s", "style": s,
                          "n_particles": n, "value": med[s], "repeats": rounds, "steps": steps})
         for ours, native in (("ours none", "native hertz"), ("ours jkr+vdw", "native jkr"),
-                             ("ours jkr", "native jkr")):
+                             ("ours jkr", "native jkr"), ("ours jkr+vdw", "ours jkr+vdw plain")):
             ratio = med[ours] / med[native]
             rows.append({**common, "bed": kind, "measure": "ratio", "style": f"{ours} / {native}",
                          "n_particles": n, "value": ratio, "repeats": rounds, "steps": steps})

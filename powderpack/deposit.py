@@ -23,7 +23,7 @@ from analysis import collision, packing, psd as psdmod
 from analysis import forces as npforces
 from analysis.material import GLASS, REPO_ROOT, Material, ParameterError
 from powderpack import placement
-from powderpack.lammps_input import LawSettings, neighbor_skin_m, pair_style_command
+from powderpack.lammps_input import HEADER, LawSettings, neighbor_commands, neighbor_skin_m, pair_style_command
 
 UM = 1e-6
 PHI_RCP = 0.64    # random close packing: sizes the bed so it is deep enough at any Phi
@@ -310,16 +310,11 @@ def _config_from_json(d: dict) -> RunConfig:
 def _lammps_setup(s: Setup, source: str, skin: float) -> str:
     mat, law = s.material, s.law
     return f"""
-units si
-atom_style sphere
-atom_modify map array
-boundary p p f
-comm_modify vel yes
+{HEADER}
 {source}
 {pair_style_command(mat, law)}
 pair_coeff * *
-neighbor {skin:.17g} bin
-neigh_modify every 1 delay 0 check yes
+{neighbor_commands(skin, s.diameters_m)}
 fix floor all powder/floor zplane 0.0
 fix gravity all gravity {mat.gravity_m_s2:.17g} vector 0 0 -1
 fix integrate all nve/sphere

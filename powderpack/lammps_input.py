@@ -57,3 +57,52 @@ def neighbor_skin_m(mat: Material, law: LawSettings, d_small_m: float) -> float:
     249 builds in 300 steps, 74 % of the time in Neigh)."""
     rng = interaction_range_m(mat, law)
     return rng + max(0.1 * d_small_m, rng)
+
+
+def size_collections(diameters_m, max_ratio: float = 2.0, max_collections: int = 4) -> list[float]:
+    """Upper diameters (m) of the size collections for ``neighbor multi``: the
+    diameter range split geometrically so that d_max/d_min within a collection is at
+    most ``max_ratio`` (at most ``max_collections``; one collection = plain binning).
+
+    Why: with a broad PSD a single ghost/bin cut-off is set by the largest pair
+    (2 R_max + skin), so every fine particle near a boundary becomes a ghost.  With
+    collections (Shire, Hanley & Stratford 2021, LAMMPS ``neighbor multi``) a fine
+    particle is sent only as far as its own largest partner needs: on sample a's quick
+    bed 4255 instead of 7347 ghosts (benchmarks/NOTES.md)."""
+    import math
+
+    d_small, d_large = float(min(diameters_m)), float(max(diameters_m))
+    n = min(max_collections, max(1, math.ceil(math.log(d_large / d_small) / math.log(max_ratio))))
+    if n == 1:
+        return [d_large]
+    edges = [d_small * (d_large / d_small) ** ((k + 1) / n) for k in range(n)]
+    edges[-1] = d_large * (1.0 + 1e-9)    # the largest particle inside the last collection
+    return edges
+
+
+def neighbor_commands(skin_m: float, diameters_m=None, every: int = 1, check: str = "yes") -> str:
+    """Neighbour and ghost-communication settings of every powderpack run.
+
+    ``newton off`` itself must come before the box is made (see ``HEADER``); the list of
+    pair_style powder is newton-off (no reverse communication of contact history), so
+    with ``newton on`` LAMMPS would only clear and reverse-communicate ghost forces that
+    are always zero (43 % of the instructions of a falling sample a bed, NOTES.md).
+    Polydisperse beds use size collections (``size_collections``)."""
+    edges = size_collections(diameters_m) if diameters_m is not None and len(diameters_m) else [0.0]
+    if len(edges) == 1:
+        return (f"neighbor {skin_m:.17g} bin\n"
+                f"neigh_modify every {every} delay 0 check {check}\n"
+                "comm_modify vel yes\n")
+    return (f"neighbor {skin_m:.17g} multi\n"
+            f"neigh_modify every {every} delay 0 check {check} collection/interval {len(edges)} "
+            + " ".join(f"{e:.17g}" for e in edges) + "\n"
+            "comm_modify mode multi vel yes\n")
+
+
+# first lines of every deposition input: SI, spheres, newton off (before the box exists)
+HEADER = """units si
+atom_style sphere
+atom_modify map array
+newton off
+boundary p p f
+"""

@@ -162,14 +162,19 @@ void FixPowderHistory::post_neighbor() { records_to_entries(); }
 void FixPowderHistory::post_integrate()
 {
   // rebuild before a pair not in the list (r > R1 + R2 + skin at the build) can come
-  // within the interaction range: both atoms moving d_max gives 2 d_max < skin - range
+  // within the interaction range: both atoms moving d_max gives 2 d_max < skin - range.
+  // With range 0 (none, jkr) that is LAMMPS's own skin/2 check, if it runs every step.
+  if (margin_ >= neighbor->skin && neighbor->every == 1 && neighbor->delay == 0 &&
+      neighbor->dist_check)
+    return;
   double **x = atom->x;
   double dmax2 = 0.0;
   for (int i = 0; i < atom->nlocal; i++) {
     const double dx = x[i][0] - x_at_build_[3 * i];
     const double dy = x[i][1] - x_at_build_[3 * i + 1];
     const double dz = x[i][2] - x_at_build_[3 * i + 2];
-    dmax2 = std::fmax(dmax2, dx * dx + dy * dy + dz * dz);
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    if (d2 > dmax2) dmax2 = d2;    // no libm fmax call in the per-step loop
   }
   double all = 0.0;
   MPI_Allreduce(&dmax2, &all, 1, MPI_DOUBLE, MPI_MAX, world);

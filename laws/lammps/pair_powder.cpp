@@ -132,6 +132,11 @@ void PairPowder::init_style()
                "range {} m (D_max for jkr+vdw)", neighbor->skin, law_.range_m);
 
   neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_NEWTON_OFF);
+  // the list is newton-off, so ghosts never get a force: with newton on LAMMPS would
+  // still clear and reverse-communicate them every step (benchmarks/NOTES.md)
+  if (force->newton_pair && comm->me == 0)
+    error->warning(FLERR, "pair_style powder uses a newton-off list: 'newton off' saves the "
+                   "reverse communication of ghost forces, which are always zero");
 
   auto *fix = modify->get_fix_by_id(kHistoryId);
   if (!fix) fix = modify->add_fix(std::string(kHistoryId) + " all powder/history");
