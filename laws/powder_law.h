@@ -13,6 +13,8 @@
 #define POWDERPACK_POWDER_LAW_H
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace powderpack {
 
@@ -103,6 +105,24 @@ inline double viscoelastic_force(const LawConstants &c, double rho_el, double ov
 
 /* ---- JKR adhesion (Eq. 6, Eq. 8) ------------------------------------------- */
 
+/* Cube root of x > 0 without libm's cbrt (frexp/ldexp calls: 16 % of the pair loop on a
+ * settled bed, benchmarks/NOTES.md).  Exponent/3 on the bit pattern gives a guess within
+ * 3.2 %; two Halley steps y <- y (y^3 + 2x)/(2y^3 + x) (cubic convergence) bring the
+ * relative error to 2.1e-5 and then 6.4e-15 (checked on 1e-290..1e290). */
+inline double cbrt_positive(double x) {
+  if (!(x > 1e-290 && x < 1e290)) return std::cbrt(x);    // outside the checked range
+  std::uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  bits = bits / 3 + 0x2a9f789300000000ULL;
+  double y;
+  std::memcpy(&y, &bits, sizeof y);
+  for (int k = 0; k < 2; k++) {
+    const double y3 = y * y * y;
+    y *= (y3 + x + x) / (y3 + y3 + x);    // ratio first: no overflow near 1e290
+  }
+  return y;
+}
+
 /* Larger real root a of a^4 - 2 R xi a^2 - |q| a + R^2 xi^2 = 0, |q| = 8(1-nu^2) pi gamma R^2/Y.
  * Ferrari: for the depressed quartic a^4 + p a^2 + q a + r (p = -2R xi, r = R^2 xi^2 = p^2/4)
  * the resolvent cubic reduces to m^2 (m + p) = q^2/8, which has exactly one positive root m > -p.
@@ -113,13 +133,17 @@ inline double jkr_contact_radius(double q_abs, double r_eff_m, double overlap_m)
   const double q2 = q_abs * q_abs;
   // depressed cubic in t (m = t - p/3): t^3 + P t + Q = 0, P = -p^2/3, Q = 2p^3/27 - q^2/8
   // -Q/2 + sqrt(Q^2/4 + P^3/27) with Q^2/4 + P^3/27 = q^2 (q^2/256 - p^3/216) > 0
-  const double p3 = p * p * p;
-  const double minus_half_q = q2 / 16.0 - p3 / 27.0;   // both terms >= 0
-  const double root = q_abs * std::sqrt(q2 / 256.0 - p3 / 216.0);
-  const double u = std::cbrt(minus_half_q + root);
-  const double m = u + p * p / (9.0 * u) - p / 3.0;
+  // (constant divisors as products: two divisions left, besides the cube root's)
+  const double p2 = p * p;
+  const double p3 = p2 * p;
+  const double minus_half_q = 0.0625 * q2 - p3 * (1.0 / 27.0);   // both terms >= 0
+  const double root = q_abs * std::sqrt(0.00390625 * q2 - p3 * (1.0 / 216.0));
+  const double u = cbrt_positive(minus_half_q + root);
+  const double m = u + p2 * (1.0 / 9.0) / u - p * (1.0 / 3.0);
   const double s = std::sqrt(2.0 * m);
-  const double inner = 2.0 * q_abs / s - q2 / (4.0 * m * m);
+  const double inv_m = 1.0 / m;
+  // 2|q|/s - q^2/(4 m^2), with 2/s = s/m since s^2 = 2m
+  const double inner = q_abs * s * inv_m - 0.25 * q2 * inv_m * inv_m;
   return 0.5 * (s + std::sqrt(inner));
 }
 
@@ -148,16 +172,18 @@ inline double hamaker_force(const LawConstants &c, double r1_m, double r2_m, dou
 struct NormalForce {
   double total;         // on particle 1 along e_n, positive repulsive
   double viscoelastic;  // Eq. 2 part (used by the Coulomb cap by default)
+  double sqrt_overlap;  // sqrt(xi) (0 if not touching), reused by the tangential law
 };
 
 /* sqrt_r_eff passed in so the caller can take it from a per-pair cache. */
 inline NormalForce normal_force(const LawConstants &c, double r1_m, double r2_m,
                                 double r_eff_m, double sqrt_r_eff, double overlap_m,
                                 double overlap_rate_m_s) {
-  NormalForce out{0.0, 0.0};
+  NormalForce out{0.0, 0.0, 0.0};
   if (overlap_m > 0.0) {
     const double rho_el = c.hertz_prefactor * sqrt_r_eff;
     const double sqrt_xi = std::sqrt(overlap_m);
+    out.sqrt_overlap = sqrt_xi;
     out.viscoelastic = viscoelastic_force(c, rho_el, overlap_m, sqrt_xi, overlap_rate_m_s);
     out.total = out.viscoelastic;
     if (c.model != Model::None) {
@@ -179,13 +205,21 @@ inline NormalForce normal_force(const LawConstants &c, double r1_m, double r2_m,
  *  fn_cap    : |F_n| that sets the Coulomb limit (N);
  *  dt_s      : time step; 0 means "do not advance the history" (setup step).
  * Returns 1 if the contact slides, 0 if it sticks. */
+inline int tangential_force_sqrt(const LawConstants &c, double sqrt_rxi, double fn_cap,
+                                 const double vt[3], double dt_s, double zeta[3], double ft[3]);
+
 inline int tangential_force(const LawConstants &c, double r_eff_m, double overlap_m,
                             double fn_cap, const double vt[3], double dt_s, double zeta[3],
                             double ft[3]) {
+  return tangential_force_sqrt(c, std::sqrt(r_eff_m * overlap_m), fn_cap, vt, dt_s, zeta, ft);
+}
+
+/* The same with sqrt(R_eff xi) given (the pair loop has sqrt(R_eff) and sqrt(xi) already). */
+inline int tangential_force_sqrt(const LawConstants &c, double sqrt_rxi, double fn_cap,
+                                 const double vt[3], double dt_s, double zeta[3], double ft[3]) {
   zeta[0] += vt[0] * dt_s;
   zeta[1] += vt[1] * dt_s;
   zeta[2] += vt[2] * dt_s;
-  const double sqrt_rxi = std::sqrt(r_eff_m * overlap_m);
   const double kt = c.tangential_prefactor * sqrt_rxi;     // 4G/(2-nu) sqrt(R xi)
   const double ct = c.tangential_damping * sqrt_rxi;       // A_t sqrt(R xi)
   ft[0] = -(kt * zeta[0] + ct * vt[0]);

@@ -236,8 +236,9 @@ void PairPowder::compute(int eflag, int vflag)
       const double vr[3] = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
       const double vnn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
       const double r_eff = radi * radj / radsum;
+      const double sqrt_r_eff = std::sqrt(r_eff);
       const powderpack::NormalForce fn =
-          powderpack::normal_force(c, radi, radj, r_eff, std::sqrt(r_eff), overlap, -vnn);
+          powderpack::normal_force(c, radi, radj, r_eff, sqrt_r_eff, overlap, -vnn);
 
       // contact-point velocity: v1 - v2 - (R1 w1 + R2 w2) x n, tangential part   (Eq. 5)
       const double wx = radi * omega[i][0] + radj * omega[j][0];
@@ -258,7 +259,8 @@ void PairPowder::compute(int eflag, int vflag)
       const double cap =
           (c.friction_normal == FrictionNormal::Viscoelastic) ? fn.viscoelastic : fn.total;
       double ft[3];
-      powderpack::tangential_force(c, r_eff, overlap, cap, vt, dt_history, zeta, ft);
+      powderpack::tangential_force_sqrt(c, sqrt_r_eff * fn.sqrt_overlap, cap, vt, dt_history,
+                                        zeta, ft);
 
       fx = fn.total * n[0] + ft[0];
       fy = fn.total * n[1] + ft[1];
