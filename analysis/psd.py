@@ -421,6 +421,19 @@ def _um(d_m):
 _GAP_MIN, _GAP_LO_MAX, _GAP_HI_MAX = 1e-6, math.log(100.0), math.log(10.0)
 
 
+# PSD shapes a run can ask for: "exact" meets the four published numbers (the fit may be
+# U-shaped, see the module notes); "unimodal" forbids the U (delta >= 1/sqrt(2)) and
+# misses <d> by 0.5-3.3 %.
+PSD_SHAPES = {"exact": {}, "unimodal": {"delta_min": 1.0 / math.sqrt(2.0)}}
+
+
+def shape_options(shape: str) -> dict:
+    """fit_psd options of a named PSD shape (``PSD_SHAPES``); ParameterError if unknown."""
+    if shape not in PSD_SHAPES:
+        raise ParameterError(f"psd shape {shape!r} is not one of {', '.join(PSD_SHAPES)}")
+    return dict(PSD_SHAPES[shape])
+
+
 @functools.lru_cache(maxsize=64)
 def _fit_log_sb(d1, d50, d99, mean, weights=(1.0, 1.0, 1.0, 1.0), delta_min=0.02):
     """Least-squares log-S_B fit; returns (gamma, delta, ln_dmin, ln_dmax, cost)."""

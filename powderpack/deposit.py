@@ -79,6 +79,7 @@ class RunConfig:
     tension_damping: str = "allow"
     friction_normal: str = "ve"
     d_cut_um: float | None = None
+    psd_shape: str = "exact"    # analysis.psd.PSD_SHAPES: exact | unimodal (samples only)
     time_limit_s: float | None = None
     ke_relative: float | None = None
     dt_s: float | None = None
@@ -97,6 +98,10 @@ class RunConfig:
             v = getattr(self, name)
             if v is not None and not (v > 0 and math.isfinite(v)):
                 raise ParameterError(f"{name}={v!r} must be a positive number")
+        psdmod.shape_options(self.psd_shape)
+        if self.psd_file is not None and self.psd_shape != "exact":
+            raise ParameterError(f"psd_shape={self.psd_shape!r} applies to --sample only: "
+                                 "a PSD file is used as it is")
         if not (0 < self.restitution <= 1):
             raise ParameterError(f"restitution={self.restitution!r} must lie in (0, 1]")
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
@@ -166,7 +171,7 @@ class Setup:
 def build_psd(cfg: RunConfig) -> psdmod.PSD:
     cut = None if cfg.d_cut_um is None else cfg.d_cut_um * UM
     if cfg.sample is not None:
-        return psdmod.reconstruct(cfg.sample, d_cut_m=cut)
+        return psdmod.reconstruct(cfg.sample, d_cut_m=cut, **psdmod.shape_options(cfg.psd_shape))
     table = psdmod.read_psd_csv(cfg.psd_file)
     return table.truncated(cut) if cut is not None else table
 
@@ -525,7 +530,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     write_vtk(out_dir / "final.vtk", pos, rad)
     summary = psdmod.psd_summary(s.psd)
     result = {
-        "sample": cfg.sample, "psd_file": cfg.psd_file, "model": cfg.model, "preset": cfg.preset,
+        "sample": cfg.sample, "psd_file": cfg.psd_file, "psd_shape": cfg.psd_shape, "model": cfg.model, "preset": cfg.preset,
         "seed": int(cfg.seed), "mean_d_um": s.mean_d_m / UM, "n_particles": n,
         "phi_mean": float(eq11["phi_mean"]), "phi_std": float(eq11["phi_std"]),
         "phi_exact_mean": float(exact["phi_mean"]), "phi_exact_std": float(exact["phi_std"]),

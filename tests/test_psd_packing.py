@@ -20,7 +20,7 @@ from scipy import integrate, special, stats
 from analysis.material import ParameterError
 from analysis.packing import (packing_fraction, packing_fraction_exact, phi_of_dump,
                               read_lammps_dump, sphere_slab_volume)
-from analysis.psd import (UM, load_samples, number_mean_volume_m3, psd_from_table,
+from analysis.psd import (UM, shape_options, load_samples, number_mean_volume_m3, psd_from_table,
                           psd_summary, read_psd_csv, reconstruct, sample_diameters)
 from powderpack.commands import phi as phi_cmd
 from powderpack.commands import psd as psd_cmd
@@ -269,6 +269,26 @@ def test_psd_functions_consistent(sample):
                                rtol=1e-5)
     full = psd.untruncated()
     assert full.lost_mass_fraction == 0.0 and full.mean_d_m < psd.mean_d_m
+
+
+@pytest.mark.parametrize("sample", ["c", "e", "i"])
+def test_unimodal_shape_has_one_peak(sample):
+    """psd_shape "unimodal" (delta >= 1/sqrt(2)): q3 in ln d has a single maximum on a
+    fine grid (the exact fit of these samples is U-shaped: maxima at both ends), and the
+    four published numbers are still met to the documented 3.5 %."""
+    def n_peaks(psd):
+        d = np.geomspace(psd.d_min_m, psd.d_max_m, 2001)[1:-1]
+        dens = psd.q3(d) * d            # density in ln d
+        interior = (dens[1:-1] > dens[:-2]) & (dens[1:-1] >= dens[2:])
+        ends = int(dens[0] > dens[1]) + int(dens[-1] > dens[-2])
+        return int(interior.sum()) + ends
+    exact = reconstruct(sample)
+    uni = reconstruct(sample, **shape_options("unimodal"))
+    assert n_peaks(exact) == 2 and n_peaks(uni) == 1
+    s = psd_summary(uni)
+    assert max(abs(s[f"rel_err_{k}"]) for k in ("d1", "d50", "d99", "mean_d")) < 0.035
+    with pytest.raises(ParameterError, match="bimodal"):
+        shape_options("bimodal")
 
 
 def test_truncation_parameter():

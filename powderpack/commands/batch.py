@@ -25,7 +25,7 @@ from powderpack.commands.run import RUN_OPTIONS, SAMPLES
 
 CHOICES = {"model": ("none", "jkr", "jkr+vdw"), "preset": ("paper", "quick"),
            "tension-damping": ("allow", "clip"), "friction-normal": ("ve", "total"),
-           "sample": SAMPLES}
+           "sample": SAMPLES, "psd-shape": ("exact", "unimodal")}
 
 
 def read_table(path: Path) -> list[dict]:
@@ -85,6 +85,8 @@ def default_name(row: dict) -> str:
     for key in ("stiffness-scale", "box-factor", "bed-depth-factor"):
         if key in row:
             parts.append(f"{key.split('-')[0]}{row[key]:g}")
+    if row.get("psd-shape", "exact") != "exact":
+        parts.append(row["psd-shape"])
     return "_".join(parts)
 
 

@@ -18,7 +18,7 @@ import math
 import sys
 
 from analysis.material import ParameterError
-from analysis.psd import UM, psd_summary, read_psd_csv, reconstruct
+from analysis.psd import PSD_SHAPES, UM, psd_summary, read_psd_csv, reconstruct, shape_options
 
 PROG = "powderpack psd"
 
@@ -34,6 +34,9 @@ def add_parser(subparsers):
                      help="CSV with columns d_um and q3 (density) or Q3 (cumulative)")
     p.add_argument("--truncate-um", type=float, default=None, metavar="X",
                    help="lower truncation size in um (default: d1 of the sample; 0: none)")
+    p.add_argument("--shape", choices=tuple(PSD_SHAPES), default="exact",
+                   help="exact: meets the four published numbers (may be U-shaped); "
+                        "unimodal: single-peaked, misses <d> by 0.5-3.3 %%")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
     return p
@@ -45,7 +48,7 @@ def _summary(args):
                                              and args.truncate_um >= 0):
         raise ParameterError(f"--truncate-um={args.truncate_um!r} must be >= 0")
     if args.sample is not None:
-        psd = reconstruct(args.sample, d_cut_m=cut_m)
+        psd = reconstruct(args.sample, d_cut_m=cut_m, **shape_options(args.shape))
     else:
         psd = read_psd_csv(args.file)
         if cut_m is None:  # default: the table's own 1 % mass quantile ("d1")

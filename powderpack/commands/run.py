@@ -22,6 +22,8 @@ RUN_OPTIONS = {
     "tension-damping": (str, "allow | clip"),
     "friction-normal": (str, "ve | total"),
     "d-cut-um": (float, "lower truncation of the PSD (um); default d1"),
+    "psd-shape": (str, "exact (the four published numbers, may be U-shaped) | unimodal "
+                       "(single-peaked, misses <d> by 0.5-3.3 %)"),
     "time-limit-s": (float, "simulated-time limit (s); default 20 fall times"),
     "ke-relative": (float, "relaxed when E_kin < value * N m g <d>"),
     "dt-s": (float, "force this time step (s)"),
@@ -39,6 +41,8 @@ def add_run_options(p, required_sample=False):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--tension-damping", choices=TENSION_DAMPING, default="allow")
     p.add_argument("--friction-normal", choices=FRICTION_NORMAL, default="ve")
+    p.add_argument("--psd-shape", choices=("exact", "unimodal"), default="exact",
+                   help=RUN_OPTIONS["psd-shape"][1])
     p.add_argument("--force-dt", action="store_true",
                    help="accept a --dt-s above T_col/20 of the smallest pair (unsafe)")
     for name in ("stiffness-scale", "box-factor", "bed-depth-factor", "restitution", "d-cut-um",
@@ -58,7 +62,7 @@ def config_from_args(args):
         bed_depth_factor=args.bed_depth_factor,
         restitution=collision.DEFAULT_RESTITUTION if args.restitution is None else args.restitution,
         tension_damping=args.tension_damping, friction_normal=args.friction_normal,
-        d_cut_um=args.d_cut_um, time_limit_s=args.time_limit_s, ke_relative=args.ke_relative,
+        d_cut_um=args.d_cut_um, psd_shape=args.psd_shape, time_limit_s=args.time_limit_s, ke_relative=args.ke_relative,
         dt_s=args.dt_s, force_dt=bool(getattr(args, "force_dt", False)))
 
 
