@@ -39,11 +39,15 @@ study: $(PLUGIN)
 	$(VENV)/bin/powderpack batch $(STUDY) --jobs $(JOBS) --out $(OUT); status=$$?; \
 	  $(VENV)/bin/powderpack table $(OUT)/results.csv; exit $$status
 
+CONVERGENCE ?= results/convergence/results.csv
+
 figures: $(VENV)/.installed
-	$(PY) -m analysis.figures --results $(RESULTS) --out figures
+	$(PY) -m analysis.figures --results $(RESULTS) --out figures \
+	  $(if $(wildcard $(CONVERGENCE)),--convergence $(CONVERGENCE))
 
 report: figures
-	$(PY) -m analysis.report --results $(RESULTS) --out reports/study.md --figures figures
+	$(PY) -m analysis.report --results $(RESULTS) --out reports/study.md --figures figures \
+	  --convergence $(CONVERGENCE)
 
 # the time-step capture check of STUDY.md for the two pairs of issue 2
 capture-check: $(PLUGIN)

@@ -52,7 +52,8 @@ MODEL_STYLE = {
 }
 """Legend label, colour and marker of each model set."""
 
-FIGURE_STEMS = {"psd": "fig1_psd", "deposition": "fig2_deposition", "phi": "fig3_phi"}
+FIGURE_STEMS = {"psd": "fig1_psd", "deposition": "fig2_deposition", "phi": "fig3_phi",
+                "convergence": "fig4_convergence"}
 """File stems written by :func:`main` into the output folder."""
 
 
@@ -469,6 +470,8 @@ def main(argv=None) -> int:
                    help="run folder with snapshots/ for Fig. 2 (default: the jkr+vdw run of "
                         "sample i named in the results table, next to it)")
     p.add_argument("--out", default="figures", help="output folder (default figures/)")
+    p.add_argument("--convergence", default=None,
+                   help="results.csv of studies/convergence.csv: Fig. 4 (Phi versus stiffness)")
     p.add_argument("--free-phi-inf", action="store_true",
                    help="fit Phi_inf too in the Eq. 12 fits of Fig. 3")
     args = p.parse_args(argv)
@@ -489,6 +492,12 @@ def main(argv=None) -> int:
         for path in figure_phi(args.results, out / FIGURE_STEMS["phi"],
                                free_phi_inf=args.free_phi_inf):
             print(f"wrote {path}")
+        if args.convergence:
+            from analysis.convergence import figure_convergence, quick_scales_from
+
+            quick = quick_scales_from(args.results) if args.results else None
+            for path in figure_convergence(args.convergence, out / FIGURE_STEMS["convergence"], quick):
+                print(f"wrote {path}")
     except ParameterError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2

@@ -37,6 +37,7 @@ __all__ = ["build_report", "write_report", "main"]
 
 SET_NAME = {"none": "I", "jkr": "II", "jkr+vdw": "III"}
 DEFAULT_PAPER_COST = Path("results") / "paper_cost.json"
+DEFAULT_CONVERGENCE = Path("results") / "convergence" / "results.csv"
 
 FIGURE_CAPTIONS = {
     "psd": "Fig. 1. Reconstructed volume (mass) size distributions of samples a-i with the "
@@ -45,6 +46,8 @@ FIGURE_CAPTIONS = {
                   "the end.",
     "phi": "Fig. 3. Packing fraction versus the volume-weighted mean size, experiment and "
            "model sets I-III, with the Eq. 12 fits.",
+    "convergence": "Fig. 4. Packing fraction of jkr+vdw depositions versus the stiffness used "
+                   "(studies/convergence.csv); error bars: standard error of the 4 sub-boxes.",
 }
 
 
@@ -421,6 +424,36 @@ def _flatten(d, prefix=""):
     return out
 
 
+def _convergence_section(path, res):
+    if path is None or not Path(path).is_file():
+        return []
+    from analysis.convergence import TOLERANCE, convergence_summary, convergence_table
+
+    quick = {}
+    if res is not None and "stiffness_scale" in res.columns:
+        quick = {str(s): float(g["stiffness_scale"].iloc[0]) for s, g in res.groupby("sample")}
+    tab = convergence_table(path)
+    runs = pd.DataFrame({
+        "sample": tab["sample"], "Y_used/Y": tab["stiffness_scale"].map(lambda v: f"{v:g}"),
+        "box (⟨d⟩)": tab["box_factor"].map(lambda v: f"{v:g}"), "seed": tab["seed"],
+        "N": tab["n_particles"], "Φ": tab["phi"].map(lambda v: f"{v:.3f}"),
+        "sub-box std": tab["phi_std"].map(lambda v: f"{v:.3f}"),
+        "relaxed by": tab["relaxed_by"], "wall (min)": tab["wall_min"].map(lambda v: f"{v:.0f}")})
+    summ = convergence_summary(path, quick)
+    summary = pd.DataFrame({
+        "sample": summ["sample"], "Y_used/Y": summ["stiffness_scale"].map(lambda v: f"{v:g}"),
+        "quick": summ["is_quick"].map({True: "yes", False: ""}), "seeds": summ["n_seeds"],
+        "Φ (mean over seeds)": summ["phi"].map(lambda v: f"{v:.3f}"),
+        "seed std": summ["seed_std"].map(lambda v: "–" if not np.isfinite(v) else f"{v:.3f}"),
+        "sub-box s.e.": summ["phi_sem"].map(lambda v: f"{v:.3f}"),
+        "Φ − Φ(stiffest)": summ["delta_to_stiffest"].map(lambda v: f"{v:+.3f}")})
+    return [_h(2, "Stiffness convergence of the quick preset"),
+            _p(f"From `{path}` (`make convergence`). The quick preset must lie within {TOLERANCE} "
+               "of the converged Φ; a difference counts only where it exceeds the seed-to-seed "
+               "scatter and the sub-box standard error."),
+            _table(summary), _h(3, "Runs"), _table(runs)]
+
+
 def _cost_section(path):
     if path is None or not Path(path).is_file():
         return []
@@ -438,7 +471,7 @@ def _cost_section(path):
 # public API
 # ---------------------------------------------------------------------------
 def build_report(results, figures_dir="figures", report_dir="reports", paper_cost=None,
-                 samples=None, phi_inf=PHI_INF_DEFAULT):
+                 samples=None, phi_inf=PHI_INF_DEFAULT, convergence=None):
     """The report as a list of blocks (see :func:`render_markdown`, :func:`render_html`).
 
     Parameters
@@ -455,6 +488,8 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
         Sample table; default ``data/samples.csv``.
     phi_inf : float
         Fixed ``Phi_inf`` of the Eq. 12 fits.
+    convergence : str, Path or None
+        Results table of ``studies/convergence.csv``; section skipped if None or absent.
 
     Returns
     -------
@@ -477,12 +512,13 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
     blocks += _figure_section(figures_dir, report_dir)
     blocks += _settings_section(res)
     blocks += _provenance_section(res)
+    blocks += _convergence_section(convergence, res)
     blocks += _cost_section(paper_cost)
     return blocks
 
 
 def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPER_COST,
-                 samples=None, phi_inf=PHI_INF_DEFAULT):
+                 samples=None, phi_inf=PHI_INF_DEFAULT, convergence=DEFAULT_CONVERGENCE):
     """Write the Markdown report ``out_md`` and the HTML page beside it.
 
     Parameters
@@ -491,7 +527,7 @@ def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPE
         Results table (see :func:`build_report`).
     out_md : str or Path
         Markdown output path; the HTML goes to the same path with suffix ``.html``.
-    figures_dir, paper_cost, samples, phi_inf
+    figures_dir, paper_cost, samples, phi_inf, convergence
         See :func:`build_report`.
 
     Returns
@@ -502,7 +538,8 @@ def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPE
     out_md = Path(out_md)
     out_md.parent.mkdir(parents=True, exist_ok=True)
     blocks = build_report(results, figures_dir=figures_dir, report_dir=out_md.parent,
-                          paper_cost=paper_cost, samples=samples, phi_inf=phi_inf)
+                          paper_cost=paper_cost, samples=samples, phi_inf=phi_inf,
+                          convergence=convergence)
     out_html = out_md.with_suffix(".html")
     for path, text in ((out_md, render_markdown(blocks)),
                        (out_html, render_html(blocks, blocks[0][2]))):
@@ -524,6 +561,9 @@ def main(argv=None) -> int:
     p.add_argument("--paper-cost", default=str(DEFAULT_PAPER_COST),
                    help="JSON for 'Cost of the paper preset' (default "
                         "results/paper_cost.json; skipped if absent)")
+    p.add_argument("--convergence", default=str(DEFAULT_CONVERGENCE),
+                   help="results.csv of studies/convergence.csv (default "
+                        "results/convergence/results.csv; skipped if absent)")
     p.add_argument("--make-figures", action="store_true",
                    help="make the figures first (python -m analysis.figures)")
     p.add_argument("--run-dir", default=None, help="run folder for Fig. 2 (--make-figures)")
@@ -537,11 +577,13 @@ def main(argv=None) -> int:
                 argv_f += ["--results", args.results]
             if args.run_dir:
                 argv_f += ["--run-dir", args.run_dir]
+            if args.convergence and Path(args.convergence).is_file():
+                argv_f += ["--convergence", args.convergence]
             rc = figures.main(argv_f)
             if rc:
                 return rc
         md, page = write_report(args.results, args.out, figures_dir=args.figures,
-                                paper_cost=args.paper_cost)
+                                paper_cost=args.paper_cost, convergence=args.convergence)
     except ParameterError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2

@@ -182,14 +182,17 @@ def _check_pair(paths):
 
 @pytest.fixture(scope="module")
 def figure_dir(tmp_path_factory):
-    """Figs. 1-3 made by the command line from the committed small data; the default run
-    folder of Fig. 2 is the jkr+vdw run of sample i named in the table (run_small)."""
+    """Figs. 1-4 made by the command line from the committed small data (Fig. 4 from a
+    synthetic convergence table); the default run folder of Fig. 2 is the jkr+vdw run of
+    sample i named in the table (run_small)."""
     out = tmp_path_factory.mktemp("figures")
-    assert figures.main(["--results", str(RESULTS_SMALL), "--out", str(out)]) == 0
+    table = _convergence_table(out)
+    assert figures.main(["--results", str(RESULTS_SMALL), "--out", str(out),
+                         "--convergence", str(table)]) == 0
     return out
 
 
-def test_figures_main_makes_all_three(figure_dir):
+def test_figures_main_makes_all_four(figure_dir):
     for stem in figures.FIGURE_STEMS.values():
         _check_pair((figure_dir / f"{stem}.png", figure_dir / f"{stem}.pdf"))
 
@@ -246,7 +249,8 @@ def test_report(figure_dir, tmp_path):
                                 "estimate": {"total_core_h": 340.0}}))
     out_md = tmp_path / "reports" / "study.md"
     rc = report.main(["--results", str(RESULTS_SMALL), "--out", str(out_md),
-                      "--figures", str(figure_dir), "--paper-cost", str(cost)])
+                      "--figures", str(figure_dir), "--paper-cost", str(cost),
+                      "--convergence", str(figure_dir / "convergence.csv")])
     assert rc == 0
     md = out_md.read_text(encoding="utf-8")
     page = out_md.with_suffix(".html").read_text(encoding="utf-8")
@@ -263,7 +267,7 @@ def test_report(figure_dir, tmp_path):
                  "box_factor", "bed_depth_factor", "dt (ns)", "time limit (ms)",
                  "ec5bc2f", "LAMMPS 22 Jul 2025", "wall time, total",
                  "a_jkrvdw_quick_s1", "Cost of the paper preset", "6172",
-                 "estimate.total_core_h"):
+                 "estimate.total_core_h", "Stiffness convergence of the quick preset"):
         assert word in md, word
     for stem in figures.FIGURE_STEMS.values():
         src = next(part.split('"')[0] for part in page.split('<img src="')[1:]
@@ -313,3 +317,44 @@ def test_analysis_never_imports_lammps():
     code = ("import sys, analysis.fit, analysis.figures, analysis.report; "
             "sys.exit(1 if any(m.split('.')[0] == 'lammps' for m in sys.modules) else 0)")
     assert subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT).returncode == 0
+
+
+def _convergence_table(tmp_path):
+    rows = [  # sample x: three seeds at 0.01, one run at 0.05 and 0.1, a box-8 run
+        ("x", 0.01, 6, 1, 0.50), ("x", 0.01, 6, 2, 0.52), ("x", 0.01, 6, 3, 0.48),
+        ("x", 0.05, 6, 1, 0.51), ("x", 0.1, 6, 1, 0.505), ("x", 0.01, 8, 1, 0.49),
+    ]
+    df = pd.DataFrame(rows, columns=["sample", "stiffness_scale", "box_factor", "seed", "phi_mean"])
+    df["phi_std"] = 0.04
+    df["model"], df["mean_d_um"], df["wall_s"], df["relaxed_by"] = "jkr+vdw", 10.0, 600.0, "frozen packing"
+    path = tmp_path / "convergence.csv"
+    df.to_csv(path, index=False)
+    return path
+
+
+def test_convergence_summary_against_hand_values(tmp_path):
+    """Seed mean and scatter and the distance to the stiffest scale, computed by hand:
+    at 0.01 the three seeds give mean 0.50, std 0.02; the stiffest (0.1) gives 0.505.
+    The box-8 run is kept out of the box-6 comparison; sub-box s.e. = 0.04 / 2."""
+    from analysis.convergence import convergence_summary
+
+    s = convergence_summary(_convergence_table(tmp_path), {"x": 0.01}).set_index("stiffness_scale")
+    assert list(s.index) == [0.01, 0.05, 0.1]
+    assert s.loc[0.01, "n_seeds"] == 3 and s.loc[0.01, "phi"] == pytest.approx(0.50)
+    assert s.loc[0.01, "seed_std"] == pytest.approx(0.02)
+    assert s.loc[0.01, "delta_to_stiffest"] == pytest.approx(-0.005)
+    assert s.loc[0.1, "delta_to_stiffest"] == 0.0 and np.isnan(s.loc[0.1, "seed_std"])
+    assert s.loc[0.01, "phi_sem"] == pytest.approx(0.02)
+    assert s["is_quick"].tolist() == [True, False, False]
+
+
+def test_convergence_figure_and_report_section(tmp_path):
+    """Fig. 4 is written from a small table without LAMMPS, and the report gets its section."""
+    from analysis.convergence import figure_convergence
+
+    table = _convergence_table(tmp_path)
+    png, pdf = figure_convergence(table, tmp_path / "fig4", {"x": 0.01})
+    assert png.stat().st_size > 10_000 and pdf.stat().st_size > 1_000
+    text = report.render_markdown(report.build_report(None, figures_dir=tmp_path, report_dir=tmp_path,
+                                                      convergence=table))
+    assert "Stiffness convergence of the quick preset" in text and "+0.005" in text

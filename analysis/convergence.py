@@ -1,0 +1,156 @@
+"""Stiffness (and box, seed) convergence of the quick preset (issue 3).
+
+The quick preset softens Y by a factor S per sample.  It stands for the paper preset only
+if Phi no longer depends on S there: ``studies/convergence.csv`` runs jkr+vdw depositions
+of samples a, e, i at several ``stiffness_scale`` = 1/S (and a larger box, and other
+seeds), and this module reads their results table.
+
+* :func:`convergence_table`: one row per run (scale, box, seed, Phi, std, how it relaxed);
+* :func:`convergence_summary`: per sample, Phi at each scale against the stiffest one, with
+  the seed-to-seed scatter and the standard error of the 4 sub-boxes as yardsticks;
+* :func:`figure_convergence`: Phi versus Y_used/Y (PNG and PDF).
+
+Phi is Eq. 11 (``phi_mean``); ``phi_std`` is the std over the 4 lateral sub-boxes, so the
+standard error of the mean is ``phi_std / 2``.  NumPy/pandas/matplotlib only.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from analysis.fit import read_results
+from analysis.material import ParameterError
+
+__all__ = ["convergence_table", "convergence_summary", "figure_convergence", "TOLERANCE"]
+
+TOLERANCE = 0.02
+"""|Phi(quick) - Phi(converged)| the issue allows."""
+
+SUB_BOXES = 4
+
+
+def convergence_table(results) -> pd.DataFrame:
+    """One row per run of a convergence batch, sorted by sample, box, scale, seed.
+
+    Parameters
+    ----------
+    results : str, Path or DataFrame
+        ``results.csv`` of ``powderpack batch studies/convergence.csv``.
+
+    Returns
+    -------
+    DataFrame
+        Columns ``sample, stiffness_scale`` (Y_used/Y), ``softening`` (S = 1/scale),
+        ``box_factor, seed, n_particles, phi, phi_std, phi_sem`` (std/2),
+        ``phi_exact, relaxed_by, wall_min``.
+    """
+    df = read_results(results)
+    need = ("sample", "stiffness_scale", "box_factor", "seed", "phi_mean", "phi_std")
+    missing = [c for c in need if c not in df.columns]
+    if missing:
+        raise ParameterError(f"convergence table lacks column(s) {', '.join(missing)}")
+    out = pd.DataFrame({
+        "sample": df["sample"].astype(str),
+        "stiffness_scale": df["stiffness_scale"].astype(float),
+        "softening": 1.0 / df["stiffness_scale"].astype(float),
+        "box_factor": df["box_factor"].astype(float),
+        "seed": df["seed"].astype(int),
+        "n_particles": df.get("n_particles", pd.Series(np.nan, index=df.index)),
+        "phi": df["phi_mean"].astype(float),
+        "phi_std": df["phi_std"].astype(float),
+        "phi_sem": df["phi_std"].astype(float) / np.sqrt(SUB_BOXES),
+        "phi_exact": df.get("phi_exact_mean", pd.Series(np.nan, index=df.index)),
+        "relaxed_by": df.get("relaxed_by", pd.Series("", index=df.index)),
+        "wall_min": df.get("wall_s", pd.Series(np.nan, index=df.index)) / 60.0,
+    })
+    return out.sort_values(["sample", "box_factor", "stiffness_scale", "seed"]).reset_index(drop=True)
+
+
+def convergence_summary(results, quick_scales: dict | None = None) -> pd.DataFrame:
+    """Per sample and scale (in the sample's most common box), Phi against the stiffest.
+
+    Parameters
+    ----------
+    results : str, Path or DataFrame
+        Convergence results table.
+    quick_scales : dict, optional
+        ``{sample: stiffness_scale}`` of the quick preset (e.g. from
+        ``results/quick/results.csv``); marks the quick row.
+
+    Returns
+    -------
+    DataFrame
+        ``sample, box_factor, stiffness_scale, n_seeds, phi`` (mean over seeds),
+        ``seed_std`` (std over seeds, ddof = 1, NaN for one seed), ``phi_sem`` (of the
+        seed-1 run), ``delta_to_stiffest`` and ``is_quick``.  The difference is resolved
+        only where it exceeds both yardsticks; ``TOLERANCE`` is the issue's 0.02.
+    """
+    tab = convergence_table(results)
+    rows = []
+    for sample, g in tab.groupby("sample"):
+        box = g["box_factor"].mode().iloc[0]
+        g = g[g["box_factor"] == box]
+        per = g.groupby("stiffness_scale")
+        stiffest = max(per.groups)
+        phi_ref = per.get_group(stiffest)["phi"].mean()
+        for scale, h in per:
+            s1 = h[h["seed"] == h["seed"].min()]
+            rows.append({
+                "sample": sample, "box_factor": box, "stiffness_scale": scale,
+                "n_seeds": len(h), "phi": h["phi"].mean(),
+                "seed_std": h["phi"].std(ddof=1) if len(h) > 1 else np.nan,
+                "phi_sem": float(s1["phi_sem"].iloc[0]),
+                "delta_to_stiffest": h["phi"].mean() - phi_ref,
+                "is_quick": bool(quick_scales and np.isclose(quick_scales.get(sample, np.nan), scale)),
+            })
+    return pd.DataFrame(rows)
+
+
+def quick_scales_from(results) -> dict:
+    """``{sample: stiffness_scale}`` of a quick results table (first row per sample)."""
+    df = read_results(results)
+    if "stiffness_scale" not in df.columns:
+        return {}
+    return {str(s): float(g["stiffness_scale"].iloc[0]) for s, g in df.groupby("sample")}
+
+
+def figure_convergence(results, path_stem, quick_scales: dict | None = None):
+    """Phi (Eq. 11) versus Y_used/Y, one panel per sample; writes PNG and PDF.
+
+    Filled circles: seed 1 in the sample's main box, error bar = sub-box standard error;
+    open circles: other seeds; squares: the larger box.  The dotted line marks the quick
+    preset's scale.  Returns the two paths."""
+    from analysis.figures import _save
+    from matplotlib.figure import Figure
+
+    tab = convergence_table(results)
+    samples = sorted(tab["sample"].unique())
+    fig = Figure(figsize=(max(6.0, 3.2 * len(samples) + 0.6), 3.6))
+    axes = fig.subplots(1, len(samples), sharey=True, squeeze=False)[0]
+    for ax, sample in zip(axes, samples):
+        g = tab[tab["sample"] == sample]
+        box = g["box_factor"].mode().iloc[0]
+        main = g[(g["box_factor"] == box) & (g["seed"] == g["seed"].min())]
+        other_seeds = g[(g["box_factor"] == box) & (g["seed"] != g["seed"].min())]
+        other_box = g[g["box_factor"] != box]
+        ax.errorbar(main["stiffness_scale"], main["phi"], yerr=main["phi_sem"], fmt="o", color="#2ca02c",
+                    ms=5, capsize=2, label=f"seed {int(g['seed'].min())}, box {box:g}⟨d⟩")
+        if len(other_seeds):
+            ax.plot(other_seeds["stiffness_scale"], other_seeds["phi"], "o", mfc="none", color="#2ca02c",
+                    ms=6, label="other seeds")
+        for b, h in other_box.groupby("box_factor"):
+            ax.errorbar(h["stiffness_scale"], h["phi"], yerr=h["phi_sem"], fmt="s", color="#9467bd",
+                        ms=5, capsize=2, label=f"box {b:g}⟨d⟩")
+        if quick_scales and sample in quick_scales:
+            ax.axvline(quick_scales[sample], color="0.4", ls=":", lw=1, label="quick preset")
+        ax.set_xscale("log")
+        ax.margins(x=0.15)
+        ax.set_title(f"sample {sample}, jkr+vdw", fontsize=10)
+        ax.set_xlabel(r"stiffness used $Y_\mathrm{used}/Y$")
+        ax.grid(True, lw=0.3, alpha=0.5)
+        ax.legend(fontsize=7, loc="best")
+    axes[0].set_ylabel(r"packing fraction $\Phi$ (Eq. 11)")
+    fig.suptitle("Fig. 4  Quick preset: packing fraction versus stiffness", fontsize=11)
+    fig.tight_layout()
+    return _save(fig, path_stem)
+
