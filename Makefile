@@ -12,7 +12,7 @@ OUT ?= results/quick
 
 RESULTS ?= $(OUT)/results.csv
 
-.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost
+.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost quick-cost
 
 all: test
 
@@ -64,6 +64,12 @@ bench: $(PLUGIN)
 # extrapolated cost of the paper preset (needs a finished quick jkr+vdw run for the bed speed)
 paper-cost: $(PLUGIN)
 	$(PY) benchmarks/paper_cost.py --results $(OUT) --out results/paper_cost.json
+
+# the same extrapolation for the quick preset (results/quick_cost.json); the whole-run cost is
+# taken from finished runs of the current (faster) plugin
+QUICK_COST_RUNS ?= results/convergence,results/psd_shape
+quick-cost: $(PLUGIN)
+	$(PY) benchmarks/paper_cost.py --preset quick --results $(QUICK_COST_RUNS) --out results/quick_cost.json
 
 # stiffness/box convergence of the quick preset (long: hours; resumable)
 convergence: $(PLUGIN)

@@ -382,6 +382,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         cfg = _config_from_json(saved["config"])
         cfg.dt_s = saved["dt_s"]    # the step chosen at the start (skips the capture check)
         state.update(saved["state"])
+        if "code_versions" not in state and saved.get("code_version"):
+            state["code_versions"] = [saved["code_version"]]    # checkpoints before the list
     elif cfg is None:
         raise ParameterError("run needs a configuration or resume=True")
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -428,6 +430,10 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
             "written": time.strftime("%Y-%m-%d %H:%M:%S"), "code_version": code_version()})
 
     wall_start, wall_base = time.time(), float(state["wall_before_s"])
+    # every code version that advanced this run (a resume may use a newer plugin)
+    state.setdefault("code_versions", [])
+    if not state["code_versions"] or state["code_versions"][-1] != code_version():
+        state["code_versions"].append(code_version())
 
     def state_wall():
         """wall time of this run over all its sessions (s)"""
@@ -553,7 +559,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "friction_normal": law.friction_normal, "d_small_um": float(s.diameters_m.min() / UM),
         "d_large_um": float(s.diameters_m.max() / UM), "d_cut_um": summary.get("d_cut_um"),
         "lost_mass_fraction": summary.get("lost_mass_fraction"),
-        "code_version": code_version(), "engine_version": f"LAMMPS {LAMMPS_VERSION}",
+        "code_version": code_version(), "code_versions": "+".join(state["code_versions"]),
+        "engine_version": f"LAMMPS {LAMMPS_VERSION}",
         "python": platform.python_version(), "host": platform.node(),
     }
     _write_json_atomic(out_dir / "result.json", result)

@@ -54,6 +54,8 @@ def test_sigterm_checkpoint_and_resume(tmp_path):
     a = json.loads((tmp_path / "ref" / "result.json").read_text())
     b = json.loads((tmp_path / "cut" / "result.json").read_text())
     assert b["resumed"] and b["relaxed"] and a["relaxed"]
+    # provenance: the code version(s) that advanced the run, here one for both halves
+    assert b["code_versions"] == b["code_version"] == a["code_versions"]
     assert b["n_particles"] == a["n_particles"]
     assert abs(b["phi_mean"] - a["phi_mean"]) < 0.005
 
