@@ -12,7 +12,7 @@ OUT ?= results/quick
 
 RESULTS ?= $(OUT)/results.csv
 
-.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost quick-cost
+.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost quick-cost psd-shape
 
 all: test
 
@@ -70,6 +70,11 @@ paper-cost: $(PLUGIN)
 QUICK_COST_RUNS ?= results/convergence,results/psd_shape
 quick-cost: $(PLUGIN)
 	$(PY) benchmarks/paper_cost.py --preset quick --results $(QUICK_COST_RUNS) --out results/quick_cost.json
+
+# does the U-shaped exact PSD fit raise Phi? samples e and i with the single-peaked fit (resumable)
+psd-shape: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/psd_shape.csv --jobs $(JOBS) --out results/psd_shape
+	$(VENV)/bin/powderpack table results/psd_shape/results.csv
 
 # stiffness/box convergence of the quick preset (long: hours; resumable)
 convergence: $(PLUGIN)
