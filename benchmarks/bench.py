@@ -44,8 +44,6 @@ STIFFNESS = 1e-4
 def build_bed(kind: str) -> Path:
     """Relaxed bed (model none) -> WORK/<kind>/final.dump; cached."""
     out = WORK / kind
-    if (out / "result.json").exists():
-        return out
     if kind == "mono4":
         table = WORK / "mono4_psd.csv"
         WORK.mkdir(parents=True, exist_ok=True)
@@ -54,7 +52,11 @@ def build_bed(kind: str) -> Path:
                                 stiffness_scale=STIFFNESS, box_factor=8, bed_depth_factor=8)
     else:
         cfg = deposit.RunConfig(sample="a", model="none", preset="quick", stiffness_scale=STIFFNESS,
-                                box_factor=4, bed_depth_factor=4)
+                                box_factor=5.5, bed_depth_factor=4)
+    if (out / "result.json").exists():    # cached, if it was built with these settings
+        res = json.loads((out / "result.json").read_text())
+        if (res.get("box_factor"), res.get("bed_depth_factor")) == (cfg.box_factor, cfg.bed_depth_factor):
+            return out
     if out.exists():
         import shutil
         shutil.rmtree(out)
@@ -92,7 +94,8 @@ def bed_diameters_m(bed: Path) -> np.ndarray:
 def setup_bed(lmp, bed: Path, res: dict, style: str, replicate=(1, 1), plain: bool = False):
     """Load the settled bed with one style.  Every style gets the run settings of a
     deposition (newton off, size collections); plain=True gives the LAMMPS defaults
-    instead (newton on, one bin size), to measure what those settings gain."""
+    instead (newton on, one bin size, ghost pairs from both sides), to measure what those
+    settings gain."""
     from analysis.material import GLASS
 
     mat = GLASS.replace(youngs_pa=res["youngs_pa"])
@@ -105,8 +108,11 @@ read_data {bed / 'particles.data'}
     lmp.command(f"read_dump {bed / 'final.dump'} {res['steps']} x y z vx vy vz box no replace yes")
     if replicate != (1, 1):    # before any fix that stores per-atom state
         lmp.command(f"replicate {replicate[0]} {replicate[1]} 1")
+    style_lines = _style_commands(style, res)
+    if plain and style.startswith("ours"):    # every ghost pair from both sides, as before
+        style_lines = style_lines.replace("\npair_coeff", " ghost_pairs twice\npair_coeff", 1)
     lmp.commands_string(f"""
-{_style_commands(style, res)}
+{style_lines}
 {neighbor_commands(skin, None if plain else bed_diameters_m(bed))}
 fix gravity all gravity 9.81 vector 0 0 -1
 fix integrate all nve/sphere
@@ -158,7 +164,11 @@ def main(argv=None):
     p = argparse.ArgumentParser()
     p.add_argument("--quick", action="store_true", help="fewer steps and rounds")
     p.add_argument("--out", default=str(BENCH / "results.csv"))
+    p.add_argument("--mpi-only", action="store_true",
+                   help="only the 2-rank speed-up (rounds interleaved, median); replaces that row")
     args = p.parse_args(argv)
+    if args.mpi_only:
+        return mpi_only(args.out, rounds=3)
     steps, rounds = (300, 3) if args.quick else (1000, 5)
     rows = []
     stamp = time.strftime("%Y-%m-%d %H:%M:%S")
@@ -195,14 +205,41 @@ def main(argv=None):
                      "n_particles": n, "value": 1.0 / rate, "repeats": 1, "steps": steps})
         print(f"scaling: N = {n}: {1e6 / rate:.3f} us per particle-step", flush=True)
     write_rows(args.out, rows)
-    k = max(1, int(round((64000 / base) ** 0.5)))
-    one = mpi_rate(bed, res, 1, max(20, steps // 20), (k, k))
-    two = mpi_rate(bed, res, 2, max(20, steps // 20), (k, k))
+    mpi_steps = max(20, steps // 10)
+    ratio, n, ratios = mpi_speedup(rounds, mpi_steps)
     rows.append({**common, "bed": "mono4", "measure": "mpi_speedup_2_ranks", "style": "ours jkr+vdw",
-                 "n_particles": base * k * k, "value": two / one, "repeats": 1, "steps": steps // 20})
-    print(f"MPI: 2 ranks / 1 rank = {two / one:.2f} on {base * k * k} particles", flush=True)
+                 "n_particles": n, "value": ratio, "repeats": rounds, "steps": mpi_steps})
+    print(f"MPI: 2 ranks / 1 rank = {ratio:.2f} on {n} particles (rounds: "
+          + ", ".join(f"{r:.2f}" for r in ratios) + ")", flush=True)
     write_rows(args.out, rows)
     print(f"wrote {args.out}")
+
+
+def mpi_speedup(rounds: int, steps: int):
+    """2 ranks / 1 rank on the mono4 bed replicated to ~64k particles, 1- and 2-rank runs
+    interleaved, median of the per-round ratios.  Returns (ratio, n_particles, ratios)."""
+    bed = build_bed("mono4")
+    res = json.loads((bed / "result.json").read_text())
+    base = res["n_particles"]
+    k = max(1, int(round((64000 / base) ** 0.5)))
+    ratios = [mpi_rate(bed, res, 2, steps, (k, k)) / mpi_rate(bed, res, 1, steps, (k, k))
+              for _ in range(rounds)]
+    return statistics.median(ratios), base * k * k, ratios
+
+
+def mpi_only(out_path, rounds: int = 3, steps: int = 100) -> int:
+    ratio, n, ratios = mpi_speedup(rounds, steps)
+    print(f"MPI: 2 ranks / 1 rank = {ratio:.2f} on {n} particles (rounds: "
+          + ", ".join(f"{r:.2f}" for r in ratios) + ")", flush=True)
+    out = Path(out_path)
+    rows = list(csv.DictReader(out.open())) if out.exists() else []
+    rows = [r for r in rows if r.get("measure") != "mpi_speedup_2_ranks"]
+    rows.append({"machine": machine(), "engine": f"LAMMPS {LAMMPS_VERSION}",
+                 "code_version": deposit.code_version(), "date": time.strftime("%Y-%m-%d %H:%M:%S"),
+                 "bed": "mono4", "measure": "mpi_speedup_2_ranks", "style": "ours jkr+vdw",
+                 "n_particles": n, "value": ratio, "repeats": rounds, "steps": steps})
+    write_rows(out, rows)
+    return 0
 
 
 def write_rows(path, rows):
@@ -216,4 +253,4 @@ def write_rows(path, rows):
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

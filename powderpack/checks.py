@@ -28,16 +28,20 @@ STEPS = 30000
 CHUNK = 1000
 
 
-def _setup_commands(law: LawSettings, neigh_every: int) -> str:
+def _setup_commands(law: LawSettings, neigh_every: int, periodic: bool = False,
+                    ghost_pairs: str = "once") -> str:
     mat = GLASS
     half = 8 * D_M
     skin = neighbor_skin_m(mat, law, D_M)
     check = "yes" if neigh_every == 1 else "no"
     # centres D + 20 nm apart, line of centres 25 degrees off the approach direction y;
     # the pair drifts at 1 m/s in +x through the rank boundary x = 0 while in contact
+    # (periodic: the same pair next to x = +half, so that it straddles the periodic
+    # boundary from 0.5 us to 4.7 us: a ghost pair on one rank, atom 2 first)
     dist, angle = D_M + 20e-9, np.radians(25.0)
-    x1, y1 = -0.5e-6 - 0.5 * dist * np.sin(angle), -0.5 * dist * np.cos(angle)
-    x2, y2 = -0.5e-6 + 0.5 * dist * np.sin(angle), 0.5 * dist * np.cos(angle)
+    centre = half - 0.5e-6 - 0.5 * dist * np.sin(angle) if periodic else -0.5e-6
+    x1, y1 = centre - 0.5 * dist * np.sin(angle), -0.5 * dist * np.cos(angle)
+    x2, y2 = centre + 0.5 * dist * np.sin(angle), 0.5 * dist * np.cos(angle)
     return f"""
 units si
 atom_style sphere
@@ -54,7 +58,7 @@ set type 1 density {mat.density_kg_m3:.17g}
 velocity all set 1.0 0 0 units box
 set atom 1 vy 0.004
 set atom 2 vy -0.004
-{pair_style_command(mat, law)}
+{pair_style_command(mat, law)} ghost_pairs {ghost_pairs}
 pair_coeff * *
 neighbor {skin:.17g} bin
 neigh_modify every {neigh_every} delay 0 check {check}
@@ -71,10 +75,11 @@ def _state(lmp) -> dict:
     return out
 
 
-def oblique(neigh_every: int = 1, restart_at: int | None = None, restart_file: str = "oblique.restart"):
+def oblique(neigh_every: int = 1, restart_at: int | None = None, restart_file: str = "oblique.restart",
+            periodic: bool = False, ghost_pairs: str = "once"):
     law = LawSettings(model="jkr+vdw", damping_time_s=float(collision.default_damping_time(GLASS)))
     lmp = new_lammps()
-    lmp.commands_string(_setup_commands(law, neigh_every))
+    lmp.commands_string(_setup_commands(law, neigh_every, periodic, ghost_pairs))
     if restart_at is None:
         # the contact's history, sampled while the atoms cross the rank boundary
         series = []
@@ -125,8 +130,12 @@ def main(argv=None) -> int:
     p.add_argument("--neigh-every", type=int, default=1)
     p.add_argument("--restart-at", type=int, default=None)
     p.add_argument("--restart-file", default="oblique.restart")
+    p.add_argument("--periodic", action="store_true",
+                   help="the pair straddles the periodic boundary x = +-L/2 instead of x = 0")
+    p.add_argument("--ghost-pairs", choices=("once", "twice"), default="once")
     args = p.parse_args(argv)
-    state = oblique(args.neigh_every, args.restart_at, args.restart_file)
+    state = oblique(args.neigh_every, args.restart_at, args.restart_file, args.periodic,
+                    args.ghost_pairs)
     if state["rank"] == 0:
         with open(args.out, "w") as fh:
             json.dump(state, fh)

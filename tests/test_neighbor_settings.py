@@ -1,6 +1,7 @@
 """The speed settings of a deposition (newton off, size collections for the neighbour
-list and the ghosts) change nothing physical: on a settled, contact-rich bed they find
-the same pairs and give the same forces as the plain settings (issue 5)."""
+list and the ghosts, periodic-image pairs computed once) change nothing physical: on a
+settled, contact-rich bed they find the same pairs and give the same forces as the plain
+settings (newton on, one bin size, every ghost pair from both sides; issue 5)."""
 from __future__ import annotations
 
 import json
@@ -33,7 +34,7 @@ def _forces(model: str, newton: str, multi: bool, steps: int):
     lmp.commands_string(HEADER.replace("newton off", f"newton {newton}") + f"""
 read_data {BED / 'particles.data'}
 read_dump {BED / 'final.dump'} {res['steps']} x y z vx vy vz box no replace yes
-{pair_style_command(mat, law)}
+{pair_style_command(mat, law)} ghost_pairs {"twice" if newton == "on" else "once"}
 pair_coeff * *
 {neigh}
 fix floor all powder/floor zplane 0.0

@@ -289,6 +289,29 @@ def test_history_independent_of_reneighbouring_and_ranks(tmp_path):
             np.testing.assert_allclose(other[key], ref[key], rtol=1e-12, atol=1e-18)
 
 
+def test_history_across_a_periodic_boundary_computed_once(tmp_path):
+    """The same impact next to the periodic boundary, so that for 4 us the contact is
+    between an atom and the periodic image of the other.  ghost_pairs once (the pair
+    computed by one side, reaction to the owned atom) gives the trajectory and history of
+    ghost_pairs twice (both sides) to 1e-12, on 1 rank and with re-neighbouring every 10
+    steps, and the velocities of the impact away from the boundary to 1e-7 (only the
+    absolute positions, hence the round-off, differ: observed 4e-9)."""
+    twice = _oblique(tmp_path, "twice", "--periodic", "--ghost-pairs", "twice")
+    once = _oblique(tmp_path, "once", "--periodic")
+    ten = _oblique(tmp_path, "once10", "--periodic", "--neigh-every", "10")
+    centre = _oblique(tmp_path, "centre")
+    zeta = np.array(twice["zeta_series_m"])
+    x2 = np.array(twice["x2_series_m"])
+    assert zeta.max() > 1e-12 and (x2 < 0).any() and (x2 > 0).any()    # wrapped, with history
+    for other in (once, ten):
+        np.testing.assert_allclose(other["zeta_series_m"], zeta, rtol=1e-9, atol=1e-22)
+        for key in ("x", "v", "omega"):
+            np.testing.assert_allclose(other[key], twice[key], rtol=1e-12, atol=1e-18)
+    for key in ("v", "omega"):
+        np.testing.assert_allclose(once[key], centre[key], rtol=1e-7, atol=1e-12)
+    np.testing.assert_allclose(once["zeta_series_m"], centre["zeta_series_m"], rtol=1e-7, atol=1e-20)
+
+
 def test_history_survives_restart(tmp_path):
     """write_restart / read_restart keep the tangential displacement exactly, and the
     restarted run ends where the uninterrupted one does (1e-7: LAMMPS restarts the

@@ -5,6 +5,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "force.h"
 #include "memory.h"
@@ -73,6 +74,11 @@ void PairPowder::settings(int narg, char **arg)
       if (v == "allow") m.tension_damping = TensionDamping::Allow;
       else if (v == "clip") m.tension_damping = TensionDamping::Clip;
       else error->all(FLERR, "pair_style powder: tension_damping '{}' is not allow or clip", v);
+    } else if (key == "ghost_pairs") {
+      const std::string v = val;
+      if (v == "once") ghost_pairs_once_ = true;
+      else if (v == "twice") ghost_pairs_once_ = false;
+      else error->all(FLERR, "pair_style powder: ghost_pairs '{}' is not once or twice", v);
     } else if (key == "friction_normal") {
       const std::string v = val;
       if (v == "ve") m.friction_normal = FrictionNormal::Viscoelastic;
@@ -125,6 +131,9 @@ void PairPowder::init_style()
 {
   if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
     error->all(FLERR, "pair_style powder requires atom_style sphere");
+  if (ghost_pairs_once_ && atom->map_style == Atom::MAP_NONE)
+    error->all(FLERR, "pair_style powder ghost_pairs once needs an atom map "
+               "(atom_modify map array), or use ghost_pairs twice");
   if (!comm->ghost_velocity)
     error->all(FLERR, "pair_style powder requires ghost velocities: comm_modify vel yes");
   if (neighbor->skin <= law_.range_m)
@@ -148,6 +157,16 @@ void PairPowder::init_style()
   double local_max = 0.0;
   for (int i = 0; i < atom->nlocal; i++) local_max = std::fmax(local_max, atom->radius[i]);
   MPI_Allreduce(&local_max, &max_radius_, 1, MPI_DOUBLE, MPI_MAX, world);
+
+  // the history is kept per partner atom: two contacts of one pair (directly and through
+  // a periodic image) would share it, so say so if the box allows that
+  const double reach = 2.0 * (2.0 * max_radius_ + law_.range_m);
+  const double prd[3] = {domain->xprd, domain->yprd, domain->zprd};
+  for (int d = 0; d < 3; d++)
+    if (domain->periodicity[d] && prd[d] < reach && comm->me == 0)
+      error->warning(FLERR, "pair_style powder: periodic box length {} m < 2 (d_max + range) = {} m: "
+                     "a pair can touch directly and through a periodic image, and the two "
+                     "contacts would share one tangential history", prd[d], reach);
 }
 
 double PairPowder::init_one(int, int)
@@ -173,7 +192,9 @@ void PairPowder::compute(int eflag, int vflag)
   double **omega = atom->omega;
   double **torque = atom->torque;
   double *radius = atom->radius;
+  const tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
+  const bool once = ghost_pairs_once_;
   const double dt_history = update->setupflag ? 0.0 : update->dt;    // no history step in setup
   const powderpack::LawConstants &c = law_;
   const bool with_vdw = (c.model == Model::JkrVdw);
@@ -195,6 +216,20 @@ void PairPowder::compute(int eflag, int vflag)
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       double *zeta = zeta_i + 3 * jj;    // may point to a setup copy below
+      // the atom that takes the reaction: j itself if owned; for a periodic image whose
+      // atom this rank owns (ghost_pairs once), that atom -- and then the pair is
+      // computed only from the side of the smaller tag (the other side's entry stays 0)
+      int owner = j;
+      if (once && j >= nlocal) {
+        const int k = atom->map(tag[j]);
+        if (k >= 0 && k < nlocal && k != i) {
+          if (tag[i] > tag[j]) {
+            zeta[0] = zeta[1] = zeta[2] = 0.0;
+            continue;
+          }
+          owner = k;
+        }
+      }
       const double delx = xi - x[j][0];
       const double dely = yi - x[j][1];
       const double delz = zi - x[j][2];
@@ -223,12 +258,12 @@ void PairPowder::compute(int eflag, int vflag)
         f[i][0] += fx;
         f[i][1] += fy;
         f[i][2] += fz;
-        if (j < nlocal) {
-          f[j][0] -= fx;
-          f[j][1] -= fy;
-          f[j][2] -= fz;
+        if (owner < nlocal) {
+          f[owner][0] -= fx;
+          f[owner][1] -= fy;
+          f[owner][2] -= fz;
         }
-        if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
+        if (evflag) ev_tally_xyz(i, owner, nlocal, 0, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
         continue;
       }
 
@@ -274,15 +309,15 @@ void PairPowder::compute(int eflag, int vflag)
       torque[i][0] -= radi * nxft[0];
       torque[i][1] -= radi * nxft[1];
       torque[i][2] -= radi * nxft[2];
-      if (j < nlocal) {
-        f[j][0] -= fx;
-        f[j][1] -= fy;
-        f[j][2] -= fz;
-        torque[j][0] -= radj * nxft[0];
-        torque[j][1] -= radj * nxft[1];
-        torque[j][2] -= radj * nxft[2];
+      if (owner < nlocal) {
+        f[owner][0] -= fx;
+        f[owner][1] -= fy;
+        f[owner][2] -= fz;
+        torque[owner][0] -= radj * nxft[0];
+        torque[owner][1] -= radj * nxft[1];
+        torque[owner][2] -= radj * nxft[2];
       }
-      if (evflag) ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
+      if (evflag) ev_tally_xyz(i, owner, nlocal, 0, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
     }
   }
 }

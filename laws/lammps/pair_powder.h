@@ -6,13 +6,17 @@
  *   pair_style powder [model none|jkr|jkr+vdw] [youngs Pa] [poisson nu] [friction mu]
  *                     [surface_energy J/m^2] [hamaker J] [dmin m] [dmax m]
  *                     [damping_time s] [tension_damping allow|clip]
- *                     [friction_normal ve|total]
+ *                     [friction_normal ve|total] [ghost_pairs once|twice]
  *   pair_coeff * *
  *
  * One material for all atom types.  Uses a half, size-based, newton-off neighbour
  * list: a pair across a processor (or periodic) boundary is computed on both sides,
  * each side updating only its own atom, so the contact history needs no reverse
- * communication.  The neighbour skin must exceed the interaction range (D_max for
+ * communication.  ghost_pairs once (default): when the ghost's own atom is owned by
+ * this rank too (a periodic image), the pair is computed once, by the atom with the
+ * smaller tag, and the reaction goes straight to the owned atom (no reverse
+ * communication either); ghost_pairs twice computes it from both sides.  The neighbour
+ * skin must exceed the interaction range (D_max for
  * jkr+vdw); FixPowderHistory forces a rebuild before any pair can travel through
  * the remaining margin.
  */
@@ -42,6 +46,7 @@ class PairPowder : public Pair {
   const powderpack::Material &material() const { return material_; }
   const powderpack::LawConstants &constants() const { return law_; }
   double interaction_range() const { return law_.range_m; }
+  bool ghost_pairs_once() const { return ghost_pairs_once_; }
   NeighList *neighbor_list() const { return list; }
 
  protected:
@@ -49,6 +54,7 @@ class PairPowder : public Pair {
   powderpack::LawConstants law_;
   FixPowderHistory *history_ = nullptr;
   double max_radius_ = 0.0;
+  bool ghost_pairs_once_ = true;
   void allocate();
 };
 
