@@ -23,7 +23,8 @@ from analysis import collision, packing, psd as psdmod
 from analysis import forces as npforces
 from analysis.material import GLASS, REPO_ROOT, Material, ParameterError
 from powderpack import placement
-from powderpack.lammps_input import HEADER, LawSettings, neighbor_commands, neighbor_skin_m, pair_style_command
+from powderpack.lammps_input import (HEADER, LawSettings, interaction_range_m, neighbor_commands,
+                                     neighbor_skin_m, pair_style_command)
 
 UM = 1e-6
 PHI_RCP = 0.64    # random close packing: sizes the bed so it is deep enough at any Phi
@@ -186,6 +187,14 @@ def prepare(cfg: RunConfig, log=print) -> Setup:
     lx = preset.box_factor * mean_d
     solid_volume = PHI_RCP * preset.bed_depth_factor * mean_d * lx * lx
     diameters = psdmod.sample_diameters(dist, total_solid_volume_m3=solid_volume, rng=rng)
+    # a pair must not touch twice, directly and through a periodic image: the contact
+    # history is kept per partner atom and could not tell the two contacts apart
+    reach = 2.0 * (float(diameters.max()) + interaction_range_m(cfg.material, LawSettings(model=cfg.model)))
+    if lx < reach:
+        raise ParameterError(
+            f"box_factor={preset.box_factor:g}: Lx = {lx / UM:.1f} um is smaller than "
+            f"2 (d_max + interaction range) = {reach / UM:.1f} um, so two particles could touch "
+            f"directly and through a periodic image; use box_factor >= {reach / mean_d:.2f}")
     positions, fill_height = placement.random_placement(diameters, lx, lx, phi0=preset.phi0, rng=rng)
 
     # reduced stiffness: Y -> s Y; gamma and A_H unchanged (see README, quick preset)
@@ -263,17 +272,22 @@ def _fmt_time(s: float) -> str:
 
 # -------------------------------------------------------------- run ----
 
-def _bulk_kinetic_energy(lmp, n_excluded: int, masses_kg: np.ndarray, radii_m: np.ndarray) -> float:
+def _bulk_kinetic_energy(lmp, n_excluded: int, masses_kg: np.ndarray,
+                         radii_m: np.ndarray) -> tuple[float, float]:
     """Kinetic energy (J, translation + rotation) of all particles but the n_excluded
-    most energetic ones.  Velocities are gathered over all ranks in atom-ID order; the
+    most energetic ones, and the horizontal drift |sum m v_xy| / sum m (m/s) of the whole
+    bed (the floor is the only horizontal external force: a drift that grows means
+    momentum is being made).  Velocities are gathered over all ranks in atom-ID order; the
     masses and radii (constant, ID k+1 = entry k) are passed in, not gathered each check."""
     v = np.ctypeslib.as_array(lmp.gather_atoms("v", 1, 3)).reshape(-1, 3)
     w = np.ctypeslib.as_array(lmp.gather_atoms("omega", 1, 3)).reshape(-1, 3)
     m, r = masses_kg, radii_m
     per_atom = 0.5 * m * (v * v).sum(axis=1) + 0.2 * m * r * r * (w * w).sum(axis=1)
+    drift = float(np.hypot(*(m[:, None] * v[:, :2]).sum(axis=0)) / m.sum())
     if n_excluded >= len(per_atom):
-        return 0.0
-    return float(np.partition(per_atom, len(per_atom) - n_excluded - 1)[: len(per_atom) - n_excluded].sum())
+        return 0.0, drift
+    keep = len(per_atom) - n_excluded
+    return float(np.partition(per_atom, keep - 1)[:keep].sum()), drift
 
 
 def _packing_frozen(history: list, preset: Preset) -> bool:
@@ -386,8 +400,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
             state["code_versions"] = [saved["code_version"]]    # checkpoints before the list
     elif cfg is None:
         raise ParameterError("run needs a configuration or resume=True")
+    s = prepare(cfg)    # bad parameters fail here, before anything is written
     out_dir.mkdir(parents=True, exist_ok=True)
-    s = prepare(cfg)
     if resume:
         s.dt_capture_s = saved.get("dt_capture_s")
         s.dt_eq13_s = saved.get("dt_eq13_s", s.dt_eq13_s)
@@ -448,7 +462,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     # check interval: 1/200 of the fall time, at least 200 steps
     chunk = max(200, int(s.fall_time_s / 200 / s.dt_s))
     snap_every_s = s.fall_time_s * 2 / max(1, cfg.snapshots - 1)
-    relaxed, relaxed_by, ke, ke_bulk = False, None, 0.0, 0.0
+    relaxed, relaxed_by, ke, ke_bulk, drift = False, None, 0.0, 0.0, 0.0
     first = True
     tick = last_ck = time.time()
     nranks = int(lmp.extract_setting("world_size"))
@@ -470,7 +484,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
             t = steps * s.dt_s
             ke = float(lmp.extract_variable("ekin"))
             _check_state(lmp, steps, n, ke, ke_runaway)
-            ke_bulk = _bulk_kinetic_energy(lmp, n_rattlers, masses, radii)
+            ke_bulk, drift = _bulk_kinetic_energy(lmp, n_rattlers, masses, radii)
+            state["max_drift_m_s"] = max(state.get("max_drift_m_s", 0.0), drift)
             if t > s.fall_time_s and ke_bulk < ke_target:
                 state["below"] += 1
                 if state["below"] >= 3:    # three consecutive checks, 3/200 of a fall time
@@ -515,8 +530,19 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
                 print(f"{chr(13) if progress else ''}[{cfg.sample or 'file'} {cfg.model} {cfg.preset}] t = {t * 1e3:.3f} ms "
                       f"(fall {s.fall_time_s * 1e3:.2f} ms, limit {time_limit * 1e3:.0f} ms)  "
                       f"KE = {ke:.3e} J, w/o {n_rattlers} rattlers {ke_bulk:.3e} J (target {ke_target:.1e})  "
+                      f"drift {drift:.1e} m/s  "
                       f"wall {_fmt_time(wall)}  ETA ~{_fmt_time(eta)}   ",
                       end="" if progress else "\n", file=sys.stderr, flush=True)
+    except Exception as exc:
+        if isinstance(exc, Interrupted):
+            raise
+        # keep the state that failed (velocities and spins too), for a post-mortem
+        try:
+            lmp.command(f"write_dump all custom {out_dir / 'failure.dump'} id type radius x y z "
+                        "vx vy vz omegax omegay omegaz modify format float %.17g")
+        except Exception:    # pragma: no cover - LAMMPS may be past writing anything
+            pass
+        raise
     finally:
         for sig, h in old_handlers.items():
             signal.signal(sig, h)
@@ -544,7 +570,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "wall_s": state_wall(), "relaxed": relaxed, "relaxed_by": relaxed_by or "time limit",
         "resumed": bool(resume), "frozen_tolerance": preset.frozen_tolerance,
         "phi_history": json.dumps(state["phi_history"]),
-        "ke_final_j": ke, "ke_bulk_final_j": ke_bulk, "n_rattlers_excluded": n_rattlers,
+        "ke_final_j": ke, "ke_bulk_final_j": ke_bulk,
+        "max_drift_velocity_m_s": state.get("max_drift_m_s"), "n_rattlers_excluded": n_rattlers,
         "rattler_fraction": preset.rattler_fraction, "ke_target_j": ke_target, "time_limit_s": time_limit,
         "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s, "dt_capture_s": s.dt_capture_s,
         "fall_time_s": s.fall_time_s, "fill_height_m": s.fill_height_m,

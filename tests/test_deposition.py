@@ -15,20 +15,21 @@ from powderpack.commands import batch
 
 
 def _small(**over):
-    """<= 300 particles of sample i, quick settings in a 3 <d> box, bed > 5 <d>."""
-    kw = dict(sample="i", model="jkr+vdw", preset="quick", seed=3, box_factor=3.0,
+    """<= 300 particles of sample i, quick settings in a 3.5 <d> box (the smallest that
+    keeps every pair from touching through two periodic images), bed > 5 <d>."""
+    kw = dict(sample="i", model="jkr+vdw", preset="quick", seed=3, box_factor=3.5,
               bed_depth_factor=5.0)
     kw.update(over)
     return deposit.RunConfig(**kw)
 
 
 def test_setup_protocol():
-    """Sizes, box and placement follow the protocol: Lx = Ly = 3 <d> here, Phi(0) = 0.2
+    """Sizes, box and placement follow the protocol: Lx = Ly = 3.5 <d> here, Phi(0) = 0.2
     +- 0.02 in the filled column, no overlaps, all above the floor, seeded."""
     s = deposit.prepare(_small(capture_check=False))
     n = len(s.diameters_m)
     assert 50 < n <= 300
-    assert s.lx_m == pytest.approx(3.0 * s.mean_d_m)
+    assert s.lx_m == pytest.approx(3.5 * s.mean_d_m)
     phi0 = (np.pi / 6 * s.diameters_m ** 3).sum() / (s.lx_m ** 2 * s.fill_height_m)
     assert abs(phi0 - 0.2) <= 0.02
     assert placement.check_no_overlaps(s.positions_m, s.diameters_m / 2, s.lx_m, s.lx_m) >= 0
@@ -72,6 +73,30 @@ def test_small_deposition_relaxes(tmp_path):
         deposit.run(_small(stiffness_scale=1e-4), tmp_path / "run", progress=False)
 
 
+def test_box_too_small_for_periodic_images(tmp_path):
+    """A box narrower than 2 (d_max + range) would let two particles touch directly and
+    through a periodic image (one history record per partner cannot hold both): refused
+    before anything is written, naming the value and the smallest allowed box_factor."""
+    with pytest.raises(ParameterError, match=r"box_factor=3: .* use box_factor >= 3\.\d\d"):
+        deposit.run(_small(box_factor=3.0), tmp_path / "tiny", progress=False)
+    assert not (tmp_path / "tiny").exists()
+
+
+def test_blow_up_stops_and_keeps_the_failed_state(tmp_path):
+    """A forced step 40x above Eq. 13 makes contacts explode: the run stops with an error
+    (runaway kinetic energy or lost atoms), writes no result.json, and leaves
+    failure.dump with positions, velocities and spins of the failed state."""
+    s = deposit.prepare(_small(capture_check=False, model="none", stiffness_scale=1e-4))
+    cfg = _small(capture_check=False, model="none", stiffness_scale=1e-4,
+                 dt_s=40 * s.dt_eq13_s, force_dt=True)
+    with pytest.raises(Exception, match="(?i)kinetic energy|lost atoms|nan"):
+        deposit.run(cfg, tmp_path / "boom", progress=False)
+    assert not (tmp_path / "boom" / "result.json").exists()
+    dump = (tmp_path / "boom" / "failure.dump").read_text().splitlines()
+    assert dump[8].split()[2:] == ["id", "type", "radius", "x", "y", "z", "vx", "vy", "vz",
+                                   "omegax", "omegay", "omegaz"]
+
+
 def test_time_step_guard():
     """A step above T_col/20 of the smallest pair is refused unless forced."""
     s = deposit.prepare(_small(capture_check=False, model="none"))
@@ -106,7 +131,7 @@ def test_batch_skips_finished_rows(tmp_path):
     error in failed.csv, the other rows still run, and the exit status is 1."""
     table = tmp_path / "t.csv"
     table.write_text("name,sample,psd_file,model,box_factor,bed_depth_factor,time_limit_s\n"
-                     "done,i,,none,3,5,1e-3\nnew,i,,none,3,5,1e-3\n")
+                     "done,i,,none,3.5,5,1e-3\nnew,i,,none,3.5,5,1e-3\n")
     out = tmp_path / "out"
     (out / "done").mkdir(parents=True)
     fake = {"sample": "i", "model": "none", "phi_mean": 0.5, "phi_std": 0.01, "relaxed": True}

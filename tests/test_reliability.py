@@ -14,7 +14,7 @@ from analysis.material import ParameterError
 from powderpack.commands import batch
 
 SMALL = ["--sample", "i", "--model", "jkr+vdw", "--preset", "quick", "--seed", "3",
-         "--box-factor", "3", "--bed-depth-factor", "5", "--stiffness-scale", "1e-4"]
+         "--box-factor", "3.5", "--bed-depth-factor", "5", "--stiffness-scale", "1e-4"]
 
 
 def _run(args, **kw):
