@@ -11,8 +11,9 @@ STUDY ?= studies/quick.csv
 OUT ?= results/quick
 
 RESULTS ?= $(OUT)/results.csv
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost
+.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost yade
 
 all: test
 
@@ -56,6 +57,13 @@ clean:
 # speed of our law against LAMMPS's native granular styles (prints ratios, writes benchmarks/results.csv)
 bench: $(PLUGIN)
 	$(PY) benchmarks/bench.py
+	@if command -v yade >/dev/null 2>&1; then $(PY) benchmarks/bench_yade.py; \
+	  else echo "bench: yade is not installed, so no YADE row (make yade)"; fi
+
+# Debian's YADE 2023.02a, the independent engine of README "YADE"; nothing else needs it
+yade:
+	@command -v yade >/dev/null 2>&1 || { $(SUDO) apt-get update && $(SUDO) apt-get install -y yade; }
+	@yade --version 2>/dev/null | grep -i "yade version"
 
 # extrapolated cost of the paper preset (needs a finished quick jkr+vdw run for the bed speed)
 paper-cost: $(PLUGIN)
