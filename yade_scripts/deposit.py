@@ -9,6 +9,9 @@
 #   law         'hm' (Hertz-Mindlin, our set I) or 'hm+dmt' (with YADE's DMT adhesion)
 #   out         output folder: final.dump, result.json, log lines, checkpoint.*
 #   dt_factor   dt = dt_factor * params dt_s (the LAMMPS run's step); default 1
+#   restitution YADE's (speed- and size-independent) e; 0: the params' e (our default 0.9 at
+#               the reference impact, 10 um at 1 m/s; ours gives 0.98-0.99 for sample i's
+#               <d> at deposition speeds, so 0.9 makes YADE the more dissipative)
 #   time_limit_s  simulated-time limit; 0: the params' (20 fall times)
 #   wall_limit_s  stop (with a checkpoint, resumable) after this much wall time; 0: none
 #   checkpoint_minutes  O.save every this many wall minutes (default 10)
@@ -42,7 +45,7 @@ from yade import utils  # noqa: E402
 
 utils.readParamsFromTable(particles="results/yade/particles/i_quick_s1", law="hm",
                           out="results/yade/i_hm_quick_s1", dt_factor=1.0, time_limit_s=0.0,
-                          wall_limit_s=0.0, checkpoint_minutes=10.0, stop_at_s=0.0)
+                          wall_limit_s=0.0, checkpoint_minutes=10.0, stop_at_s=0.0, restitution=0.0)
 from yade.params import table as P  # noqa: E402
 
 
@@ -106,6 +109,8 @@ def main():
     with open(os.path.join(src, "params.json")) as fh:
         params = json.load(fh)
     n = len(data["diameters"])
+    if P.restitution > 0:
+        params["restitution"] = P.restitution
     law = ppyade.law_settings(params, P.law)
     dt = P.dt_factor * params["dt_s"]
     fall = params["fall_time_s"]

@@ -184,10 +184,12 @@ def build_scene(O, data: dict, params: dict, law: dict, dt: float):
     The floor in YADE 2023.02's periodic cell (each choice tried; tests/test_yade.py
     checks the one kept): a Wall hangs the collider; a body whose bound (size + 2
     verletDist) is half the period or more is refused (or trips an assertion), or with
-    allowBiggerThanPeriod=True is caught only in part of the cell, and a much wider box,
-    although every sphere lands on it, makes the collider miss sphere-sphere contacts
-    across the periodic boundary (found when a resumed run met pairs that had passed
-    into each other).  So the floor is FLOOR_TILES x FLOOR_TILES boxes, edge to edge,
+    allowBiggerThanPeriod=True is caught only in part of the cell; a box ten periods
+    wide caught every sphere, but in a cell whose largest spheres exceeded half the
+    period (the flag lets that through too) the collider then missed sphere-sphere
+    contacts across the periodic boundary (a resumed run met pairs that had passed into
+    each other; which of the two caused it was not separated).  So the floor is
+    FLOOR_TILES x FLOOR_TILES boxes, edge to edge,
     each smaller than half the period.  Within a contact radius (~0.03 R) of their seams
     a sphere touches two boxes,
     which then carry its weight together (a stiffer floor there; e is unchanged, since

@@ -1,0 +1,77 @@
+"""The cross-check table: YADE rows (results/yade/*/result.json) beside the LAMMPS quick
+runs of the same particles (results/quick/<sample>_<model>_quick_s1/result.json).
+
+    python3 yade_scripts/compare.py [--out results/yade/comparison.md]
+
+Pure Python (json only); runs in YADE's Python or the venv.  Set I (law hm vs model
+none) is the check: |Delta Phi| <= 0.02 (issue 7).  The DMT variant is set beside set II
+(JKR) for orientation only: the adhesion laws differ.
+"""
+import argparse
+import json
+import os
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+TOLERANCE = 0.02
+PAIRS = {"hm": "none", "hm+dmt": "jkr"}
+
+
+def load(path):
+    with open(path) as fh:
+        return json.load(fh)
+
+
+def rows():
+    ydir = os.path.join(REPO, "results", "yade")
+    out = []
+    for name in sorted(os.listdir(ydir)):
+        f = os.path.join(ydir, name, "result.json")
+        if not os.path.exists(f):
+            continue
+        y = load(f)
+        model = PAIRS[y["law"]]
+        lf = os.path.join(REPO, "results", "quick", f"{y['sample']}_{model.replace('+', '')}_quick_s{y['seed']}",
+                          "result.json")
+        out.append((y, load(lf) if os.path.exists(lf) else None, model))
+    return out
+
+
+def fmt(r):
+    return f"{r['phi_mean']:.3f} ± {r['phi_std']:.3f}"
+
+
+def table():
+    lines = ["| sample | N | YADE law | LAMMPS model | Φ YADE | Φ LAMMPS | ΔΦ | check | Φ exact YADE / LAMMPS "
+             "| steps YADE / LAMMPS | sim time (ms) YADE / LAMMPS | relaxed by YADE / LAMMPS | wall (min) YADE / LAMMPS |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for y, lmp, model in rows():
+        if lmp is None:
+            lines.append(f"| {y['sample']} | {y['n_particles']} | {y['law']} | {model} | {fmt(y)} | (no run) | | | | | | | |")
+            continue
+        d = y["phi_mean"] - lmp["phi_mean"]
+        check = ("pass" if abs(d) <= TOLERANCE else "FAIL") if y["law"] == "hm" else "(orientation)"
+        if not y["relaxed"]:
+            check += ", YADE not relaxed"
+        lines.append(
+            f"| {y['sample']} | {y['n_particles']} | {y['law']} | {model} | {fmt(y)} | {fmt(lmp)} | {d:+.3f} | {check} "
+            f"| {y['phi_exact_mean']:.3f} / {lmp['phi_exact_mean']:.3f} | {y['steps']:.3g} / {lmp['steps']:.3g} "
+            f"| {y['sim_time_s'] * 1e3:.1f} / {lmp['sim_time_s'] * 1e3:.1f} | {y['relaxed_by']} / {lmp['relaxed_by']} "
+            f"| {y['wall_s'] / 60:.0f} / {lmp['wall_s'] / 60:.0f} |")
+    return "\n".join(lines) + "\n"
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--out", default=os.path.join(REPO, "results", "yade", "comparison.md"))
+    args = p.parse_args()
+    text = table()
+    with open(args.out, "w") as fh:
+        fh.write("# YADE vs LAMMPS, same particles (quick preset, seed 1)\n\n"
+                 "Made by `python3 yade_scripts/compare.py` from results/yade/*/result.json and "
+                 "results/quick/*/result.json.  Φ: Eq. 11, mean ± std over the 4 sub-boxes "
+                 f"(analysis/packing.py).  Check: |ΔΦ| ≤ {TOLERANCE} for set I.\n\n" + text)
+    print(text, end="")
+
+
+if __name__ == "__main__":
+    main()
