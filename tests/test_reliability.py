@@ -25,9 +25,11 @@ def _run(args, **kw):
 def test_sigterm_checkpoint_and_resume(tmp_path):
     """A small deposition stopped by SIGTERM halfway (about 1.5 of its ~3 fall times) writes
     a checkpoint and exits 3; `run --resume` continues it to relaxation with the same
-    particles, and Phi is within 0.005 of the uninterrupted run with the same seed.
-    (Not bit-identical: LAMMPS restarts velocity-dependent forces from full-step
-    velocities, and a bed still in free fall would amplify that chaotically.)"""
+    particles: its Phi history up to the cut is the uninterrupted run's, to the last bit,
+    and it goes on from the cut's step.  The final Phi is within 0.03 of the uninterrupted
+    run: after a restart the neighbour lists are rebuilt in another order, and that
+    round-off grows chaotically while the bed settles (four such realisations of this
+    bed, differing only in summation order, gave Phi = 0.451-0.477)."""
     ref = _run([*SMALL, "--out", str(tmp_path / "ref")])
     cut = _run([*SMALL, "--out", str(tmp_path / "cut")])
     # stop halfway: the ninth snapshot is written at 16/11 fall times
@@ -57,7 +59,11 @@ def test_sigterm_checkpoint_and_resume(tmp_path):
     # provenance: the code version(s) that advanced the run, here one for both halves
     assert b["code_versions"] == b["code_version"] == a["code_versions"]
     assert b["n_particles"] == a["n_particles"]
-    assert abs(b["phi_mean"] - a["phi_mean"]) < 0.005
+    hist_a, hist_b = json.loads(a["phi_history"]), json.loads(b["phi_history"])
+    n_cut = len(ck["state"]["phi_history"])
+    assert n_cut >= 2 and hist_b[:n_cut] == hist_a[:n_cut] == ck["state"]["phi_history"]
+    assert b["steps"] > ck["state"]["steps"]
+    assert abs(b["phi_mean"] - a["phi_mean"]) < 0.03
 
 
 # ------------------------------------------------------- parameter tables ----
