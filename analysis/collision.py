@@ -420,3 +420,32 @@ def pulloff_force(r1_m, r2_m, model, mat: Material = GLASS):
     out = np.vectorize(lambda a, b: _pulloff_scalar(a, b, model, mat),
                        otypes=[float])(r1_m, r2_m)
     return out[()] if out.ndim == 0 else out
+
+
+def damping_step_ratio(r_m: float, damping_time_s: float, dt_s: float, mat: Material = GLASS,
+                       n_contacts: int = 6) -> dict:
+    """How close the explicit step is to the damping stability limit, for a particle of
+    radius ``r_m`` held by ``n_contacts`` equal neighbours at the jkr+vdw equilibrium overlap.
+
+    Velocity-Verlet with a velocity-proportional force c v is stable only while
+    c dt / m stays below about 2.  Per contact (Eq. 2, Eq. 5):
+    c_n = (3/2) A_n rho_el sqrt(xi), rho_el = 2Y/(3(1-nu^2)) sqrt(R_eff);
+    c_t = A_t sqrt(R_eff xi), A_t = A_n Y/(1-nu^2), acting on the tangential-rotational mode
+    of effective mass (2/7) m.  Both are summed over the contacts.  A diagnostic only
+    (benchmarks/NOTES.md: a bed at Y 1e-4 with ~0.1 R overlaps reached the limit).
+
+    Returns
+    -------
+    dict
+        ``overlap_m`` (equilibrium overlap), ``normal`` and ``tangential`` (sum of c dt/m).
+    """
+    r = float(r_m)
+    xi = float(equilibrium_overlap(r, r, "jkr+vdw", mat))
+    m = float(forces.sphere_mass(r, mat))
+    r_eff = r / 2.0
+    one_m_nu2 = 1.0 - mat.poisson ** 2
+    rho_el = 2.0 * mat.youngs_pa / (3.0 * one_m_nu2) * math.sqrt(r_eff)
+    c_n = 1.5 * damping_time_s * rho_el * math.sqrt(xi)
+    c_t = damping_time_s * mat.youngs_pa / one_m_nu2 * math.sqrt(r_eff * xi)
+    return {"overlap_m": xi, "normal": n_contacts * c_n * dt_s / m,
+            "tangential": n_contacts * c_t * dt_s / (2.0 / 7.0 * m)}

@@ -571,7 +571,11 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "resumed": bool(resume), "frozen_tolerance": preset.frozen_tolerance,
         "phi_history": json.dumps(state["phi_history"]),
         "ke_final_j": ke, "ke_bulk_final_j": ke_bulk,
-        "max_drift_velocity_m_s": state.get("max_drift_m_s"), "n_rattlers_excluded": n_rattlers,
+        "max_drift_velocity_m_s": state.get("max_drift_m_s"),
+        # explicit-damping margin of the smallest particle with 6 adhesive contacts (< 2)
+        **{f"damping_step_ratio_{k}": v for k, v in collision.damping_step_ratio(
+            float(s.diameters_m.min()) / 2, law.damping_time_s, s.dt_s, mat).items()
+           if k != "overlap_m"}, "n_rattlers_excluded": n_rattlers,
         "rattler_fraction": preset.rattler_fraction, "ke_target_j": ke_target, "time_limit_s": time_limit,
         "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s, "dt_capture_s": s.dt_capture_s,
         "fall_time_s": s.fall_time_s, "fill_height_m": s.fill_height_m,

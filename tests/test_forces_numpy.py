@@ -407,3 +407,20 @@ def test_bad_damping_time_and_velocity():
         forces.viscoelastic_normal_force(1e-9, 0.0, 5e-6, MAT, -1e-10)
     with pytest.raises(ParameterError, match="impact_velocity_m_s"):
         collision.head_on_restitution(1e-10, 5e-6, 5e-6, 0.0, MAT)
+
+
+def test_damping_step_ratio_flags_the_soft_bench_bed():
+    """The explicit-damping diagnostic, by hand for the tangential term: at the sample a
+    bench bed's settings (Y 1e-4, 1.05 um fines) six adhesive contacts pass the stability
+    limit c dt/m = 2 (that bed loses atoms when adhesion is switched on); at the quick
+    preset's settings for sample i it is below 0.05."""
+    from analysis import collision
+    soft = GLASS.replace(youngs_pa=6.3e6)
+    r = 1.0511527e-6 / 2
+    out = collision.damping_step_ratio(r, 2.3771e-08, 2.6084e-09, soft)
+    xi, m = out["overlap_m"], forces.sphere_mass(r, soft)
+    c_t = 2.3771e-08 * soft.youngs_pa / (1 - soft.poisson ** 2) * np.sqrt(r / 2 * xi)
+    assert out["tangential"] == pytest.approx(6 * c_t * 2.6084e-09 / (2 / 7 * m), rel=1e-12)
+    assert out["tangential"] > 2.0
+    quick = GLASS.replace(youngs_pa=63e9 * 0.005)
+    assert collision.damping_step_ratio(25.27e-6 / 2, 4.97e-09, 1.311e-08, quick)["tangential"] < 0.05
