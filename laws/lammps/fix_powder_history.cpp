@@ -66,7 +66,6 @@ void FixPowderHistory::entries_to_records()
   const tagint *tag = atom->tag;
   for (int i = 0; i < nlocal; i++) records_[i].clear();
   NeighList *list = pair_->neighbor_list();
-  const bool once = pair_->ghost_pairs_once();
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
@@ -79,11 +78,7 @@ void FixPowderHistory::entries_to_records()
       // an owned partner gets the mirrored record; so does the owned atom of a periodic
       // image under ghost_pairs once (its own entry of the pair stays 0); the owner of
       // any other ghost keeps its own record
-      int partner = j;
-      if (j >= nlocal && once) {
-        const int k = atom->map(tag[j]);
-        if (k >= 0 && k < nlocal && k != i) partner = k;
-      }
+      const int partner = pair_->reaction_atom(i, j);
       if (partner < nlocal) records_[partner].push_back(Record{tag[i], {-zj[0], -zj[1], -zj[2]}});
     }
   }

@@ -194,7 +194,6 @@ void PairPowder::compute(int eflag, int vflag)
   double *radius = atom->radius;
   const tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
-  const bool once = ghost_pairs_once_;
   const double dt_history = update->setupflag ? 0.0 : update->dt;    // no history step in setup
   const powderpack::LawConstants &c = law_;
   const bool with_vdw = (c.model == Model::JkrVdw);
@@ -216,20 +215,6 @@ void PairPowder::compute(int eflag, int vflag)
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       double *zeta = zeta_i + 3 * jj;    // may point to a setup copy below
-      // the atom that takes the reaction: j itself if owned; for a periodic image whose
-      // atom this rank owns (ghost_pairs once), that atom -- and then the pair is
-      // computed only from the side of the smaller tag (the other side's entry stays 0)
-      int owner = j;
-      if (once && j >= nlocal) {
-        const int k = atom->map(tag[j]);
-        if (k >= 0 && k < nlocal && k != i) {
-          if (tag[i] > tag[j]) {
-            zeta[0] = zeta[1] = zeta[2] = 0.0;
-            continue;
-          }
-          owner = k;
-        }
-      }
       const double delx = xi - x[j][0];
       const double dely = yi - x[j][1];
       const double delz = zi - x[j][2];
@@ -238,6 +223,14 @@ void PairPowder::compute(int eflag, int vflag)
       const double radsum = radi + radj;
       const double cut = radsum + c.range_m;
       if (rsq >= cut * cut) {
+        zeta[0] = zeta[1] = zeta[2] = 0.0;
+        continue;
+      }
+      // the atom that takes the reaction (see reaction_atom); a periodic image of an
+      // owned atom is computed only from the side of the smaller tag, the other side's
+      // entry staying 0
+      const int owner = reaction_atom(i, j);
+      if (owner != j && tag[i] > tag[j]) {
         zeta[0] = zeta[1] = zeta[2] = 0.0;
         continue;
       }

@@ -25,6 +25,7 @@
 #ifndef POWDERPACK_PAIR_POWDER_H
 #define POWDERPACK_PAIR_POWDER_H
 
+#include "atom.h"
 #include "pair.h"
 #include "../powder_law.h"
 
@@ -46,7 +47,14 @@ class PairPowder : public Pair {
   const powderpack::Material &material() const { return material_; }
   const powderpack::LawConstants &constants() const { return law_; }
   double interaction_range() const { return law_.range_m; }
-  bool ghost_pairs_once() const { return ghost_pairs_once_; }
+  // the atom that takes the reaction of pair (i, j): j itself, except under ghost_pairs
+  // once when j is a periodic image of another atom owned by this rank -- then that atom
+  int reaction_atom(int i, int j) const
+  {
+    if (!ghost_pairs_once_ || j < atom->nlocal) return j;
+    const int k = atom->map(atom->tag[j]);
+    return (k >= 0 && k < atom->nlocal && k != i) ? k : j;
+  }
   NeighList *neighbor_list() const { return list; }
 
  protected:
