@@ -427,11 +427,10 @@ def _flatten(d, prefix=""):
 def _convergence_section(path, res):
     if path is None or not Path(path).is_file():
         return []
-    from analysis.convergence import TOLERANCE, convergence_summary, convergence_table
+    from analysis.convergence import (TOLERANCE, convergence_summary, convergence_table,
+                                      quick_scales_from)
 
-    quick = {}
-    if res is not None and "stiffness_scale" in res.columns:
-        quick = {str(s): float(g["stiffness_scale"].iloc[0]) for s, g in res.groupby("sample")}
+    quick = quick_scales_from(res) if res is not None else {}
     tab = convergence_table(path)
     runs = pd.DataFrame({
         "sample": tab["sample"], "Y_used/Y": tab["stiffness_scale"].map(lambda v: f"{v:g}"),

@@ -67,7 +67,7 @@ def build_bed(kind: str) -> Path:
 STYLES = ("ours none", "ours jkr", "ours jkr+vdw", "native hertz", "native jkr", "ours jkr+vdw plain")
 
 
-def _style_commands(style: str, res: dict) -> str:
+def _style_commands(style: str, res: dict, ghost_pairs: str = "once") -> str:
     from analysis.material import GLASS
 
     mat = GLASS.replace(youngs_pa=res["youngs_pa"])
@@ -75,7 +75,7 @@ def _style_commands(style: str, res: dict) -> str:
     if style.startswith("ours"):
         model = style.split()[1]
         law = LawSettings(model=model, damping_time_s=res["damping_time_s"])
-        return f"""{pair_style_command(mat, law)}
+        return f"""{pair_style_command(mat, law)} ghost_pairs {ghost_pairs}
 pair_coeff * *
 fix floor all powder/floor zplane 0.0
 """
@@ -108,11 +108,8 @@ read_data {bed / 'particles.data'}
     lmp.command(f"read_dump {bed / 'final.dump'} {res['steps']} x y z vx vy vz box no replace yes")
     if replicate != (1, 1):    # before any fix that stores per-atom state
         lmp.command(f"replicate {replicate[0]} {replicate[1]} 1")
-    style_lines = _style_commands(style, res)
-    if plain and style.startswith("ours"):    # every ghost pair from both sides, as before
-        style_lines = style_lines.replace("\npair_coeff", " ghost_pairs twice\npair_coeff", 1)
     lmp.commands_string(f"""
-{style_lines}
+{_style_commands(style, res, ghost_pairs="twice" if plain else "once")}
 {neighbor_commands(skin, None if plain else bed_diameters_m(bed))}
 fix gravity all gravity 9.81 vector 0 0 -1
 fix integrate all nve/sphere
@@ -167,13 +164,14 @@ def main(argv=None):
     p.add_argument("--mpi-only", action="store_true",
                    help="only the 2-rank speed-up (rounds interleaved, median); replaces that row")
     args = p.parse_args(argv)
-    if args.mpi_only:
-        return mpi_only(args.out, rounds=3)
+    common = {"machine": machine(), "engine": f"LAMMPS {LAMMPS_VERSION}", "code_version": deposit.code_version(),
+              "date": time.strftime("%Y-%m-%d %H:%M:%S")}
+    if args.mpi_only:    # replaces only the MPI row of the table
+        replace_rows(args.out, [mpi_row(common, rounds=3, steps=100)],
+                     keep=lambda r: r.get("measure") != "mpi_speedup_2_ranks")
+        return 0
     steps, rounds = (300, 3) if args.quick else (1000, 5)
     rows = []
-    stamp = time.strftime("%Y-%m-%d %H:%M:%S")
-    common = {"machine": machine(), "engine": f"LAMMPS {LAMMPS_VERSION}", "code_version": deposit.code_version(),
-              "date": stamp}
     for kind in ("mono4", "sample_a"):
         bed = build_bed(kind)
         res = json.loads((bed / "result.json").read_text())
@@ -205,12 +203,7 @@ def main(argv=None):
                      "n_particles": n, "value": 1.0 / rate, "repeats": 1, "steps": steps})
         print(f"scaling: N = {n}: {1e6 / rate:.3f} us per particle-step", flush=True)
     write_rows(args.out, rows)
-    mpi_steps = max(20, steps // 10)
-    ratio, n, ratios = mpi_speedup(rounds, mpi_steps)
-    rows.append({**common, "bed": "mono4", "measure": "mpi_speedup_2_ranks", "style": "ours jkr+vdw",
-                 "n_particles": n, "value": ratio, "repeats": rounds, "steps": mpi_steps})
-    print(f"MPI: 2 ranks / 1 rank = {ratio:.2f} on {n} particles (rounds: "
-          + ", ".join(f"{r:.2f}" for r in ratios) + ")", flush=True)
+    rows.append(mpi_row(common, rounds, max(20, steps // 10)))
     write_rows(args.out, rows)
     print(f"wrote {args.out}")
 
@@ -227,19 +220,25 @@ def mpi_speedup(rounds: int, steps: int):
     return statistics.median(ratios), base * k * k, ratios
 
 
-def mpi_only(out_path, rounds: int = 3, steps: int = 100) -> int:
+def mpi_row(common: dict, rounds: int, steps: int) -> dict:
+    """The results.csv row of the 2-rank speed-up (printed too)."""
     ratio, n, ratios = mpi_speedup(rounds, steps)
     print(f"MPI: 2 ranks / 1 rank = {ratio:.2f} on {n} particles (rounds: "
           + ", ".join(f"{r:.2f}" for r in ratios) + ")", flush=True)
-    out = Path(out_path)
-    rows = list(csv.DictReader(out.open())) if out.exists() else []
-    rows = [r for r in rows if r.get("measure") != "mpi_speedup_2_ranks"]
-    rows.append({"machine": machine(), "engine": f"LAMMPS {LAMMPS_VERSION}",
-                 "code_version": deposit.code_version(), "date": time.strftime("%Y-%m-%d %H:%M:%S"),
-                 "bed": "mono4", "measure": "mpi_speedup_2_ranks", "style": "ours jkr+vdw",
-                 "n_particles": n, "value": ratio, "repeats": rounds, "steps": steps})
-    write_rows(out, rows)
-    return 0
+    return {**common, "bed": "mono4", "measure": "mpi_speedup_2_ranks", "style": "ours jkr+vdw",
+            "n_particles": n, "value": ratio, "repeats": rounds, "steps": steps}
+
+
+def replace_rows(path, new_rows, keep):
+    """Rewrite results.csv with the existing rows for which keep(row) is true, then
+    new_rows (columns of the existing table; missing values left empty)."""
+    out = Path(path)
+    kept = []
+    if out.exists():
+        with open(out, newline="") as fh:
+            kept = [r for r in csv.DictReader(fh) if keep(r)]
+    fields = list(kept[0]) if kept else list(new_rows[0])
+    write_rows(out, [{k: r.get(k, "") for k in fields} for r in kept + new_rows])
 
 
 def write_rows(path, rows):

@@ -17,7 +17,6 @@ are kept.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
 import shutil
@@ -30,7 +29,7 @@ from pathlib import Path
 from analysis.material import REPO_ROOT
 
 sys.path.insert(0, str(REPO_ROOT))    # run as a script, like bench.py
-from benchmarks.bench import BENCH, build_bed, machine, time_style, write_rows  # noqa: E402
+from benchmarks.bench import BENCH, build_bed, machine, replace_rows, time_style  # noqa: E402
 from powderpack import deposit  # noqa: E402
 
 YADE_STYLE = "yade hertz-mindlin"
@@ -87,14 +86,8 @@ def main(argv=None):
         print(f"{kind}: ours none / {YADE_STYLE} = {ratio:.2f} ({ours:.3e} vs {y['particle_steps_per_s']:.3e} "
               f"particle-steps/s, N = {y['n_particles']}, {y['contacts']} YADE contacts; target >= {TARGET:g}: "
               f"{'met' if ratio >= TARGET else 'NOT met'})", flush=True)
-    out = Path(args.out)
-    kept = []
-    if out.exists():
-        with open(out, newline="") as fh:
-            kept = [r for r in csv.DictReader(fh) if "yade" not in r["style"]]
-    fields = list(kept[0]) if kept else list(rows[0])
-    write_rows(out, [{k: r.get(k, "") for k in fields} for r in kept + rows])
-    print(f"wrote {out}")
+    replace_rows(args.out, rows, keep=lambda r: "yade" not in r["style"])
+    print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":

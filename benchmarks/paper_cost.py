@@ -57,7 +57,7 @@ def measured_bed_rate(results_dir: Path, steps: int = 3000):
             "particle_steps_per_s": rate}
 
 
-def paper_bed(sample: str, model: str = "jkr+vdw", seed: int = 1, steps: int = 200,
+def preset_bed(sample: str, model: str = "jkr+vdw", seed: int = 1, steps: int = 200,
               preset: str = "paper"):
     cfg = deposit.RunConfig(sample=sample, model=model, preset=preset, seed=seed)
     t0 = time.time()
@@ -113,7 +113,7 @@ def main(argv=None):
     run_us = float(np.median([r["us_per_particle_step"] for r in runs])) if runs else None
     rows = []
     for smp in args.samples:
-        r = paper_bed(smp, preset=args.preset)
+        r = preset_bed(smp, preset=args.preset)
         use = rate if rate else r["free_fall_particle_steps_per_s"]
         r["hours_1_core"] = r["particle_steps_est"] / use / 3600
         r["hours_64_cores"] = r["hours_1_core"] / (64 * EFFICIENCY_64)

@@ -533,9 +533,9 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
                       f"drift {drift:.1e} m/s  "
                       f"wall {_fmt_time(wall)}  ETA ~{_fmt_time(eta)}   ",
                       end="" if progress else "\n", file=sys.stderr, flush=True)
-    except Exception as exc:
-        if isinstance(exc, Interrupted):
-            raise
+    except Interrupted:
+        raise
+    except Exception:
         # keep the state that failed (velocities and spins too), for a post-mortem
         try:
             lmp.command(f"write_dump all custom {out_dir / 'failure.dump'} id type radius x y z "

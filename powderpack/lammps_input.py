@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 from analysis.material import Material, ParameterError
 
@@ -69,8 +70,6 @@ def size_collections(diameters_m, max_ratio: float = 2.0, max_collections: int =
     collections (Shire, Hanley & Stratford 2021, LAMMPS ``neighbor multi``) a fine
     particle is sent only as far as its own largest partner needs: on sample a's quick
     bed 4255 instead of 7347 ghosts (benchmarks/NOTES.md)."""
-    import math
-
     d_small, d_large = float(min(diameters_m)), float(max(diameters_m))
     n = min(max_collections, max(1, math.ceil(math.log(d_large / d_small) / math.log(max_ratio))))
     if n == 1:

@@ -21,11 +21,12 @@ import time
 from pathlib import Path
 
 from analysis.material import ParameterError
+from analysis.psd import PSD_SHAPES
 from powderpack.commands.run import RUN_OPTIONS, SAMPLES
 
 CHOICES = {"model": ("none", "jkr", "jkr+vdw"), "preset": ("paper", "quick"),
            "tension-damping": ("allow", "clip"), "friction-normal": ("ve", "total"),
-           "sample": SAMPLES, "psd-shape": ("exact", "unimodal")}
+           "sample": SAMPLES, "psd-shape": tuple(PSD_SHAPES)}
 
 
 def read_table(path: Path) -> list[dict]:

@@ -31,6 +31,7 @@ RUN_OPTIONS = {
 
 
 def add_run_options(p, required_sample=False):
+    from analysis.psd import PSD_SHAPES
     from powderpack.lammps_input import FRICTION_NORMAL, MODELS, TENSION_DAMPING
 
     src = p.add_mutually_exclusive_group(required=required_sample)
@@ -41,7 +42,7 @@ def add_run_options(p, required_sample=False):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--tension-damping", choices=TENSION_DAMPING, default="allow")
     p.add_argument("--friction-normal", choices=FRICTION_NORMAL, default="ve")
-    p.add_argument("--psd-shape", choices=("exact", "unimodal"), default="exact",
+    p.add_argument("--psd-shape", choices=tuple(PSD_SHAPES), default="exact",
                    help=RUN_OPTIONS["psd-shape"][1])
     p.add_argument("--force-dt", action="store_true",
                    help="accept a --dt-s above T_col/20 of the smallest pair (unsafe)")
@@ -62,7 +63,8 @@ def config_from_args(args):
         bed_depth_factor=args.bed_depth_factor,
         restitution=collision.DEFAULT_RESTITUTION if args.restitution is None else args.restitution,
         tension_damping=args.tension_damping, friction_normal=args.friction_normal,
-        d_cut_um=args.d_cut_um, psd_shape=args.psd_shape, time_limit_s=args.time_limit_s, ke_relative=args.ke_relative,
+        d_cut_um=args.d_cut_um, psd_shape=args.psd_shape, time_limit_s=args.time_limit_s,
+        ke_relative=args.ke_relative,
         dt_s=args.dt_s, force_dt=bool(getattr(args, "force_dt", False)))
 
 
