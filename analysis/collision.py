@@ -397,6 +397,24 @@ def _pulloff_scalar(r1, r2, model, mat):
     return max(candidates)
 
 
+DAMPING_STEP_LIMIT = 1.0        # half the Verlet stability limit c dt / m = 2
+DAMPING_BOUND_CONTACTS = 12     # the most equal spheres that can touch one
+
+
+def damping_limited_dt(r_m: float, damping_time_s: float, mat: Material = GLASS,
+                       limit: float = DAMPING_STEP_LIMIT,
+                       n_contacts: int = DAMPING_BOUND_CONTACTS) -> float:
+    """The largest time step, s, at which :func:`damping_step_ratio` of a particle of
+    radius ``r_m`` with ``n_contacts`` adhered neighbours stays at ``limit``.
+
+    The ratio is linear in dt, so dt = limit / max(normal, tangential ratio at dt = 1 s).
+    The defaults (12 contacts, limit 1) keep a factor 2 in both the coordination and the
+    stability limit: a bed that is denser or more overlapped than assumed stays stable.
+    """
+    per_second = damping_step_ratio(r_m, damping_time_s, 1.0, mat, n_contacts)
+    return limit / max(per_second["normal"], per_second["tangential"])
+
+
 def pulloff_force(r1_m, r2_m, model, mat: Material = GLASS):
     """Largest tension met when a resting pair is pulled apart quasi-statically, N.
 

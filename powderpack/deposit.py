@@ -2,7 +2,7 @@
 "Deposition protocol"), run in LAMMPS with the powderpack plugin.
 
 Sequence: PSD -> sizes (mass fractions follow q3) -> random non-overlapping placement at
-Phi(0) = 0.2 in a periodic Lx x Ly column -> time step (Eq. 13 and the capture check) ->
+Phi(0) = 0.2 in a periodic Lx x Ly column -> time step (Eq. 13, the capture check, the damping bound) ->
 LAMMPS run in chunks until the kinetic-energy criterion holds -> Eq. 11 -> result.json.
 """
 from __future__ import annotations
@@ -165,6 +165,7 @@ class Setup:
     fill_height_m: float
     dt_eq13_s: float
     dt_capture_s: float | None
+    dt_damping_s: float
     dt_s: float
     fall_time_s: float
 
@@ -213,25 +214,28 @@ def prepare(cfg: RunConfig, log=print) -> Setup:
     d_small = float(diameters.min())
     t_col = pair_collision_time(d_small, d_small, mat, REFERENCE_IMPACT_M_S)    # Eq. 13
     dt_eq13 = t_col / preset.dt_fraction
+    # explicit-damping stability of the smallest particle, adhered to 12 neighbours
+    # (Eq. 2, Eq. 5; analysis.collision.damping_limited_dt): binds for samples a, b at quick
+    dt_damping = collision.damping_limited_dt(d_small / 2, damping, mat)
     dt_capture = None
     if cfg.dt_s is not None:
         dt = cfg.dt_s
     else:
-        dt = dt_eq13
+        dt = min(dt_eq13, dt_damping)
         if cfg.capture_check and cfg.model != "none":
             # the capture from 20 nm needs the Hamaker pull: run it with jkr+vdw for both
             # adhesive models, so sets II and III share one time step
             from powderpack.two_body import capture_time_step
 
             capture_law = dataclasses.replace(law, model="jkr+vdw")
-            dt_capture, _ = capture_time_step(d_small, d_small, mat, capture_law, dt_start_s=dt_eq13)
+            dt_capture, _ = capture_time_step(d_small, d_small, mat, capture_law, dt_start_s=dt)
             dt = min(dt, dt_capture)
     if dt > t_col / 20 and not cfg.force_dt:
         raise ParameterError(f"time step dt={dt:.4g} s exceeds T_col/20 = {t_col / 20:.4g} s of the "
                              f"smallest pair (d = {d_small / UM:.3g} um); --force-dt to run anyway")
     fall_time = math.sqrt(2 * fill_height / mat.gravity_m_s2)
     return Setup(cfg, preset, dist, mat, law, mean_d, lx, diameters, positions, fill_height,
-                 dt_eq13, dt_capture, dt, fall_time)
+                 dt_eq13, dt_capture, dt_damping, dt, fall_time)
 
 
 def write_data_file(path: Path, s: Setup):
@@ -578,7 +582,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
            if k != "overlap_m"}, "n_rattlers_excluded": n_rattlers,
         "rattler_fraction": preset.rattler_fraction, "ke_target_j": ke_target, "time_limit_s": time_limit,
         "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s, "dt_capture_s": s.dt_capture_s,
-        "fall_time_s": s.fall_time_s, "fill_height_m": s.fill_height_m,
+        "dt_damping_s": s.dt_damping_s, "fall_time_s": s.fall_time_s, "fill_height_m": s.fill_height_m,
         "phi0": float(s.diameters_m.__pow__(3).sum() * math.pi / 6 / (s.lx_m ** 2 * s.fill_height_m)),
         "box_lx_m": s.lx_m, "box_factor": preset.box_factor, "bed_depth_factor": preset.bed_depth_factor,
         "stiffness_scale": preset.stiffness_scale, "ke_relative": preset.ke_relative,

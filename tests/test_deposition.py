@@ -107,6 +107,22 @@ def test_time_step_guard():
     assert forced.dt_s == pytest.approx(3 * s.dt_eq13_s)
 
 
+def test_damping_bound_sets_the_step_of_sample_a():
+    """The time step is the smallest of Eq. 13, the capture check and the damping bound
+    (analysis.collision.damping_limited_dt).  For sample a at the quick stiffness (Y 0.05,
+    1.05 um fines) the damping bound is 2.06x below Eq. 13 and sets dt; for sample i it is
+    25x above and Eq. 13 sets dt.  A user's --dt-s is taken as given."""
+    a = deposit.prepare(deposit.RunConfig(sample="a", model="jkr+vdw", preset="quick",
+                                          capture_check=False))
+    assert a.dt_eq13_s / a.dt_damping_s == pytest.approx(2.06, abs=0.02)
+    assert a.dt_s == a.dt_damping_s
+    i = deposit.prepare(_small(capture_check=False))
+    assert i.dt_damping_s / i.dt_eq13_s > 20 and i.dt_s == i.dt_eq13_s
+    given = deposit.prepare(deposit.RunConfig(sample="a", model="jkr+vdw", preset="quick",
+                                              capture_check=False, dt_s=2e-10))
+    assert given.dt_s == 2e-10
+
+
 def test_batch_table_validation(tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("sample,model,colour\na,none,red\n")

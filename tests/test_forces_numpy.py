@@ -424,3 +424,22 @@ def test_damping_step_ratio_flags_the_soft_bench_bed():
     assert out["tangential"] > 2.0
     quick = GLASS.replace(youngs_pa=63e9 * 0.005)
     assert collision.damping_step_ratio(25.27e-6 / 2, 4.97e-09, 1.311e-08, quick)["tangential"] < 0.05
+
+
+def test_damping_limited_dt_is_the_step_at_the_limit():
+    """The damping bound on dt (analysis.collision.damping_limited_dt): at the bound, the
+    larger of the two ratios for 12 adhered neighbours equals the limit 1 (half of Verlet's
+    c dt/m = 2), since the ratio is linear in dt.  At the quick preset's sample a settings
+    (Y 0.05, 1.05 um fines, A_n 1.98 ns) it binds at 0.105 ns, 2.06x below the 0.217 ns of
+    Eq. 13; for sample i (Y 0.005, 25.3 um fines, A_n 4.97 ns) it is 0.325 us, 25x above
+    the 13.1 ns used, so the committed quick runs did not need it."""
+    from analysis import collision
+    mat_a = GLASS.replace(youngs_pa=63e9 * 0.05)
+    r_a, tau_a = 1.0500539e-6 / 2, 1.9790707e-09
+    dt = collision.damping_limited_dt(r_a, tau_a, mat_a)
+    at = collision.damping_step_ratio(r_a, tau_a, dt, mat_a, n_contacts=12)
+    assert max(at["normal"], at["tangential"]) == pytest.approx(1.0, rel=1e-12)
+    assert collision.damping_limited_dt(r_a, tau_a, mat_a, limit=0.5) == pytest.approx(dt / 2, rel=1e-12)
+    assert 2.169e-10 / dt == pytest.approx(2.06, abs=0.02)
+    mat_i = GLASS.replace(youngs_pa=63e9 * 0.005)
+    assert collision.damping_limited_dt(25.27e-6 / 2, 4.9712e-09, mat_i) / 1.311e-08 > 20.0
