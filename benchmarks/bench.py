@@ -3,8 +3,11 @@ granular styles, on the same settled bed, same dt, same neighbour settings.
 
 1. A bed is built by a real deposition (model none, relaxed by the kinetic-energy
    criterion) of monodisperse 4 um spheres and of sample a's PSD, at Y/10^4 so that the
-   bed is ready in a minute or two; every style is then timed on that bed at that
-   stiffness and time step (the ratio, not the absolute speed, is the point).
+   bed is ready in a minute or two.  It is then brought to the quick preset's stiffness
+   for its PSD (Y 0.02 for mono4, 0.05 for sample a) and relaxed with jkr+vdw for 10^5
+   steps at the quick preset's time step (build_bed), so that its contacts are those of
+   an adhesive bed; every style is timed on that bed at that stiffness and time step
+   (the ratio, not the absolute speed, is the point).
 2. Styles, run one after the other in one process, several rounds, median taken:
    ours none / jkr / jkr+vdw with fix powder/floor; native `granular hertz/material +
    mindlin + viscoelastic` and native `granular jkr + mindlin + viscoelastic`, both with
@@ -41,9 +44,8 @@ WORK = Path(os.environ.get("POWDERPACK_BENCH_DIR", "/tmp/powderpack_bench"))
 STIFFNESS = 1e-4
 
 
-def build_bed(kind: str) -> Path:
-    """Relaxed bed (model none) -> WORK/<kind>/final.dump; cached."""
-    out = WORK / kind
+def bed_config(kind: str, **changes) -> deposit.RunConfig:
+    """The deposition that makes a bench bed (model none at Y 1e-4, so it settles in minutes)."""
     if kind == "mono4":
         table = WORK / "mono4_psd.csv"
         WORK.mkdir(parents=True, exist_ok=True)
@@ -53,14 +55,82 @@ def build_bed(kind: str) -> Path:
     else:
         cfg = deposit.RunConfig(sample="a", model="none", preset="quick", stiffness_scale=STIFFNESS,
                                 box_factor=5.5, bed_depth_factor=4)
-    if (out / "result.json").exists():    # cached, if it was built with these settings
-        res = json.loads((out / "result.json").read_text())
-        if (res.get("box_factor"), res.get("bed_depth_factor")) == (cfg.box_factor, cfg.bed_depth_factor):
-            return out
+    for key, value in changes.items():
+        setattr(cfg, key, value)
+    return cfg
+
+
+def _cached(out: Path, expect: dict) -> bool:
+    if not (out / "result.json").exists():
+        return False
+    res = json.loads((out / "result.json").read_text())
+    return all(res.get(k) == v for k, v in expect.items())
+
+
+def settled_bed(kind: str) -> Path:
+    """Relaxed bed (model none, Y 1e-4) -> WORK/<kind>/final.dump; cached."""
+    out = WORK / kind
+    cfg = bed_config(kind)
+    if _cached(out, {"box_factor": cfg.box_factor, "bed_depth_factor": cfg.bed_depth_factor}):
+        return out
     if out.exists():
         import shutil
         shutil.rmtree(out)
     deposit.run(cfg, out, progress=True)
+    return out
+
+
+ADHESION_STEPS = 100_000        # ~500 collision times of the smallest pair at the quick step
+
+
+def build_bed(kind: str) -> Path:
+    """The bench bed: the settled bed of :func:`settled_bed`, brought to the quick
+    preset's stiffness for its PSD (auto_stiffness_scale) and run there with jkr+vdw at
+    the quick preset's time step (Eq. 13, capture check, damping bound) for
+    ADHESION_STEPS -> WORK/<kind>_adhesive; cached.
+
+    Relaxing with adhesion, at a stiffness and step a real run would use, is what makes
+    the bed fair to the adhesive styles: a bed relaxed without adhesion at Y 1e-4 snaps
+    when adhesion is switched on (benchmarks/NOTES.md).  The contacts relax in a few
+    hundred collision times (KE falls 30x); slow creep under gravity (ms) goes on at the
+    ~1e-15 J level and is left: it moves no atom far in a timed run.  Refused if the
+    kinetic energy did not fall at least 10x from the first chunk."""
+    source = settled_bed(kind)
+    out = WORK / f"{kind}_adhesive"
+    src = json.loads((source / "result.json").read_text())
+    if _cached(out, {"source_wall_s": src["wall_s"], "adhesive_relaxation_steps": ADHESION_STEPS}):
+        return out
+    s = deposit.prepare(bed_config(kind, model="jkr+vdw", stiffness_scale=None), log=lambda *a: None)
+    if len(s.diameters_m) != src["n_particles"]:
+        raise RuntimeError(f"{kind}: the quick-stiffness set-up drew {len(s.diameters_m)} particles, "
+                           f"the bed has {src['n_particles']}")
+    res = dict(src, youngs_pa=s.material.youngs_pa, damping_time_s=s.law.damping_time_s,
+               dt_s=s.dt_s, dt_eq13_s=s.dt_eq13_s, dt_capture_s=s.dt_capture_s,
+               dt_damping_s=s.dt_damping_s, stiffness_scale=s.preset.stiffness_scale,
+               model="jkr+vdw", source=str(source), source_wall_s=src["wall_s"])
+    out.mkdir(parents=True, exist_ok=True)
+    lmp = new_lammps(log=str(out / "log.lammps"))
+    setup_bed(lmp, source, res, "ours jkr+vdw")
+    lmp.commands_string("compute ke all ke\ncompute rke all erotate/sphere\n"
+                        "variable ke equal c_ke+c_rke\nthermo 0\nrun 0")
+    chunk, kes = 5000, []
+    for done in range(chunk, ADHESION_STEPS + 1, chunk):
+        lmp.command(f"run {chunk} pre no post no")
+        kes.append(float(lmp.extract_variable("ke")))
+        print(f"{kind}: adhesive relaxation, step {done}, t = {done * s.dt_s * 1e6:.3f} us, "
+              f"KE = {kes[-1]:.3e} J", flush=True)
+    lmp.command(f"write_dump all custom {out / 'final.dump'} id type radius x y z vx vy vz "
+                f"modify sort id format float %.17g")
+    dump_step = int(lmp.extract_global("ntimestep"))    # read_dump took the source's step
+    lmp.close()
+    import shutil
+    shutil.copy(source / "particles.data", out / "particles.data")
+    res.update(steps=dump_step, source_steps=src["steps"], adhesive_relaxation_steps=ADHESION_STEPS,
+               ke_first_chunk_j=kes[0], ke_final_j=kes[-1])
+    (out / "result.json").write_text(json.dumps(res, indent=1))
+    if not kes[-1] < kes[0] / 10:
+        raise RuntimeError(f"{kind}: the kinetic energy did not fall 10x with adhesion on "
+                           f"({kes[0]:.3e} -> {kes[-1]:.3e} J)")
     return out
 
 
@@ -171,6 +241,10 @@ def main(argv=None):
                      keep=lambda r: r.get("measure") != "mpi_speedup_2_ranks")
         return 0
     steps, rounds = (300, 3) if args.quick else (1000, 5)
+
+    def save(rows):    # the YADE rows are bench_yade.py's (make bench runs it next)
+        replace_rows(args.out, rows, keep=lambda r: "yade" in r["style"])
+
     rows = []
     for kind in ("mono4", "sample_a"):
         bed = build_bed(kind)
@@ -191,9 +265,9 @@ def main(argv=None):
                          "n_particles": n, "value": ratio, "repeats": rounds, "steps": steps})
             print(f"{kind}: {ours} / {native} = {ratio:.3f} ({med[ours]:.3e} vs {med[native]:.3e} "
                   f"particle-steps/s, N = {n})", flush=True)
-    write_rows(args.out, rows)
+    save(rows)
     # scaling with N (monodisperse bed replicated), ours jkr+vdw
-    bed = WORK / "mono4"
+    bed = build_bed("mono4")
     res = json.loads((bed / "result.json").read_text())
     base = res["n_particles"]
     for target in (1000, 4000, 16000, 64000):
@@ -202,9 +276,9 @@ def main(argv=None):
         rows.append({**common, "bed": "mono4", "measure": "seconds_per_particle_step", "style": "ours jkr+vdw",
                      "n_particles": n, "value": 1.0 / rate, "repeats": 1, "steps": steps})
         print(f"scaling: N = {n}: {1e6 / rate:.3f} us per particle-step", flush=True)
-    write_rows(args.out, rows)
+    save(rows)
     rows.append(mpi_row(common, rounds, max(20, steps // 10)))
-    write_rows(args.out, rows)
+    save(rows)
     print(f"wrote {args.out}")
 
 
