@@ -141,6 +141,17 @@ def test_batch_table_validation(tmp_path):
                    "stiffness-scale": 0.01, "name": "a_none_quick_s2_stiffness0.01"}
 
 
+def test_batch_row_selection():
+    """--rows runs a subset of a table by glob patterns on the row names, in table order;
+    a pattern that matches nothing is refused, naming it."""
+    rows = [{"name": n} for n in ("a_none_quick_s1", "d_none_quick_s1", "d_jkr_quick_s1", "h_jkr_quick_s1")]
+    assert batch.select_rows(rows, None) == rows
+    picked = batch.select_rows(rows, "h_*, d_*")
+    assert [r["name"] for r in picked] == ["d_none_quick_s1", "d_jkr_quick_s1", "h_jkr_quick_s1"]
+    with pytest.raises(ParameterError, match="'z_\\*' matches no row"):
+        batch.select_rows(rows, "d_*,z_*")
+
+
 def test_batch_skips_finished_rows(tmp_path):
     """A rerun of a batch does not redo rows whose result.json exists (and does not touch
     them); results.csv collects every finished row; a failing row is recorded with its

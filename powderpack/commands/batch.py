@@ -132,7 +132,28 @@ def add_parser(sub):
     p.add_argument("table")
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--out", default=None, help="output folder (default results/<table name>)")
+    p.add_argument("--rows", default=None, metavar="PATTERNS",
+                   help="run only the rows whose name matches one of these comma-separated "
+                        "glob patterns (e.g. 'd_*,h_*'); results.csv still collects every "
+                        "finished row of the table")
     p.set_defaults(func=run)
+
+
+def select_rows(rows: list[dict], patterns: str | None) -> list[dict]:
+    """The rows whose name matches one of the comma-separated glob patterns (all if None);
+    a pattern that matches no row is refused, naming it and the table's row names."""
+    if patterns is None:
+        return rows
+    import fnmatch
+
+    chosen = [p.strip() for p in patterns.split(",") if p.strip()]
+    if not chosen:
+        raise ParameterError(f"--rows={patterns!r} names no pattern")
+    names = [r["name"] for r in rows]
+    for pat in chosen:
+        if not fnmatch.filter(names, pat):
+            raise ParameterError(f"--rows pattern {pat!r} matches no row (rows: {', '.join(names)})")
+    return [r for r in rows if any(fnmatch.fnmatchcase(r["name"], pat) for pat in chosen)]
 
 
 def run(args) -> int:
@@ -141,11 +162,12 @@ def run(args) -> int:
     if args.jobs < 1:
         raise ParameterError(f"--jobs={args.jobs} must be >= 1")
     out = Path(args.out) if args.out else Path("results") / table.stem
+    selected = select_rows(rows, args.rows)
     out.mkdir(parents=True, exist_ok=True)
-    todo = [r for r in rows if not (out / r["name"] / "result.json").exists()]
-    done_before = len(rows) - len(todo)
-    print(f"{table}: {len(rows)} rows, {done_before} already finished, {len(todo)} to run "
-          f"with {args.jobs} jobs -> {out}", flush=True)
+    todo = [r for r in selected if not (out / r["name"] / "result.json").exists()]
+    done_before = len(selected) - len(todo)
+    print(f"{table}: {len(selected)} rows{'' if args.rows is None else f' of {len(rows)} (--rows {args.rows})'}, "
+          f"{done_before} already finished, {len(todo)} to run with {args.jobs} jobs -> {out}", flush=True)
     lock = threading.Lock()
     state = {"done": 0, "failed": [], "running": 0}
     children = set()
@@ -193,7 +215,7 @@ def run(args) -> int:
             eta = elapsed / finished * (len(todo) - finished) if finished else math.inf
             outcome = ("ok" if proc.returncode == 0 else
                        "interrupted (checkpoint kept)" if row["name"] in state.get("interrupted", []) else "FAILED")
-            print(f"[{done_before + state['done']}/{len(rows)} done, {len(state['failed'])} failed, "
+            print(f"[{done_before + state['done']}/{len(selected)} done, {len(state['failed'])} failed, "
                   f"{state['running']} running] {row['name']}: "
                   f"{outcome}  elapsed {elapsed / 60:.1f} min  "
                   f"ETA {eta / 60:.1f} min", flush=True)
