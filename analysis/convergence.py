@@ -8,6 +8,8 @@ seeds), and this module reads their results table.
 * :func:`convergence_table`: one row per run (scale, box, seed, Phi, std, how it relaxed);
 * :func:`convergence_summary`: per sample, Phi at each scale against the stiffest one, with
   the seed-to-seed scatter and the standard error of the 4 sub-boxes as yardsticks;
+* :func:`stiffness_trend`: per sample, the least-squares line Phi = Phi_1 + b log10(Y_used/Y)
+  through all runs of the main box (all seeds), extrapolated to the real stiffness;
 * :func:`figure_convergence`: Phi versus Y_used/Y (PNG and PDF).
 
 Phi is Eq. 11 (``phi_mean``); ``phi_std`` is the std over the 4 lateral sub-boxes, so the
@@ -21,7 +23,8 @@ import pandas as pd
 from analysis.fit import read_results
 from analysis.material import ParameterError
 
-__all__ = ["convergence_table", "convergence_summary", "figure_convergence", "TOLERANCE"]
+__all__ = ["convergence_table", "convergence_summary", "stiffness_trend", "figure_convergence",
+           "TOLERANCE"]
 
 TOLERANCE = 0.02
 """|Phi(quick) - Phi(converged)| the issue allows."""
@@ -106,6 +109,59 @@ def convergence_summary(results, quick_scales: dict | None = None) -> pd.DataFra
     return pd.DataFrame(rows)
 
 
+def stiffness_trend(results, quick_scales: dict | None = None) -> pd.DataFrame:
+    """Per sample, Phi = Phi_1 + b log10(Y_used/Y) fitted by least squares to every run
+    of the sample's most common box (all seeds, equal weights), and what it says about
+    the quick preset.
+
+    Phi_1 is the line at Y_used = Y (the paper's stiffness), an extrapolation beyond the
+    stiffest run.  The standard errors come from the residual scatter (which includes
+    the seed-to-seed scatter), not from the sub-box std.
+
+    Parameters
+    ----------
+    results : str, Path or DataFrame
+        Convergence results table.
+    quick_scales : dict, optional
+        ``{sample: stiffness_scale}`` of the quick preset.
+
+    Returns
+    -------
+    DataFrame
+        ``sample, n_runs, n_scales, scale_min, scale_max, slope_per_decade, slope_se,
+        phi_at_Y, phi_at_Y_se, residual_std, quick_scale, quick_minus_phi_at_Y`` and
+        ``quick_minus_phi_at_Y_se`` (= b log10(quick) and its s.e.; NaN without a quick
+        scale).  Samples with fewer than two scales, or fewer than three runs, are left out.
+    """
+    tab = convergence_table(results)
+    rows = []
+    for sample, g in tab.groupby("sample"):
+        box = g["box_factor"].mode().iloc[0]
+        g = g[g["box_factor"] == box]
+        x = np.log10(g["stiffness_scale"].to_numpy())
+        y = g["phi"].to_numpy()
+        if len(np.unique(x)) < 2 or len(y) < 3:
+            continue
+        design = np.column_stack([np.ones_like(x), x])
+        coef, *_ = np.linalg.lstsq(design, y, rcond=None)
+        resid = y - design @ coef
+        dof = len(y) - 2
+        sigma2 = float(resid @ resid) / dof if dof > 0 else np.nan
+        cov = sigma2 * np.linalg.inv(design.T @ design)
+        q = (quick_scales or {}).get(sample, np.nan)
+        lq = np.log10(q) if np.isfinite(q) else np.nan
+        rows.append({
+            "sample": sample, "box_factor": box, "n_runs": len(y), "n_scales": len(np.unique(x)),
+            "scale_min": float(10 ** x.min()), "scale_max": float(10 ** x.max()),
+            "slope_per_decade": float(coef[1]), "slope_se": float(np.sqrt(cov[1, 1])),
+            "phi_at_Y": float(coef[0]), "phi_at_Y_se": float(np.sqrt(cov[0, 0])),
+            "residual_std": float(np.sqrt(sigma2)), "quick_scale": q,
+            "quick_minus_phi_at_Y": float(coef[1] * lq),
+            "quick_minus_phi_at_Y_se": float(abs(lq) * np.sqrt(cov[1, 1])),
+        })
+    return pd.DataFrame(rows)
+
+
 def quick_scales_from(results) -> dict:
     """``{sample: stiffness_scale}`` of a quick results table (first row per sample)."""
     df = read_results(results)
@@ -118,13 +174,20 @@ def figure_convergence(results, path_stem, quick_scales: dict | None = None):
     """Phi (Eq. 11) versus Y_used/Y, one panel per sample; writes PNG and PDF.
 
     Filled circles: seed 1 in the sample's main box, error bar = sub-box standard error;
-    open circles: other seeds; squares: the larger box.  The dotted line marks the quick
-    preset's scale.  Returns the two paths."""
+    open circles: other seeds; squares: the larger box; dashed: the line of
+    :func:`stiffness_trend`.  The dotted line marks the quick preset's scale.  Returns the
+    two paths."""
     from analysis.figures import _save
     from matplotlib.figure import Figure
+    from matplotlib.ticker import NullFormatter
 
     tab = convergence_table(results)
+    trend = stiffness_trend(results, quick_scales)
     samples = sorted(tab["sample"].unique())
+    all_scales = tab["stiffness_scale"].to_numpy()
+    x_lo, x_hi = all_scales.min() / 1.6, all_scales.max() * 1.6
+    x_ticks = [v for v in (1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
+               if x_lo <= v <= x_hi]
     fig = Figure(figsize=(max(6.0, 3.2 * len(samples) + 0.6), 3.6))
     axes = fig.subplots(1, len(samples), sharey=True, squeeze=False)[0]
     for ax, sample in zip(axes, samples):
@@ -141,10 +204,18 @@ def figure_convergence(results, path_stem, quick_scales: dict | None = None):
         for b, h in other_box.groupby("box_factor"):
             ax.errorbar(h["stiffness_scale"], h["phi"], yerr=h["phi_sem"], fmt="s", color="#9467bd",
                         ms=5, capsize=2, label=f"box {b:g}⟨d⟩")
+        line = trend[trend["sample"] == sample]
+        if len(line):
+            t = line.iloc[0]
+            xs = np.geomspace(t["scale_min"], t["scale_max"], 20)
+            ax.plot(xs, t["phi_at_Y"] + t["slope_per_decade"] * np.log10(xs), "--", color="#2ca02c", lw=1,
+                    label=f"fit, {t['slope_per_decade']:+.3f} per decade")
         if quick_scales and sample in quick_scales:
             ax.axvline(quick_scales[sample], color="0.4", ls=":", lw=1, label="quick preset")
+        ax.set_xlim(x_lo, x_hi)    # one range for all panels: a single-scale sample too
         ax.set_xscale("log")
-        ax.margins(x=0.15)
+        ax.set_xticks(x_ticks, [f"{v:g}" for v in x_ticks])
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_title(f"sample {sample}, jkr+vdw", fontsize=10)
         ax.set_xlabel(r"stiffness used $Y_\mathrm{used}/Y$")
         ax.grid(True, lw=0.3, alpha=0.5)

@@ -428,7 +428,7 @@ def _convergence_section(path, res):
     if path is None or not Path(path).is_file():
         return []
     from analysis.convergence import (TOLERANCE, convergence_summary, convergence_table,
-                                      quick_scales_from)
+                                      quick_scales_from, stiffness_trend)
 
     quick = quick_scales_from(res) if res is not None else {}
     tab = convergence_table(path)
@@ -446,11 +446,28 @@ def _convergence_section(path, res):
         "seed std": summ["seed_std"].map(lambda v: "–" if not np.isfinite(v) else f"{v:.3f}"),
         "sub-box s.e.": summ["phi_sem"].map(lambda v: f"{v:.3f}"),
         "Φ − Φ(stiffest)": summ["delta_to_stiffest"].map(lambda v: f"{v:+.3f}")})
-    return [_h(2, "Stiffness convergence of the quick preset"),
-            _p(f"From `{path}` (`make convergence`). The quick preset must lie within {TOLERANCE} "
-               "of the converged Φ; a difference counts only where it exceeds the seed-to-seed "
-               "scatter and the sub-box standard error."),
-            _table(summary), _h(3, "Runs"), _table(runs)]
+    trend = stiffness_trend(path, quick)
+    blocks = [_h(2, "Stiffness convergence of the quick preset"),
+              _p(f"From `{path}` (`make convergence`). The quick preset must lie within {TOLERANCE} "
+                 "of the converged Φ; a difference counts only where it exceeds the seed-to-seed "
+                 "scatter and the sub-box standard error."),
+              _table(summary)]
+    if len(trend):
+        pm = "±"
+        blocks += [_h(3, "Trend with stiffness"),
+                   _p("Least-squares line Φ = Φ(Y) + b log10(Y_used/Y) through every run of the main box "
+                      "(all seeds); Φ(Y) extrapolates to the real stiffness, and quick − Φ(Y) = "
+                      "b log10(quick scale). Standard errors from the residual scatter."),
+                   _table(pd.DataFrame({
+                       "sample": trend["sample"], "runs": trend["n_runs"], "scales": trend["n_scales"],
+                       "Y_used/Y range": [f"{a:g}–{b:g}" for a, b in zip(trend["scale_min"], trend["scale_max"])],
+                       "b per decade": [f"{v:+.4f} {pm} {e:.4f}" for v, e in zip(trend["slope_per_decade"], trend["slope_se"])],
+                       "Φ(Y)": [f"{v:.3f} {pm} {e:.3f}" for v, e in zip(trend["phi_at_Y"], trend["phi_at_Y_se"])],
+                       "residual std": trend["residual_std"].map(lambda v: f"{v:.3f}"),
+                       "quick − Φ(Y)": [("–" if not np.isfinite(v) else f"{v:+.3f} {pm} {e:.3f}")
+                                        for v, e in zip(trend["quick_minus_phi_at_Y"],
+                                                        trend["quick_minus_phi_at_Y_se"])]}))]
+    return blocks + [_h(3, "Runs"), _table(runs)]
 
 
 def _cost_section(path):

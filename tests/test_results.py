@@ -348,6 +348,29 @@ def test_convergence_summary_against_hand_values(tmp_path):
     assert s["is_quick"].tolist() == [True, False, False]
 
 
+def test_stiffness_trend_recovers_a_known_line(tmp_path):
+    """The trend fit against hand values: on Phi = 0.46 + 0.01 log10(S) exactly (four
+    scales, two seeds at one of them), slope 0.01 per decade and Phi_1 = 0.46 with zero
+    residual; quick at 0.005 then lies b log10(0.005) = -0.023 from Phi_1.  On the
+    six-run table (box-8 run left out) the line through (log10 s, Phi) matches
+    numpy.polyfit."""
+    from analysis.convergence import stiffness_trend
+
+    scales = [0.002, 0.005, 0.005, 0.01, 0.05]
+    df = pd.DataFrame({"sample": "y", "stiffness_scale": scales, "box_factor": 6,
+                       "seed": [1, 1, 2, 1, 1], "phi_mean": [0.46 + 0.01 * np.log10(s) for s in scales],
+                       "phi_std": 0.04, "model": "jkr+vdw", "mean_d_um": 50.0})
+    t = stiffness_trend(df, {"y": 0.005}).iloc[0]
+    assert t["slope_per_decade"] == pytest.approx(0.01, abs=1e-12)
+    assert t["phi_at_Y"] == pytest.approx(0.46, abs=1e-12) and t["residual_std"] < 1e-12
+    assert t["quick_minus_phi_at_Y"] == pytest.approx(0.01 * np.log10(0.005), abs=1e-12)
+    assert t["n_runs"] == 5 and t["n_scales"] == 4
+    x = stiffness_trend(_convergence_table(tmp_path), {"x": 0.01}).iloc[0]
+    b, a = np.polyfit(np.log10([0.01, 0.01, 0.01, 0.05, 0.1]), [0.50, 0.52, 0.48, 0.51, 0.505], 1)
+    assert x["slope_per_decade"] == pytest.approx(b, rel=1e-9) and x["phi_at_Y"] == pytest.approx(a, rel=1e-9)
+    assert x["n_runs"] == 5
+
+
 def test_convergence_figure_and_report_section(tmp_path):
     """Fig. 4 is written from a small table without LAMMPS, and the report gets its section."""
     from analysis.convergence import figure_convergence
