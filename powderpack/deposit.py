@@ -595,7 +595,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "d_large_um": float(s.diameters_m.max() / UM), "d_cut_um": summary.get("d_cut_um"),
         "lost_mass_fraction": summary.get("lost_mass_fraction"),
         "code_version": code_version(), "code_versions": "+".join(state["code_versions"]),
-        "engine_version": f"LAMMPS {LAMMPS_VERSION}",
+        "engine_version": f"LAMMPS {LAMMPS_VERSION}", "mpi_ranks": nranks,
         "python": platform.python_version(), "host": platform.node(),
     }
     _write_json_atomic(out_dir / "result.json", result)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -150,6 +151,25 @@ def test_batch_row_selection():
     assert [r["name"] for r in picked] == ["d_none_quick_s1", "d_jkr_quick_s1", "h_jkr_quick_s1"]
     with pytest.raises(ParameterError, match="'z_\\*' matches no row"):
         batch.select_rows(rows, "d_*,z_*")
+
+
+def test_batch_row_command_with_mpi_ranks(tmp_path):
+    """--ranks N runs each row as `mpiexec -n N python -m powderpack.cli run ...` (the
+    wheel's mpiexec), a fresh row with its options and an interrupted one with --resume;
+    --ranks 1 adds no launcher, and --ranks 0 is refused."""
+    row = {"name": "r", "sample": "i", "model": "none", "seed": 2}
+    one = batch.row_argv(row, tmp_path / "r")
+    assert one[:4] == [sys.executable, "-m", "powderpack.cli", "run"] and one[-2:] == ["--seed", "2"]
+    two = batch.row_argv(row, tmp_path / "r", ranks=2)
+    assert Path(two[0]).name == "mpiexec" and two[1:3] == ["-n", "2"] and two[3:] == one
+    (tmp_path / "r").mkdir()
+    (tmp_path / "r" / "checkpoint.json").write_text("{}")
+    assert batch.row_argv(row, tmp_path / "r", ranks=2)[-2:] == ["--resume", str(tmp_path / "r")]
+    table = tmp_path / "t.csv"
+    table.write_text("sample,model\ni,none\n")
+    res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(table), "--ranks", "0",
+                          "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+    assert res.returncode != 0 and "--ranks=0" in res.stderr and not (tmp_path / "out").exists()
 
 
 def test_batch_skips_finished_rows(tmp_path):

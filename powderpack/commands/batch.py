@@ -91,10 +91,25 @@ def default_name(row: dict) -> str:
     return "_".join(parts)
 
 
-def row_argv(row: dict, out_dir: Path) -> list[str]:
+def mpi_launcher(ranks: int) -> list[str]:
+    """The command prefix that runs a row on ``ranks`` MPI ranks (none for 1): the
+    mpiexec of the mpich wheel next to this Python, else the first on PATH."""
+    if ranks == 1:
+        return []
+    import shutil
+
+    here = Path(sys.prefix) / "bin" / "mpiexec"
+    exe = str(here) if here.exists() else shutil.which("mpiexec")
+    if exe is None:
+        raise ParameterError(f"--ranks={ranks} needs mpiexec, which is neither in {here.parent} nor on PATH")
+    return [exe, "-n", str(ranks)]
+
+
+def row_argv(row: dict, out_dir: Path, ranks: int = 1) -> list[str]:
+    run = mpi_launcher(ranks) + [sys.executable, "-m", "powderpack.cli", "run", "--no-progress"]
     if (out_dir / "checkpoint.json").exists():    # interrupted before: continue it
-        return [sys.executable, "-m", "powderpack.cli", "run", "--no-progress", "--resume", str(out_dir)]
-    argv = [sys.executable, "-m", "powderpack.cli", "run", "--no-progress", "--out", str(out_dir)]
+        return run + ["--resume", str(out_dir)]
+    argv = run + ["--out", str(out_dir)]
     for key, value in row.items():
         if key != "name":
             argv += [f"--{key}", str(value)]
@@ -131,6 +146,8 @@ def add_parser(sub):
     p = sub.add_parser("batch", help="run a parameter table (one run per row)")
     p.add_argument("table")
     p.add_argument("--jobs", type=int, default=1)
+    p.add_argument("--ranks", type=int, default=1,
+                   help="MPI ranks per row (mpiexec -n RANKS); --jobs x --ranks processes in all")
     p.add_argument("--out", default=None, help="output folder (default results/<table name>)")
     p.add_argument("--rows", default=None, metavar="PATTERNS",
                    help="run only the rows whose name matches one of these comma-separated "
@@ -161,13 +178,17 @@ def run(args) -> int:
     rows = read_table(table)
     if args.jobs < 1:
         raise ParameterError(f"--jobs={args.jobs} must be >= 1")
+    if args.ranks < 1:
+        raise ParameterError(f"--ranks={args.ranks} must be >= 1")
+    mpi_launcher(args.ranks)    # refused here, before any row starts, if mpiexec is missing
     out = Path(args.out) if args.out else Path("results") / table.stem
     selected = select_rows(rows, args.rows)
     out.mkdir(parents=True, exist_ok=True)
     todo = [r for r in selected if not (out / r["name"] / "result.json").exists()]
     done_before = len(selected) - len(todo)
     print(f"{table}: {len(selected)} rows{'' if args.rows is None else f' of {len(rows)} (--rows {args.rows})'}, "
-          f"{done_before} already finished, {len(todo)} to run with {args.jobs} jobs -> {out}", flush=True)
+          f"{done_before} already finished, {len(todo)} to run with {args.jobs} jobs"
+          f"{'' if args.ranks == 1 else f' of {args.ranks} MPI ranks'} -> {out}", flush=True)
     lock = threading.Lock()
     state = {"done": 0, "failed": [], "running": 0}
     children = set()
@@ -192,9 +213,10 @@ def run(args) -> int:
         with lock:
             state["running"] += 1
         with open(run_dir / "run.log", "a") as log:
-            log.write(f"# {time.strftime('%Y-%m-%d %H:%M:%S')} {' '.join(row_argv(row, run_dir))}\n")
+            argv = row_argv(row, run_dir, args.ranks)
+            log.write(f"# {time.strftime('%Y-%m-%d %H:%M:%S')} {' '.join(argv)}\n")
             log.flush()
-            proc = subprocess.Popen(row_argv(row, run_dir), stdout=log, stderr=subprocess.STDOUT)
+            proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT)
             with lock:
                 children.add(proc)
             proc.wait()
