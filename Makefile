@@ -7,6 +7,10 @@ SITE = $(shell $(PY) -c "import lammps, os; print(os.path.dirname(lammps.__file_
 PLUGIN := build/laws/powderpack.so
 LAW_SOURCES := $(shell find laws -name '*.h' -o -name '*.cpp') laws/CMakeLists.txt
 JOBS ?= 2
+RANKS ?= 1
+# ROWS='a_*' runs only the matching rows of a table (powderpack batch --rows)
+ROWS ?=
+BATCH_OPTS = --jobs $(JOBS) --ranks $(RANKS) $(if $(ROWS),--rows '$(ROWS)')
 STUDY ?= studies/quick.csv
 OUT ?= results/quick
 
@@ -37,7 +41,7 @@ test: $(PLUGIN)
 
 # the table is printed even when some rows failed or were interrupted; the exit status tells
 study: $(PLUGIN)
-	$(VENV)/bin/powderpack batch $(STUDY) --jobs $(JOBS) --out $(OUT); status=$$?; \
+	$(VENV)/bin/powderpack batch $(STUDY) $(BATCH_OPTS) --out $(OUT); status=$$?; \
 	  $(VENV)/bin/powderpack table $(OUT)/results.csv; exit $$status
 
 CONVERGENCE ?= results/convergence/results.csv
@@ -81,10 +85,10 @@ quick-cost: $(PLUGIN)
 
 # does the U-shaped exact PSD fit raise Phi? samples e and i with the single-peaked fit (resumable)
 psd-shape: $(PLUGIN)
-	$(VENV)/bin/powderpack batch studies/psd_shape.csv --jobs $(JOBS) --out results/psd_shape
+	$(VENV)/bin/powderpack batch studies/psd_shape.csv $(BATCH_OPTS) --out results/psd_shape
 	$(VENV)/bin/powderpack table results/psd_shape/results.csv
 
 # stiffness/box convergence of the quick preset (long: hours; resumable)
 convergence: $(PLUGIN)
-	$(VENV)/bin/powderpack batch studies/convergence.csv --jobs $(JOBS) --out results/convergence
+	$(VENV)/bin/powderpack batch studies/convergence.csv $(BATCH_OPTS) --out results/convergence
 	$(VENV)/bin/powderpack table results/convergence/results.csv
