@@ -10,6 +10,8 @@ seeds), and this module reads their results table.
   the seed-to-seed scatter and the standard error of the 4 sub-boxes as yardsticks;
 * :func:`stiffness_trend`: per sample, the least-squares line Phi = Phi_1 + b log10(Y_used/Y)
   through all runs of the main box (all seeds), extrapolated to the real stiffness;
+* :func:`paired_differences`: Phi(scale) - Phi(quick) over the seeds run at both (the
+  same particles and placement, so the seed-to-seed scatter cancels);
 * :func:`figure_convergence`: Phi versus Y_used/Y (PNG and PDF).
 
 Phi is Eq. 11 (``phi_mean``); ``phi_std`` is the std over the 4 lateral sub-boxes, so the
@@ -23,8 +25,8 @@ import pandas as pd
 from analysis.fit import read_results
 from analysis.material import ParameterError
 
-__all__ = ["convergence_table", "convergence_summary", "stiffness_trend", "figure_convergence",
-           "TOLERANCE"]
+__all__ = ["convergence_table", "convergence_summary", "stiffness_trend", "paired_differences",
+           "figure_convergence", "TOLERANCE"]
 
 TOLERANCE = 0.02
 """|Phi(quick) - Phi(converged)| the issue allows."""
@@ -159,6 +161,46 @@ def stiffness_trend(results, quick_scales: dict | None = None) -> pd.DataFrame:
             "quick_minus_phi_at_Y": float(coef[1] * lq),
             "quick_minus_phi_at_Y_se": float(abs(lq) * np.sqrt(cov[1, 1])),
         })
+    return pd.DataFrame(rows)
+
+
+def paired_differences(results, quick_scales: dict) -> pd.DataFrame:
+    """Per sample and scale, Phi(scale) - Phi(quick scale) averaged over the seeds run at
+    both, in the sample's most common box.
+
+    A seed fixes the particles and their placement, and the stiffness changes only the
+    dynamics, so the paired difference is free of the seed-to-seed scatter of the
+    packing (which is what limits an unpaired comparison).
+
+    Returns
+    -------
+    DataFrame
+        ``sample, stiffness_scale, quick_scale, n_pairs, seeds`` (comma-separated),
+        ``mean_difference``, ``difference_se`` (std / sqrt(n), ddof = 1; NaN for one
+        pair) and ``differences`` (comma-separated, seed order).
+    """
+    tab = convergence_table(results)
+    rows = []
+    for sample, g in tab.groupby("sample"):
+        q = (quick_scales or {}).get(sample)
+        if q is None:
+            continue
+        box = g["box_factor"].mode().iloc[0]
+        g = g[g["box_factor"] == box]
+        ref = g[np.isclose(g["stiffness_scale"], q)].set_index("seed")["phi"]
+        for scale, h in g.groupby("stiffness_scale"):
+            if np.isclose(scale, q):
+                continue
+            h = h.set_index("seed")["phi"]
+            seeds = sorted(set(h.index) & set(ref.index))
+            if not seeds:
+                continue
+            d = np.array([h[k] - ref[k] for k in seeds])
+            rows.append({"sample": sample, "stiffness_scale": scale, "quick_scale": q,
+                         "n_pairs": len(seeds), "seeds": ",".join(map(str, seeds)),
+                         "mean_difference": float(d.mean()),
+                         "difference_se": float(d.std(ddof=1) / np.sqrt(len(d))) if len(d) > 1 else np.nan,
+                         "differences": ",".join(f"{v:+.4f}" for v in d)})
     return pd.DataFrame(rows)
 
 

@@ -428,7 +428,7 @@ def _convergence_section(path, res):
     if path is None or not Path(path).is_file():
         return []
     from analysis.convergence import (TOLERANCE, convergence_summary, convergence_table,
-                                      quick_scales_from, stiffness_trend)
+                                      paired_differences, quick_scales_from, stiffness_trend)
 
     quick = quick_scales_from(res) if res is not None else {}
     tab = convergence_table(path)
@@ -467,6 +467,18 @@ def _convergence_section(path, res):
                        "quick − Φ(Y)": [("–" if not np.isfinite(v) else f"{v:+.3f} {pm} {e:.3f}")
                                         for v, e in zip(trend["quick_minus_phi_at_Y"],
                                                         trend["quick_minus_phi_at_Y_se"])]}))]
+    paired = paired_differences(path, quick)
+    if len(paired):
+        blocks += [_h(3, "Paired with the quick scale"),
+                   _p("Φ(scale) − Φ(quick) over the seeds run at both: a seed fixes the particles and "
+                      "their placement, so the seed-to-seed scatter of the packing cancels."),
+                   _table(pd.DataFrame({
+                       "sample": paired["sample"],
+                       "Y_used/Y": paired["stiffness_scale"].map(lambda v: f"{v:g}"),
+                       "quick": paired["quick_scale"].map(lambda v: f"{v:g}"),
+                       "seeds": paired["seeds"], "differences": paired["differences"],
+                       "mean ± s.e.": [f"{m:+.4f}" + ("" if not np.isfinite(e) else f" ± {e:.4f}")
+                                       for m, e in zip(paired["mean_difference"], paired["difference_se"])]}))]
     return blocks + [_h(3, "Runs"), _table(runs)]
 
 

@@ -371,6 +371,25 @@ def test_stiffness_trend_recovers_a_known_line(tmp_path):
     assert x["n_runs"] == 5
 
 
+def test_paired_differences_by_hand(tmp_path):
+    """Phi(0.05) - Phi(0.01) over the common seeds: only seed 1 was run at both, so one
+    pair (0.51 - 0.50 = +0.01, no s.e.); with seeds 2 and 3 added at 0.05 (0.53, 0.47)
+    the differences are +0.01, +0.01, -0.01: mean +0.01/3, s.e. std([.01,.01,-.01])/sqrt(3)."""
+    from analysis.convergence import paired_differences
+
+    d = paired_differences(_convergence_table(tmp_path), {"x": 0.01}).set_index("stiffness_scale")
+    assert d.loc[0.05, "n_pairs"] == 1 and d.loc[0.05, "mean_difference"] == pytest.approx(0.01)
+    assert np.isnan(d.loc[0.05, "difference_se"])
+    df = pd.read_csv(_convergence_table(tmp_path))
+    extra = df.iloc[[3, 3]].copy()
+    extra["seed"], extra["phi_mean"] = [2, 3], [0.53, 0.47]
+    d = paired_differences(pd.concat([df, extra]), {"x": 0.01}).set_index("stiffness_scale")
+    diffs = np.array([0.01, 0.01, -0.01])
+    assert d.loc[0.05, "n_pairs"] == 3 and d.loc[0.05, "seeds"] == "1,2,3"
+    assert d.loc[0.05, "mean_difference"] == pytest.approx(diffs.mean())
+    assert d.loc[0.05, "difference_se"] == pytest.approx(diffs.std(ddof=1) / np.sqrt(3))
+
+
 def test_convergence_figure_and_report_section(tmp_path):
     """Fig. 4 is written from a small table without LAMMPS, and the report gets its section."""
     from analysis.convergence import figure_convergence
