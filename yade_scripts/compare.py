@@ -42,19 +42,24 @@ def fmt(r):
 
 def table():
     lines = ["| sample | N | YADE law | LAMMPS model | Φ YADE | Φ LAMMPS | ΔΦ | check | Φ exact YADE / LAMMPS "
-             "| steps YADE / LAMMPS | sim time (ms) YADE / LAMMPS | relaxed by YADE / LAMMPS | wall (min) YADE / LAMMPS |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| ΔΦ exact | check exact | steps YADE / LAMMPS | sim time (ms) YADE / LAMMPS "
+             "| relaxed by YADE / LAMMPS | wall (min) YADE / LAMMPS |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for y, lmp, model in rows():
         if lmp is None:
-            lines.append(f"| {y['sample']} | {y['n_particles']} | {y['law']} | {model} | {fmt(y)} | (no run) | | | | | | | |")
+            lines.append(f"| {y['sample']} | {y['n_particles']} | {y['law']} | {model} | {fmt(y)} | (no run) | | | | | | | | | |")
             continue
         d = y["phi_mean"] - lmp["phi_mean"]
-        check = ("pass" if abs(d) <= TOLERANCE else "FAIL") if y["law"] == "hm" else "(orientation)"
-        if not y["relaxed"]:
-            check += ", YADE not relaxed"
+        d_exact = y["phi_exact_mean"] - lmp["phi_exact_mean"]
+
+        def verdict(delta):
+            out = ("pass" if abs(delta) <= TOLERANCE else "FAIL") if y["law"] == "hm" else "(orientation)"
+            return out + ("" if y["relaxed"] else ", YADE not relaxed")
+        check, check_exact = verdict(d), verdict(d_exact)
         lines.append(
             f"| {y['sample']} | {y['n_particles']} | {y['law']} | {model} | {fmt(y)} | {fmt(lmp)} | {d:+.3f} | {check} "
-            f"| {y['phi_exact_mean']:.3f} / {lmp['phi_exact_mean']:.3f} | {y['steps']:.3g} / {lmp['steps']:.3g} "
+            f"| {y['phi_exact_mean']:.3f} / {lmp['phi_exact_mean']:.3f} | {d_exact:+.3f} | {check_exact} "
+            f"| {y['steps']:.3g} / {lmp['steps']:.3g} "
             f"| {y['sim_time_s'] * 1e3:.1f} / {lmp['sim_time_s'] * 1e3:.1f} | {y['relaxed_by']} / {lmp['relaxed_by']} "
             f"| {y['wall_s'] / 60:.0f} / {lmp['wall_s'] / 60:.0f} |")
     return "\n".join(lines) + "\n"
@@ -69,7 +74,9 @@ def main():
         fh.write("# YADE vs LAMMPS, same particles (quick preset, seed 1)\n\n"
                  "Made by `python3 yade_scripts/compare.py` from results/yade/*/result.json and "
                  "results/quick/*/result.json.  Φ: Eq. 11, mean ± std over the 4 sub-boxes "
-                 f"(analysis/packing.py).  Check: |ΔΦ| ≤ {TOLERANCE} for set I.\n\n" + text)
+                 f"(analysis/packing.py); Φ exact: the sphere-slab intersection in the same window, "
+                 "which does not jump when one large sphere's centre crosses the window edge.  "
+                 f"Check: |ΔΦ| ≤ {TOLERANCE} for set I, on both measures.\n\n" + text)
     print(text, end="")
 
 
