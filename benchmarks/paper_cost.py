@@ -77,7 +77,7 @@ def preset_bed(sample: str, model: str = "jkr+vdw", seed: int = 1, steps: int = 
     lmp.close()
     steps_relax = FALLS_TO_RELAX * s.fall_time_s / s.dt_s
     return {"sample": sample, "n_particles": n, "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s,
-            "dt_capture_s": s.dt_capture_s, "fall_time_s": s.fall_time_s,
+            "dt_capture_s": s.dt_capture_s, "dt_damping_s": s.dt_damping_s, "fall_time_s": s.fall_time_s,
             "steps_to_relax_est": steps_relax, "particle_steps_est": n * steps_relax,
             "free_fall_particle_steps_per_s": n * steps / wall, "prepare_wall_s": prep}
 
