@@ -111,7 +111,7 @@ def convergence_summary(results, quick_scales: dict | None = None) -> pd.DataFra
     return pd.DataFrame(rows)
 
 
-def stiffness_trend(results, quick_scales: dict | None = None) -> pd.DataFrame:
+def stiffness_trend(results, quick_scales: dict | None = None, measure: str = "phi") -> pd.DataFrame:
     """Per sample, Phi = Phi_1 + b log10(Y_used/Y) fitted by least squares to every run
     of the sample's most common box (all seeds, equal weights), and what it says about
     the quick preset.
@@ -126,6 +126,8 @@ def stiffness_trend(results, quick_scales: dict | None = None) -> pd.DataFrame:
         Convergence results table.
     quick_scales : dict, optional
         ``{sample: stiffness_scale}`` of the quick preset.
+    measure : {"phi", "phi_exact"}
+        Eq. 11 (whole spheres by centre) or the sphere-slab intersection.
 
     Returns
     -------
@@ -135,13 +137,15 @@ def stiffness_trend(results, quick_scales: dict | None = None) -> pd.DataFrame:
         ``quick_minus_phi_at_Y_se`` (= b log10(quick) and its s.e.; NaN without a quick
         scale).  Samples with fewer than two scales, or fewer than three runs, are left out.
     """
+    if measure not in ("phi", "phi_exact"):
+        raise ParameterError(f"measure={measure!r}: use 'phi' (Eq. 11) or 'phi_exact'")
     tab = convergence_table(results)
     rows = []
     for sample, g in tab.groupby("sample"):
         box = g["box_factor"].mode().iloc[0]
         g = g[g["box_factor"] == box]
         x = np.log10(g["stiffness_scale"].to_numpy())
-        y = g["phi"].to_numpy()
+        y = g[measure].to_numpy(dtype=float)
         if len(np.unique(x)) < 2 or len(y) < 3:
             continue
         design = np.column_stack([np.ones_like(x), x])

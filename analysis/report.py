@@ -446,7 +446,9 @@ def _convergence_section(path, res):
         "seed std": summ["seed_std"].map(lambda v: "–" if not np.isfinite(v) else f"{v:.3f}"),
         "sub-box s.e.": summ["phi_sem"].map(lambda v: f"{v:.3f}"),
         "Φ − Φ(stiffest)": summ["delta_to_stiffest"].map(lambda v: f"{v:+.3f}")})
-    trend = stiffness_trend(path, quick)
+    trend = pd.concat([stiffness_trend(path, quick).assign(measure="Eq. 11"),
+                       stiffness_trend(path, quick, "phi_exact").assign(measure="sphere-slab")],
+                      ignore_index=True)
     blocks = [_h(2, "Stiffness convergence of the quick preset"),
               _p(f"From `{path}` (`make convergence`). The quick preset must lie within {TOLERANCE} "
                  "of the converged Φ; a difference counts only where it exceeds the seed-to-seed "
@@ -459,7 +461,8 @@ def _convergence_section(path, res):
                       "(all seeds); Φ(Y) extrapolates to the real stiffness, and quick − Φ(Y) = "
                       "b log10(quick scale). Standard errors from the residual scatter."),
                    _table(pd.DataFrame({
-                       "sample": trend["sample"], "runs": trend["n_runs"], "scales": trend["n_scales"],
+                       "sample": trend["sample"], "Φ measure": trend["measure"],
+                       "runs": trend["n_runs"], "scales": trend["n_scales"],
                        "Y_used/Y range": [f"{a:g}–{b:g}" for a, b in zip(trend["scale_min"], trend["scale_max"])],
                        "b per decade": [f"{v:+.4f} {pm} {e:.4f}" for v, e in zip(trend["slope_per_decade"], trend["slope_se"])],
                        "Φ(Y)": [f"{v:.3f} {pm} {e:.3f}" for v, e in zip(trend["phi_at_Y"], trend["phi_at_Y_se"])],

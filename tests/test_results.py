@@ -369,6 +369,12 @@ def test_stiffness_trend_recovers_a_known_line(tmp_path):
     b, a = np.polyfit(np.log10([0.01, 0.01, 0.01, 0.05, 0.1]), [0.50, 0.52, 0.48, 0.51, 0.505], 1)
     assert x["slope_per_decade"] == pytest.approx(b, rel=1e-9) and x["phi_at_Y"] == pytest.approx(a, rel=1e-9)
     assert x["n_runs"] == 5
+    # the sphere-slab measure is fitted from phi_exact_mean; an unknown measure is refused
+    df["phi_exact_mean"] = df["phi_mean"] + 0.01
+    ex = stiffness_trend(df, {"y": 0.005}, measure="phi_exact").iloc[0]
+    assert ex["phi_at_Y"] == pytest.approx(0.47, abs=1e-12) and ex["slope_per_decade"] == pytest.approx(0.01)
+    with pytest.raises(ParameterError, match="measure='phi_max'"):
+        stiffness_trend(df, measure="phi_max")
 
 
 def test_paired_differences_by_hand(tmp_path):
