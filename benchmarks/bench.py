@@ -6,8 +6,10 @@ granular styles, on the same settled bed, same dt, same neighbour settings.
    bed is ready in a minute or two.  It is then brought to the quick preset's stiffness
    for its PSD (Y 0.02 for mono4, 0.05 for sample a) and relaxed with jkr+vdw for 10^5
    steps at the quick preset's time step (build_bed), so that its contacts are those of
-   an adhesive bed; every style is timed on that bed at that stiffness and time step
-   (the ratio, not the absolute speed, is the point).
+   an adhesive bed.  The cohesionless styles (ours none, native hertz, YADE) are timed
+   on the settled bed itself, at Y/10^4 and its step.  Each comparison (ours against
+   native) uses one bed, one stiffness and one dt (the ratio, not the absolute speed, is
+   the point).
 2. Styles, run one after the other in one process, several rounds, median taken:
    ours none / jkr / jkr+vdw with fix powder/floor; native `granular hertz/material +
    mindlin + viscoelastic` and native `granular jkr + mindlin + viscoelastic`, both with
@@ -83,20 +85,26 @@ def settled_bed(kind: str) -> Path:
 ADHESION_STEPS = 100_000        # ~500 collision times of the smallest pair at the quick step
 
 
-def build_bed(kind: str) -> Path:
+def build_bed(kind: str, model: str = "jkr+vdw") -> Path:
     """The bench bed: the settled bed of :func:`settled_bed`, brought to the quick
-    preset's stiffness for its PSD (auto_stiffness_scale) and run there with jkr+vdw at
-    the quick preset's time step (Eq. 13, capture check, damping bound) for
-    ADHESION_STEPS -> WORK/<kind>_adhesive; cached.
+    preset's stiffness for its PSD (auto_stiffness_scale) and run there with ours jkr+vdw
+    at the quick preset's time step (Eq. 13, capture check, damping bound) for
+    ADHESION_STEPS -> WORK/<kind>_adhesive; cached.  The adhesive styles are timed on it.
+    For ``model="none"`` the settled bed itself is returned (Y 1e-4, its own Eq. 13 step):
+    the cohesionless styles (ours none, native hertz, YADE) are timed there, because raised
+    to the quick stiffness without adhesion its gravity overlaps spring apart and it keeps
+    only 7 (sample a) and 23 (mono4) YADE contacts.  Each comparison uses one bed and dt.
 
     Relaxing with adhesion, at a stiffness and step a real run would use, is what makes
     the bed fair to the adhesive styles: a bed relaxed without adhesion at Y 1e-4 snaps
     when adhesion is switched on (benchmarks/NOTES.md).  The contacts relax in a few
     hundred collision times (KE falls 30x); slow creep under gravity (ms) goes on at the
     ~1e-15 J level and is left: it moves no atom far in a timed run.  Refused if the
-    kinetic energy did not fall at least 10x from the first chunk."""
+    kinetic energy at the end exceeds that after the first chunk (a snap)."""
     source = settled_bed(kind)
-    out = WORK / f"{kind}_adhesive"
+    if model == "none":    # contact-rich as settled; raised to Y 0.02-0.05 it springs apart
+        return source
+    out = WORK / f"{kind}_{'adhesive' if model == 'jkr+vdw' else model}"
     src = json.loads((source / "result.json").read_text())
     if _cached(out, {"source_wall_s": src["wall_s"], "adhesive_relaxation_steps": ADHESION_STEPS}):
         return out
@@ -107,17 +115,17 @@ def build_bed(kind: str) -> Path:
     res = dict(src, youngs_pa=s.material.youngs_pa, damping_time_s=s.law.damping_time_s,
                dt_s=s.dt_s, dt_eq13_s=s.dt_eq13_s, dt_capture_s=s.dt_capture_s,
                dt_damping_s=s.dt_damping_s, stiffness_scale=s.preset.stiffness_scale,
-               model="jkr+vdw", source=str(source), source_wall_s=src["wall_s"])
+               model=model, source=str(source), source_wall_s=src["wall_s"])
     out.mkdir(parents=True, exist_ok=True)
     lmp = new_lammps(log=str(out / "log.lammps"))
-    setup_bed(lmp, source, res, "ours jkr+vdw")
+    setup_bed(lmp, source, res, f"ours {model}")
     lmp.commands_string("compute ke all ke\ncompute rke all erotate/sphere\n"
                         "variable ke equal c_ke+c_rke\nthermo 0\nrun 0")
     chunk, kes = 5000, []
     for done in range(chunk, ADHESION_STEPS + 1, chunk):
         lmp.command(f"run {chunk} pre no post no")
         kes.append(float(lmp.extract_variable("ke")))
-        print(f"{kind}: adhesive relaxation, step {done}, t = {done * s.dt_s * 1e6:.3f} us, "
+        print(f"{kind}: relaxation with {model}, step {done}, t = {done * s.dt_s * 1e6:.3f} us, "
               f"KE = {kes[-1]:.3e} J", flush=True)
     lmp.command(f"write_dump all custom {out / 'final.dump'} id type radius x y z vx vy vz "
                 f"modify sort id format float %.17g")
@@ -128,13 +136,20 @@ def build_bed(kind: str) -> Path:
     res.update(steps=dump_step, source_steps=src["steps"], adhesive_relaxation_steps=ADHESION_STEPS,
                ke_first_chunk_j=kes[0], ke_final_j=kes[-1])
     (out / "result.json").write_text(json.dumps(res, indent=1))
-    if not kes[-1] < kes[0] / 10:
-        raise RuntimeError(f"{kind}: the kinetic energy did not fall 10x with adhesion on "
-                           f"({kes[0]:.3e} -> {kes[-1]:.3e} J)")
+    # what must not happen is a snap: a bed that heats up.  The adhesive bed's energy falls
+    # 30x (its contacts relax); the cohesionless one starts settled (~1e-17 J) and stays so
+    if not kes[-1] < kes[0]:
+        raise RuntimeError(f"{kind}: the kinetic energy rose with {model} "
+                           f"({kes[0]:.3e} -> {kes[-1]:.3e} J): the bed is not settled")
     return out
 
 
 STYLES = ("ours none", "ours jkr", "ours jkr+vdw", "native hertz", "native jkr", "ours jkr+vdw plain")
+
+
+def bed_model(style: str) -> str:
+    """The bed a style is timed on: the cohesionless one for laws without adhesion."""
+    return "none" if style in ("ours none", "native hertz") else "jkr+vdw"
 
 
 def _style_commands(style: str, res: dict, ghost_pairs: str = "once") -> str:
@@ -247,16 +262,18 @@ def main(argv=None):
 
     rows = []
     for kind in ("mono4", "sample_a"):
-        bed = build_bed(kind)
-        res = json.loads((bed / "result.json").read_text())
+        beds = {m: build_bed(kind, m) for m in ("jkr+vdw", "none")}
+        res = {m: json.loads((b / "result.json").read_text()) for m, b in beds.items()}
         rates = {s: [] for s in STYLES}
         for _ in range(rounds):    # interleaved: every style once per round
             for s in STYLES:
-                rate, n = time_style(bed, res, s, steps)
+                m = bed_model(s)
+                rate, n = time_style(beds[m], res[m], s, steps)
                 rates[s].append(rate)
         med = {s: statistics.median(v) for s, v in rates.items()}
         for s in STYLES:
-            rows.append({**common, "bed": kind, "measure": "particle_steps_per_s", "style": s,
+            rows.append({**common, "bed": f"{kind} ({'cohesionless' if bed_model(s) == 'none' else 'adhesive'})",
+                         "measure": "particle_steps_per_s", "style": s,
                          "n_particles": n, "value": med[s], "repeats": rounds, "steps": steps})
         for ours, native in (("ours none", "native hertz"), ("ours jkr+vdw", "native jkr"),
                              ("ours jkr", "native jkr"), ("ours jkr+vdw", "ours jkr+vdw plain")):

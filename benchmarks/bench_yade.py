@@ -1,7 +1,7 @@
 """`make bench`, when YADE is installed: YADE's Hertz-Mindlin against our law (model
 none) on the same settled beds as benchmarks/bench.py, at the same stiffness and dt.
 
-For each bed (built and cached by bench.build_bed):
+For each cohesionless bed (built and cached by bench.build_bed(kind, "none")):
 1. YADE: yade_scripts/bench.py in a `yade -j1` subprocess (one thread; the bed from the
    bed's final.dump, at rest, tiled k x k where YADE's periodic cell needs it, and ours
    tiled alike (sample_a: 2 x 2); Ip2_FrictMat_FrictMat_MindlinPhys +
@@ -70,7 +70,7 @@ def main(argv=None):
     code = deposit.code_version()
     rows = []
     for kind in ("mono4", "sample_a"):
-        bed = build_bed(kind)
+        bed = build_bed(kind, "none")    # the cohesionless bed: YADE's law has no adhesion
         res = json.loads((bed / "result.json").read_text())
         k = replication(bed)
         y = yade_rate(bed, steps, rounds, k)
