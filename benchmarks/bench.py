@@ -87,8 +87,8 @@ ADHESION_STEPS = 100_000        # ~500 collision times of the smallest pair at t
 
 def build_bed(kind: str, model: str = "jkr+vdw") -> Path:
     """The bench bed: the settled bed of :func:`settled_bed`, brought to the quick
-    preset's stiffness for its PSD (auto_stiffness_scale) and run there with ours jkr+vdw
-    at the quick preset's time step (Eq. 13, capture check, damping bound) for
+    preset's stiffness for its PSD (auto_stiffness_scale) and run there with ours
+    ``model`` (jkr+vdw) at the quick preset's time step (Eq. 13, capture check, damping bound) for
     ADHESION_STEPS -> WORK/<kind>_adhesive; cached.  The adhesive styles are timed on it.
     For ``model="none"`` the settled bed itself is returned (Y 1e-4, its own Eq. 13 step):
     the cohesionless styles (ours none, native hertz, YADE) are timed there, because raised
@@ -136,8 +136,8 @@ def build_bed(kind: str, model: str = "jkr+vdw") -> Path:
     res.update(steps=dump_step, source_steps=src["steps"], adhesive_relaxation_steps=ADHESION_STEPS,
                ke_first_chunk_j=kes[0], ke_final_j=kes[-1])
     (out / "result.json").write_text(json.dumps(res, indent=1))
-    # what must not happen is a snap: a bed that heats up.  The adhesive bed's energy falls
-    # 30x (its contacts relax); the cohesionless one starts settled (~1e-17 J) and stays so
+    # what must not happen is a snap: a bed that heats up (the jkr+vdw beds' energy falls
+    # 30-50x as their contacts relax)
     if not kes[-1] < kes[0]:
         raise RuntimeError(f"{kind}: the kinetic energy rose with {model} "
                            f"({kes[0]:.3e} -> {kes[-1]:.3e} J): the bed is not settled")
