@@ -34,6 +34,12 @@ TOLERANCE = 0.02
 SUB_BOXES = 4
 
 
+def _main_box(g: pd.DataFrame) -> tuple[float, pd.DataFrame]:
+    """A sample's most common box_factor and its runs (the box the comparisons use)."""
+    box = g["box_factor"].mode().iloc[0]
+    return box, g[g["box_factor"] == box]
+
+
 def convergence_table(results) -> pd.DataFrame:
     """One row per run of a convergence batch, sorted by sample, box, scale, seed.
 
@@ -93,8 +99,7 @@ def convergence_summary(results, quick_scales: dict | None = None) -> pd.DataFra
     tab = convergence_table(results)
     rows = []
     for sample, g in tab.groupby("sample"):
-        box = g["box_factor"].mode().iloc[0]
-        g = g[g["box_factor"] == box]
+        box, g = _main_box(g)
         per = g.groupby("stiffness_scale")
         stiffest = max(per.groups)
         phi_ref = per.get_group(stiffest)["phi"].mean()
@@ -142,8 +147,7 @@ def stiffness_trend(results, quick_scales: dict | None = None, measure: str = "p
     tab = convergence_table(results)
     rows = []
     for sample, g in tab.groupby("sample"):
-        box = g["box_factor"].mode().iloc[0]
-        g = g[g["box_factor"] == box]
+        box, g = _main_box(g)
         x = np.log10(g["stiffness_scale"].to_numpy())
         y = g[measure].to_numpy(dtype=float)
         if len(np.unique(x)) < 2 or len(y) < 3:
@@ -189,8 +193,7 @@ def paired_differences(results, quick_scales: dict) -> pd.DataFrame:
         q = (quick_scales or {}).get(sample)
         if q is None:
             continue
-        box = g["box_factor"].mode().iloc[0]
-        g = g[g["box_factor"] == box]
+        box, g = _main_box(g)
         ref = g[np.isclose(g["stiffness_scale"], q)].set_index("seed")["phi"]
         for scale, h in g.groupby("stiffness_scale"):
             if np.isclose(scale, q):

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import json
 import os
 import platform
@@ -57,9 +58,7 @@ def bed_config(kind: str, **changes) -> deposit.RunConfig:
     else:
         cfg = deposit.RunConfig(sample="a", model="none", preset="quick", stiffness_scale=STIFFNESS,
                                 box_factor=5.5, bed_depth_factor=4)
-    for key, value in changes.items():
-        setattr(cfg, key, value)
-    return cfg
+    return dataclasses.replace(cfg, **changes)
 
 
 def _cached(out: Path, expect: dict) -> bool:
@@ -108,7 +107,7 @@ def build_bed(kind: str, model: str = "jkr+vdw") -> Path:
     src = json.loads((source / "result.json").read_text())
     if _cached(out, {"source_wall_s": src["wall_s"], "adhesive_relaxation_steps": ADHESION_STEPS}):
         return out
-    s = deposit.prepare(bed_config(kind, model="jkr+vdw", stiffness_scale=None), log=lambda *a: None)
+    s = deposit.prepare(bed_config(kind, model=model, stiffness_scale=None), log=lambda *a: None)
     if len(s.diameters_m) != src["n_particles"]:
         raise RuntimeError(f"{kind}: the quick-stiffness set-up drew {len(s.diameters_m)} particles, "
                            f"the bed has {src['n_particles']}")
