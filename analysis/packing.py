@@ -166,6 +166,100 @@ def packing_fraction_exact(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), 
 # ---------------------------------------------------------------------------
 # LAMMPS text dumps
 # ---------------------------------------------------------------------------
+def airborne_mask(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1e-3):
+    """Particles in flight above the bed, which a relaxed packing must not have.
+
+    A particle is airborne when it touches nothing -- no sphere j with a surface gap
+    ``|r_i - r_j| - R_i - R_j <= contact_tol * min(R_i, R_j)`` and not the floor
+    (``z_i - R_i - z_floor <= contact_tol * R_i``) -- and nothing lies above it: no sphere j
+    with ``z_j > z_i`` whose horizontal distance (minimum image in x, y) is below
+    ``R_i + R_j``.  The second condition keeps rattlers, loose particles caged *inside*
+    the bed, out of the mask: a particle with something above it cannot leave.  So a
+    particle bouncing on the surface, or thrown out of it, is airborne; the Eq. 11
+    window, set by the highest particle, would be stretched by it.
+
+    Parameters
+    ----------
+    positions_m : (N, 3) array, centres (m); x, y are wrapped into the periodic box.
+    radii_m : (N,) array (m).
+    lx_m, ly_m : periodic box lengths (m).
+    z_floor_m : floor height (m).
+    contact_tol : touching tolerance, as a fraction of the smaller radius.
+
+    Returns
+    -------
+    (N,) bool array, True for airborne particles.  O(N) neighbour work (k-d trees).
+    """
+    from scipy.spatial import cKDTree
+
+    pos = np.asarray(positions_m, dtype=float).reshape(-1, 3).copy()
+    r = np.asarray(radii_m, dtype=float).reshape(-1)
+    n = r.size
+    if n == 0:
+        return np.zeros(0, dtype=bool)
+    box_xy = np.array([lx_m, ly_m], dtype=float)
+    pos[:, :2] = np.mod(pos[:, :2], box_xy)
+    pos[:, :2][pos[:, :2] >= box_xy] = 0.0    # mod can round up to L
+    r_max = float(r.max())
+    reach = 2.0 * r_max * (1.0 + contact_tol)
+    z = pos[:, 2] - pos[:, 2].min()
+    lz = 2.0 * (float(z.max()) + 2.0 * reach) + 1.0e-12    # no wrap in z: twice the span
+    tree = cKDTree(np.column_stack([pos[:, :2], z]), boxsize=[lx_m, ly_m, lz])
+
+    def min_image(d):
+        return d - box_xy * np.round(d / box_xy)
+
+    # touching: candidate neighbours within R_i + R_max, then the exact gap per pair
+    hits = tree.query_ball_point(np.column_stack([pos[:, :2], z]), r + r_max * (1.0 + contact_tol))
+    counts = np.fromiter((len(h) for h in hits), dtype=np.int64, count=n)
+    i = np.repeat(np.arange(n), counts)
+    j = np.fromiter((k for h in hits for k in h), dtype=np.int64, count=int(counts.sum()))
+    keep = i != j
+    i, j = i[keep], j[keep]
+    dxy = min_image(pos[j, :2] - pos[i, :2])
+    gap = np.sqrt((dxy ** 2).sum(axis=1) + (pos[j, 2] - pos[i, 2]) ** 2) - r[i] - r[j]
+    touching = np.zeros(n, dtype=bool)
+    touching[i[gap <= contact_tol * np.minimum(r[i], r[j])]] = True
+    touching |= pos[:, 2] - r - z_floor_m <= contact_tol * r
+    airborne = np.zeros(n, dtype=bool)
+    loose = np.flatnonzero(~touching)
+    if loose.size == 0:
+        return airborne
+    # covered: any sphere above within horizontal reach R_i + R_j (a column search in x, y)
+    tree_xy = cKDTree(pos[:, :2], boxsize=box_xy)
+    for k, col in zip(loose, tree_xy.query_ball_point(pos[loose, :2], r[loose] + r_max)):
+        col = np.asarray(col, dtype=np.int64)
+        col = col[pos[col, 2] > pos[k, 2]]
+        d = min_image(pos[col, :2] - pos[k, :2])
+        airborne[k] = not np.any((d ** 2).sum(axis=1) < (r[col] + r[k]) ** 2)
+    return airborne
+
+
+def bed_packing(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0,
+                exclude_airborne=True):
+    """Eq. 11 and exact-slab packing fractions of the *bed*: particles in flight
+    (:func:`airborne_mask`) are not part of the packing and are left out, so that one
+    particle bouncing on the surface does not set z_max and stretch the window.
+
+    Returns
+    -------
+    dict
+        ``eq11``, ``exact`` (the dicts of :func:`packing_fraction` and
+        :func:`packing_fraction_exact` over the bed), ``n_airborne`` and
+        ``z_top_all_m`` (top of the highest particle, airborne ones included).
+    """
+    pos, rad = _prepare(positions_m, radii_m, lx_m, ly_m, window, n_sub, z_floor_m)[:2]    # validates
+    bed = (~airborne_mask(pos, rad, lx_m, ly_m, z_floor_m=z_floor_m) if exclude_airborne
+           else np.ones(rad.size, dtype=bool))
+    kw = {"window": window, "n_sub": n_sub, "z_floor_m": z_floor_m}
+    return {
+        "eq11": packing_fraction(pos[bed], rad[bed], lx_m, ly_m, **kw),
+        "exact": packing_fraction_exact(pos[bed], rad[bed], lx_m, ly_m, **kw),
+        "n_airborne": int(rad.size - bed.sum()),
+        "z_top_all_m": float((pos[:, 2] + rad).max()),
+    }
+
+
 def read_lammps_dump(path: str | Path) -> dict:
     """Read the last complete frame of a LAMMPS text dump (``dump ... custom ...``).
 
@@ -271,27 +365,29 @@ def _parse_frame(path, lines, k):
             "types": None if types is None else types[order], "box": box, "step": step}
 
 
-def phi_of_dump(path: str | Path, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0) -> dict:
+def phi_of_dump(path: str | Path, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0,
+                exclude_airborne=True) -> dict:
     """Eq. 11 and exact-slab packing fractions of the last frame of a dump.
 
     x and y are taken relative to the box origin (``xlo``, ``ylo``) and the box lengths
     are the periodic lengths; ``z_floor_m`` is the floor height (the protocol puts it at
-    z = 0).
+    z = 0).  With ``exclude_airborne`` (default) particles in flight are left out
+    (:func:`bed_packing`).
 
     Returns
     -------
     dict
         ``eq11`` and ``exact`` (the dicts of :func:`packing_fraction` and
-        :func:`packing_fraction_exact`), ``step``, ``n_particles``, ``box``, ``path``.
+        :func:`packing_fraction_exact`), ``n_airborne``, ``z_top_all_m``, ``step``,
+        ``n_particles``, ``box``, ``path``.
     """
     frame = read_lammps_dump(path)
     box = frame["box"]
     pos = frame["positions"] - np.array([box["xlo"], box["ylo"], 0.0])
-    args = (pos, frame["radii"], box["lx"], box["ly"])
-    kw = {"window": window, "n_sub": n_sub, "z_floor_m": z_floor_m}
+    bed = bed_packing(pos, frame["radii"], box["lx"], box["ly"], window=window, n_sub=n_sub,
+                      z_floor_m=z_floor_m, exclude_airborne=exclude_airborne)
     return {
-        "eq11": packing_fraction(*args, **kw),
-        "exact": packing_fraction_exact(*args, **kw),
+        **bed,
         "step": frame["step"],
         "n_particles": int(frame["radii"].size),
         "box": box,

@@ -208,7 +208,7 @@ def build_parser() -> argparse.ArgumentParser:
     _capture_parser(sub)
     import importlib
 
-    for name in ("psd", "phi", "run", "batch", "table", "fit", "particles"):
+    for name in ("psd", "phi", "run", "batch", "table", "fit", "particles", "remeasure"):
         importlib.import_module(f"powderpack.commands.{name}").add_parser(sub)
     return parser
 

@@ -499,7 +499,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
                 state["below"] = 0
             if len(state["phi_history"]) < int(t / (0.5 * s.fall_time_s)):
                 pos = np.ctypeslib.as_array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)
-                ph = packing.packing_fraction(pos, radii, s.lx_m, s.lx_m)
+                ph = packing.bed_packing(pos, radii, s.lx_m, s.lx_m)["eq11"]    # particles in flight left out
                 state["phi_history"].append([t, float(ph["phi_mean"]), float(ph["z_max_m"]), ke, ke_bulk])
                 if t > 2.0 * s.fall_time_s and _packing_frozen(state["phi_history"], preset):
                     relaxed, relaxed_by = True, "frozen packing"
@@ -559,8 +559,10 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     rad = np.array(lmp.gather_atoms("radius", 1, 1), dtype=float)
     lmp.close()
 
-    eq11 = packing.packing_fraction(pos, rad, s.lx_m, s.lx_m)
-    exact = packing.packing_fraction_exact(pos, rad, s.lx_m, s.lx_m)
+    # Eq. 11 of the bed: particles still in flight (bouncing on the surface, e(v) -> 1 as
+    # v -> 0) are not part of the packing and would set z_max (README "Protocol")
+    bed = packing.bed_packing(pos, rad, s.lx_m, s.lx_m)
+    eq11, exact = bed["eq11"], bed["exact"]
     if not root:
         return {}
     write_vtk(out_dir / "final.vtk", pos, rad)
@@ -570,7 +572,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "seed": int(cfg.seed), "mean_d_um": s.mean_d_m / UM, "n_particles": n,
         "phi_mean": float(eq11["phi_mean"]), "phi_std": float(eq11["phi_std"]),
         "phi_exact_mean": float(exact["phi_mean"]), "phi_exact_std": float(exact["phi_std"]),
-        "z_max_m": float(eq11["z_max_m"]), "sim_time_s": t, "steps": steps,
+        "z_max_m": float(eq11["z_max_m"]), "n_airborne": bed["n_airborne"],
+        "z_top_all_m": bed["z_top_all_m"], "sim_time_s": t, "steps": steps,
         "wall_s": state_wall(), "relaxed": relaxed, "relaxed_by": relaxed_by or "time limit",
         "resumed": bool(resume), "frozen_tolerance": preset.frozen_tolerance,
         "phi_history": json.dumps(state["phi_history"]),

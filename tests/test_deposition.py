@@ -65,10 +65,11 @@ def test_small_deposition_relaxes(tmp_path):
         assert np.ptp([h[1] for h in hist[-3:]]) < 1e-3
     for f in ("result.json", "final.dump", "final.vtk", "log.lammps", "particles.data"):
         assert (tmp_path / "run" / f).exists()
-    # Eq. 11 re-measured from the dump equals the run's own number
-    dump = packing.read_lammps_dump(tmp_path / "run" / "final.dump")
-    again = packing.packing_fraction(dump["positions"], dump["radii"], r["box_lx_m"], r["box_lx_m"])
-    assert again["phi_mean"] == pytest.approx(r["phi_mean"], rel=1e-9)
+    # Eq. 11 re-measured from the dump (the bed: particles in flight left out) equals the
+    # run's own number; an adhesive bed at rest has none in flight
+    again = packing.phi_of_dump(tmp_path / "run" / "final.dump")
+    assert again["eq11"]["phi_mean"] == pytest.approx(r["phi_mean"], rel=1e-9)
+    assert r["n_airborne"] == again["n_airborne"] == 0
     # a finished run is never overwritten
     with pytest.raises(ParameterError, match="exists"):
         deposit.run(_small(stiffness_scale=1e-4), tmp_path / "run", progress=False)

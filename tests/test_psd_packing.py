@@ -577,6 +577,89 @@ def test_psd_command_file(capsys, tmp_path):
     assert out["lost_mass_fraction"] == pytest.approx(0.01)
 
 
+def _bed_with_visitors(R=1e-5):
+    """A 4 x 4 simple-cubic layer of touching spheres (radius R, box 8 R) on the floor, plus:
+    A resting in the hollow above (2R, 2R); E resting in the hollow across the periodic
+    corner (0, 0); D resting above (4R, 4R) with C, a small loose sphere caged under it
+    (touching nothing: |(4R,4R,R) - (3R,3R,R)| = 1.41 R > 1.2 R); B floating at 10 R."""
+    pos, rad, L = sc_lattice(m=4, layers=1, a=2 * R)
+    hollow = R + math.sqrt(2.0) * R    # sphere on four touching spheres of its size
+    extra = np.array([[2 * R, 2 * R, hollow], [6 * R, 6 * R, 10 * R], [4 * R, 4 * R, R],
+                      [4 * R, 4 * R, hollow], [0.0, 0.0, hollow]])
+    pos = np.vstack([pos, extra])
+    rad = np.concatenate([rad, [R, R, 0.2 * R, R, R]])
+    return pos, rad, L, hollow
+
+
+def test_airborne_only_the_particle_in_flight():
+    from analysis.packing import airborne_mask
+
+    pos, rad, L, hollow = _bed_with_visitors()
+    mask = airborne_mask(pos, rad, L, L)
+    # indices: layer 0-15, then A 16, B 17, C 18, D 19, E 20.  Only B flies: A, D, E rest on the layer (E through the periodic
+    # corner), C is a rattler caged under D, the layer touches the floor and itself
+    assert np.flatnonzero(mask).tolist() == [17]
+    # lifted by 1 % of R, the resting sphere A touches nothing and has nothing above it
+    lifted = pos.copy()
+    lifted[16, 2] += 0.01 * 1e-5
+    assert np.flatnonzero(airborne_mask(lifted, rad, L, L)).tolist() == [16, 17]
+    # a shift of the whole bed by a period changes nothing (minimum image in x, y)
+    assert np.array_equal(airborne_mask(pos + np.array([L, -3 * L, 0.0]), rad, L, L), mask)
+
+
+def test_bed_packing_leaves_out_particles_in_flight(tmp_path):
+    from analysis.packing import bed_packing
+
+    R = 1e-5
+    pos, rad, L, hollow = _bed_with_visitors(R)
+    bed = bed_packing(pos, rad, L, L)
+    every = bed_packing(pos, rad, L, L, exclude_airborne=False)
+    assert bed["n_airborne"] == 1 and every["n_airborne"] == 0
+    # z_max: the top of the highest resting sphere, not of B at 10 R (Eq. 11's window)
+    assert bed["eq11"]["z_max_m"] == pytest.approx(hollow + R, rel=1e-12)
+    assert every["eq11"]["z_max_m"] == pytest.approx(11 * R, rel=1e-12)
+    assert bed["z_top_all_m"] == pytest.approx(11 * R, rel=1e-12)
+    f = tmp_path / "bed.dump"
+    write_dump(f, pos, rad, 5, [(0.0, L), (0.0, L), (0.0, 1e-3)])
+    assert phi_of_dump(f)["eq11"]["z_max_m"] == pytest.approx(hollow + R, rel=1e-12)
+    assert phi_of_dump(f, exclude_airborne=False)["n_airborne"] == 0
+
+
+def test_remeasure_keeps_the_first_measurement(tmp_path, capsys):
+    from powderpack.commands import remeasure
+
+    pos, rad, L, hollow = _bed_with_visitors()
+    results = tmp_path / "results"
+    rows = []
+    for name in ("b_row", "a_row"):     # table order, not alphabetical
+        d = results / name
+        d.mkdir(parents=True)
+        write_dump(d / "final.dump", pos, rad, 5, [(0.0, L), (0.0, L), (0.0, 1e-3)])
+        every = phi_of_dump(d / "final.dump", exclude_airborne=False)
+        res = {"sample": "x", "phi_mean": every["eq11"]["phi_mean"], "phi_std": 0.0,
+               "phi_exact_mean": every["exact"]["phi_mean"], "phi_exact_std": 0.0,
+               "z_max_m": every["eq11"]["z_max_m"], "code_version": "old"}
+        (d / "result.json").write_text(json.dumps(res))
+        rows.append(dict(res, name=name))
+    from powderpack.commands.batch import write_csv_atomic
+    write_csv_atomic(results / "results.csv", rows)
+    ap = argparse.ArgumentParser(prog="powderpack")
+    remeasure.add_parser(ap.add_subparsers(dest="command"))
+    for _ in range(2):    # a second remeasure must not overwrite the run's own value
+        args = ap.parse_args(["remeasure", str(results)])
+        assert args.func(args) == 0
+    out = json.loads((results / "a_row" / "result.json").read_text())
+    assert out["measured_before"]["z_max_m"] == pytest.approx(11e-5)
+    assert out["measured_before"]["code_version"] == "old"
+    assert out["z_max_m"] == pytest.approx(hollow + 1e-5) and out["n_airborne"] == 1
+    import pandas as pd
+    table = pd.read_csv(results / "results.csv")
+    assert table["name"].tolist() == ["b_row", "a_row"]
+    assert np.allclose(table["z_max_m"], hollow + 1e-5)
+    args = ap.parse_args(["remeasure", str(tmp_path / "missing")])
+    assert args.func(args) == 2 and "no such folder" in capsys.readouterr().err
+
+
 def test_phi_command(capsys, tmp_path):
     pos, rad, L = sc_lattice()
     f = tmp_path / "bed.dump"

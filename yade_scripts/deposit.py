@@ -192,7 +192,7 @@ def main():
         else:
             state["below"] = 0
         if len(state["phi_history"]) < int(t / (0.5 * fall)):
-            ph = packing.packing_fraction(pos, rad, lx, ly)
+            ph = packing.bed_packing(pos, rad, lx, ly)["eq11"]    # particles in flight left out
             state["phi_history"].append([t, float(ph["phi_mean"]), float(ph["z_max_m"]), ke, ke_bulk])
             if t > 2.0 * fall and packing_frozen(state["phi_history"], params["frozen_tolerance"]):
                 relaxed, relaxed_by = True, "frozen packing"
@@ -221,15 +221,15 @@ def main():
     pos, vel, ang, rad, mass = ppyade.sphere_state(O, n, z0)
     zhi = float(max(data["zhi"], (pos[:, 2] + rad).max()))
     ppyade.write_dump(os.path.join(out, "final.dump"), O.iter, lx, ly, zhi, data["ids"], rad, pos, vel)
-    eq11 = packing.packing_fraction(pos, rad, lx, ly)
-    exact = packing.packing_fraction_exact(pos, rad, lx, ly)
+    bed = packing.bed_packing(pos, rad, lx, ly)    # as powderpack run: particles in flight left out
+    eq11, exact = bed["eq11"], bed["exact"]
     wall = wall_base + time.time() - wall_start
     result = {
         "sample": params["sample"], "engine": "yade", "law": P.law, "model": "none" if P.law == "hm" else "dmt",
         "preset": params["preset"], "seed": params["seed"], "n_particles": n,
         "phi_mean": eq11["phi_mean"], "phi_std": eq11["phi_std"],
         "phi_exact_mean": exact["phi_mean"], "phi_exact_std": exact["phi_std"], "z_max_m": eq11["z_max_m"],
-        "sim_time_s": O.time, "steps": O.iter, "wall_s": wall, "relaxed": relaxed,
+        "n_airborne": bed["n_airborne"], "z_top_all_m": bed["z_top_all_m"], "sim_time_s": O.time, "steps": O.iter, "wall_s": wall, "relaxed": relaxed,
         "relaxed_by": relaxed_by or "time limit", "resumed": resumed,
         "phi_history": json.dumps(state["phi_history"]),
         "ke_final_j": ke, "ke_bulk_final_j": ke_bulk, "n_rattlers_excluded": n_rattlers,

@@ -34,6 +34,9 @@ def add_parser(subparsers):
                    help="sub-boxes per lateral direction for the std (default 2: 4 boxes)")
     p.add_argument("--z-floor-um", type=float, default=0.0,
                    help="floor height in um (default 0)")
+    p.add_argument("--include-airborne", action="store_true",
+                   help="count particles in flight above the bed too (default: left out, "
+                        "so that a bouncing particle does not set z_max)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=run)
     return p
@@ -57,7 +60,8 @@ def run(args) -> int:
     """Execute ``powderpack phi``; returns the exit status (2 on bad input)."""
     try:
         res = phi_of_dump(args.dump, window=tuple(args.window), n_sub=args.n_sub,
-                          z_floor_m=args.z_floor_um * 1e-6)
+                          z_floor_m=args.z_floor_um * 1e-6,
+                          exclude_airborne=not args.include_airborne)
     except ParameterError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
@@ -66,7 +70,9 @@ def run(args) -> int:
         return 0
     e, x = res["eq11"], res["exact"]
     nb = args.n_sub * args.n_sub
-    print(f"{res['path']}: step {res['step']}, {res['n_particles']} particles")
+    print(f"{res['path']}: step {res['step']}, {res['n_particles']} particles"
+          + (f", {res['n_airborne']} in flight left out (top of all: "
+             f"{res['z_top_all_m'] * 1e6:.4g} um)" if res["n_airborne"] else ""))
     print(f"bed top z_max = {e['z_max_m'] * 1e6:.4g} um, window "
           f"{e['h_lower_m'] * 1e6:.4g}-{e['h_upper_m'] * 1e6:.4g} um")
     print(f"Eq. 11 (whole spheres, centre in window): phi = {e['phi_mean']:.4f} "

@@ -1,0 +1,122 @@
+"""``powderpack remeasure DIR [DIR ...]``: measure finished runs again with the current
+definition of the packing fraction (``analysis.packing.bed_packing``), from their
+``final.dump``.
+
+A DIR is a run folder (``result.json`` + ``final.dump``) or a results folder holding run
+folders; for a results folder its ``results.csv`` is rebuilt afterwards (same rows, same
+order).  Nothing is lost: a value that changes is kept under ``measured_before`` in
+``result.json`` (the first time only, so the run's own measurement survives any number of
+remeasures), with the code version that measured it, and the new values carry
+``remeasured_by`` (code version and date).  Written for the change of session 5: particles
+in flight above the bed no longer set z_max.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+from analysis.material import ParameterError
+from analysis.packing import phi_of_dump
+
+PROG = "powderpack remeasure"
+MEASURED = ("phi_mean", "phi_std", "phi_exact_mean", "phi_exact_std", "z_max_m")
+
+
+def add_parser(sub):
+    p = sub.add_parser("remeasure", help="measure finished runs again from their final.dump",
+                       description=__doc__.split("\n\n")[0])
+    p.add_argument("dirs", nargs="+", metavar="DIR", help="run folder or results folder")
+    p.add_argument("--dry-run", action="store_true", help="print the changes, write nothing")
+    p.set_defaults(func=run)
+    return p
+
+
+def _write_json_atomic(path: Path, obj):
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=1))
+    os.replace(tmp, path)
+
+
+def remeasure_run(run_dir: Path, version: str, dry_run: bool = False) -> dict:
+    """Measure one finished run again; returns {"name", "changed", "old", "new", "n_airborne"}."""
+    res_file, dump = run_dir / "result.json", run_dir / "final.dump"
+    if not res_file.exists() or not dump.exists():
+        raise ParameterError(f"{run_dir}: not a finished run (needs result.json and final.dump)")
+    result = json.loads(res_file.read_text())
+    ph = phi_of_dump(dump)
+    new = {"phi_mean": ph["eq11"]["phi_mean"], "phi_std": ph["eq11"]["phi_std"],
+           "phi_exact_mean": ph["exact"]["phi_mean"], "phi_exact_std": ph["exact"]["phi_std"],
+           "z_max_m": ph["eq11"]["z_max_m"]}
+    new = {k: float(v) for k, v in new.items()}
+    old = {k: result.get(k) for k in MEASURED}
+    changed = any(old[k] is None or abs(float(old[k]) - new[k]) > 1e-12 * max(1.0, abs(new[k]))
+                  for k in MEASURED)
+    out = {"name": run_dir.name, "changed": changed, "old": old, "new": new,
+           "n_airborne": ph["n_airborne"]}
+    if dry_run or (not changed and result.get("n_airborne") == ph["n_airborne"]):
+        return out
+    if changed:
+        result.setdefault("measured_before", dict(old, code_version=result.get("code_version")))
+        result.update(new)
+    result.update(n_airborne=ph["n_airborne"], z_top_all_m=float(ph["z_top_all_m"]),
+                  remeasured_by=f"{version} {time.strftime('%Y-%m-%d')}")
+    _write_json_atomic(res_file, result)
+    return out
+
+
+def rebuild_results_csv(results_dir: Path):
+    """Rewrite results_dir/results.csv from the run folders' result.json files, keeping the
+    rows and their order (by the ``name`` column when there is one, else sorted folders)."""
+    table = results_dir / "results.csv"
+    names = None
+    if table.exists():
+        with open(table, newline="") as fh:
+            reader = csv.DictReader(fh)
+            if "name" in (reader.fieldnames or []):
+                names = [row["name"] for row in reader]
+    if names is None:
+        names = sorted(p.name for p in results_dir.iterdir() if (p / "result.json").exists())
+    records = []
+    for name in names:
+        f = results_dir / name / "result.json"
+        if f.exists():
+            r = json.loads(f.read_text())
+            if "engine" in r:             # YADE rows: as yade_scripts/deposit.py collects them
+                r.pop("phi_history", None)
+            else:
+                r["name"] = name
+            records.append(r)
+    if records:
+        from powderpack.commands.batch import write_csv_atomic
+        write_csv_atomic(table, records)
+
+
+def run(args) -> int:
+    from powderpack.deposit import code_version
+
+    version = code_version()
+    try:
+        for d in map(Path, args.dirs):
+            if not d.is_dir():
+                raise ParameterError(f"{d}: no such folder")
+            single = (d / "result.json").exists()
+            runs = [d] if single else sorted(p for p in d.iterdir() if (p / "result.json").exists())
+            if not runs:
+                raise ParameterError(f"{d}: holds no finished run (no */result.json)")
+            for r in runs:
+                ch = remeasure_run(r, version, args.dry_run)
+                o, n = ch["old"], ch["new"]
+                tag = "changed" if ch["changed"] else "same"
+                print(f"{r}: {tag}; {ch['n_airborne']} in flight; Eq. 11 "
+                      f"{(o['phi_mean'] or float('nan')):.4f} -> {n['phi_mean']:.4f}, exact "
+                      f"{(o['phi_exact_mean'] or float('nan')):.4f} -> {n['phi_exact_mean']:.4f}")
+            if not single and not args.dry_run:
+                rebuild_results_csv(d)
+    except ParameterError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
