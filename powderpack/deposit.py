@@ -8,6 +8,7 @@ LAMMPS run in chunks until the kinetic-energy criterion holds -> Eq. 11 -> resul
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 import os
@@ -138,7 +139,10 @@ def auto_stiffness_scale(d_small_m: float, mat: Material) -> float:
     return 1.0
 
 
+@functools.lru_cache(maxsize=None)
 def code_version() -> str:
+    """git describe of the code this process runs: read once, at its first use (a run's
+    start), so that a checkout changing under a running process is not recorded."""
     try:
         out = subprocess.run(["git", "describe", "--always", "--dirty", "--tags"], cwd=REPO_ROOT,
                              capture_output=True, text=True, timeout=10)
