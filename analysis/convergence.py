@@ -9,7 +9,8 @@ seeds), and this module reads their results table.
 * :func:`convergence_summary`: per sample, Phi at each scale against the stiffest one, with
   the seed-to-seed scatter and the standard error of the 4 sub-boxes as yardsticks;
 * :func:`stiffness_trend`: per sample, the least-squares line Phi = Phi_1 + b log10(Y_used/Y)
-  through all runs of the main box (all seeds), extrapolated to the real stiffness;
+  through the runs of the main box and bed (one intercept per seed), extrapolated to the
+  real stiffness;
 * :func:`paired_differences`: Phi(scale) - Phi(quick) over the seeds run at both (the
   same particles and placement, so the seed-to-seed scatter cancels);
 * :func:`figure_convergence`: Phi versus Y_used/Y (PNG and PDF).
@@ -35,9 +36,14 @@ SUB_BOXES = 4
 
 
 def _main_box(g: pd.DataFrame) -> tuple[float, pd.DataFrame]:
-    """A sample's most common box_factor and its runs (the box the comparisons use)."""
+    """A sample's most common box_factor and its runs in its most common bed depth (the
+    geometry the stiffness comparisons use; other boxes and beds are shown apart)."""
     box = g["box_factor"].mode().iloc[0]
-    return box, g[g["box_factor"] == box]
+    g = g[g["box_factor"] == box]
+    beds = g["bed_depth_factor"]
+    if beds.notna().any():
+        g = g[beds.fillna(beds.mode().iloc[0]) == beds.mode().iloc[0]]
+    return box, g
 
 
 def convergence_table(results) -> pd.DataFrame:
@@ -52,7 +58,8 @@ def convergence_table(results) -> pd.DataFrame:
     -------
     DataFrame
         Columns ``sample, stiffness_scale`` (Y_used/Y), ``softening`` (S = 1/scale),
-        ``box_factor, seed, n_particles, phi, phi_std, phi_sem`` (std/2),
+        ``box_factor, bed_depth_factor`` (NaN when the table has none), ``seed,
+        n_particles, phi, phi_std, phi_sem`` (std/2),
         ``phi_exact, relaxed_by, wall_min``.
     """
     df = read_results(results)
@@ -65,6 +72,7 @@ def convergence_table(results) -> pd.DataFrame:
         "stiffness_scale": df["stiffness_scale"].astype(float),
         "softening": 1.0 / df["stiffness_scale"].astype(float),
         "box_factor": df["box_factor"].astype(float),
+        "bed_depth_factor": df.get("bed_depth_factor", pd.Series(np.nan, index=df.index)).astype(float),
         "seed": df["seed"].astype(int),
         "n_particles": df.get("n_particles", pd.Series(np.nan, index=df.index)),
         "phi": df["phi_mean"].astype(float),
@@ -74,7 +82,8 @@ def convergence_table(results) -> pd.DataFrame:
         "relaxed_by": df.get("relaxed_by", pd.Series("", index=df.index)),
         "wall_min": df.get("wall_s", pd.Series(np.nan, index=df.index)) / 60.0,
     })
-    return out.sort_values(["sample", "box_factor", "stiffness_scale", "seed"]).reset_index(drop=True)
+    return out.sort_values(["sample", "box_factor", "bed_depth_factor", "stiffness_scale",
+                            "seed"]).reset_index(drop=True)
 
 
 def convergence_summary(results, quick_scales: dict | None = None) -> pd.DataFrame:
@@ -116,14 +125,21 @@ def convergence_summary(results, quick_scales: dict | None = None) -> pd.DataFra
     return pd.DataFrame(rows)
 
 
-def stiffness_trend(results, quick_scales: dict | None = None, measure: str = "phi") -> pd.DataFrame:
-    """Per sample, Phi = Phi_1 + b log10(Y_used/Y) fitted by least squares to every run
-    of the sample's most common box (all seeds, equal weights), and what it says about
-    the quick preset.
+def stiffness_trend(results, quick_scales: dict | None = None, measure: str = "phi",
+                    seed_effects: bool = True) -> pd.DataFrame:
+    """Per sample, Phi = Phi_1,seed + b log10(Y_used/Y) fitted by least squares to the runs
+    of the sample's most common box and bed (equal weights), and what it says about the
+    quick preset.
+
+    With ``seed_effects`` (default) each seed has its own intercept, so the slope b is
+    measured within seeds, as a paired difference is: a seed fixes the particles, and
+    the stiffness changes only the dynamics.  Seeds run at a single scale carry no
+    information on b and are left out (they would otherwise pull b by their packing's
+    scatter).  Without it, one line through all runs (the seed scatter enters b).
 
     Phi_1 is the line at Y_used = Y (the paper's stiffness), an extrapolation beyond the
-    stiffest run.  The standard errors come from the residual scatter (which includes
-    the seed-to-seed scatter), not from the sub-box std.
+    stiffest run; with seed effects, the mean of the seeds' intercepts.  The standard
+    errors come from the residual scatter, not from the sub-box std.
 
     Parameters
     ----------
@@ -137,10 +153,11 @@ def stiffness_trend(results, quick_scales: dict | None = None, measure: str = "p
     Returns
     -------
     DataFrame
-        ``sample, n_runs, n_scales, scale_min, scale_max, slope_per_decade, slope_se,
+        ``sample, n_runs, n_seeds, n_scales, scale_min, scale_max, slope_per_decade, slope_se,
         phi_at_Y, phi_at_Y_se, residual_std, quick_scale, quick_minus_phi_at_Y`` and
         ``quick_minus_phi_at_Y_se`` (= b log10(quick) and its s.e.; NaN without a quick
-        scale).  Samples with fewer than two scales, or fewer than three runs, are left out.
+        scale).  Samples with fewer than two scales, or no residual degree of freedom,
+        are left out.
     """
     if measure not in ("phi", "phi_exact"):
         raise ParameterError(f"measure={measure!r}: use 'phi' (Eq. 11) or 'phi_exact'")
@@ -150,24 +167,35 @@ def stiffness_trend(results, quick_scales: dict | None = None, measure: str = "p
         box, g = _main_box(g)
         x = np.log10(g["stiffness_scale"].to_numpy())
         y = g[measure].to_numpy(dtype=float)
-        if len(np.unique(x)) < 2 or len(y) < 3:
+        seeds = g["seed"].to_numpy()
+        if seed_effects:    # a seed that has one scale only informs its own intercept
+            keep = np.isin(seeds, [k for k in np.unique(seeds) if len(np.unique(x[seeds == k])) > 1])
+            x, y, seeds = x[keep], y[keep], seeds[keep]
+            levels = np.unique(seeds)
+            intercepts = (seeds[:, None] == levels[None, :]).astype(float)
+        else:
+            intercepts = np.ones((len(y), 1))
+        if len(np.unique(x)) < 2 or len(y) < intercepts.shape[1] + 2:
             continue
-        design = np.column_stack([np.ones_like(x), x])
+        design = np.column_stack([intercepts, x])
         coef, *_ = np.linalg.lstsq(design, y, rcond=None)
         resid = y - design @ coef
-        dof = len(y) - 2
-        sigma2 = float(resid @ resid) / dof if dof > 0 else np.nan
+        dof = len(y) - design.shape[1]
+        sigma2 = float(resid @ resid) / dof
         cov = sigma2 * np.linalg.inv(design.T @ design)
+        k = intercepts.shape[1]
+        mean_of = np.r_[np.full(k, 1.0 / k), 0.0]    # Phi(Y): the mean of the seeds' intercepts
         q = (quick_scales or {}).get(sample, np.nan)
         lq = np.log10(q) if np.isfinite(q) else np.nan
         rows.append({
-            "sample": sample, "box_factor": box, "n_runs": len(y), "n_scales": len(np.unique(x)),
+            "sample": sample, "box_factor": box, "n_runs": len(y), "n_seeds": k if seed_effects else
+            len(np.unique(seeds)), "n_scales": len(np.unique(x)),
             "scale_min": float(10 ** x.min()), "scale_max": float(10 ** x.max()),
-            "slope_per_decade": float(coef[1]), "slope_se": float(np.sqrt(cov[1, 1])),
-            "phi_at_Y": float(coef[0]), "phi_at_Y_se": float(np.sqrt(cov[0, 0])),
+            "slope_per_decade": float(coef[-1]), "slope_se": float(np.sqrt(cov[-1, -1])),
+            "phi_at_Y": float(mean_of @ coef), "phi_at_Y_se": float(np.sqrt(mean_of @ cov @ mean_of)),
             "residual_std": float(np.sqrt(sigma2)), "quick_scale": q,
-            "quick_minus_phi_at_Y": float(coef[1] * lq),
-            "quick_minus_phi_at_Y_se": float(abs(lq) * np.sqrt(cov[1, 1])),
+            "quick_minus_phi_at_Y": float(coef[-1] * lq),
+            "quick_minus_phi_at_Y_se": float(abs(lq) * np.sqrt(cov[-1, -1])),
         })
     return pd.DataFrame(rows)
 
@@ -222,8 +250,9 @@ def quick_scales_from(results) -> dict:
 def figure_convergence(results, path_stem, quick_scales: dict | None = None):
     """Phi (Eq. 11) versus Y_used/Y, one panel per sample; writes PNG and PDF.
 
-    Filled circles: seed 1 in the sample's main box, error bar = sub-box standard error;
-    open circles: other seeds; squares: the larger box; dashed: the line of
+    Filled circles: seed 1 in the sample's main box and bed, error bar = sub-box standard
+    error; open circles: other seeds; other markers: other boxes or beds (shifted right by
+    a factor 1.12 per geometry, so as not to hide the seeds at the same scale); dashed: the line of
     :func:`stiffness_trend`.  The dotted line marks the quick preset's scale.  Returns the
     two paths."""
     from analysis.figures import _save
@@ -241,18 +270,26 @@ def figure_convergence(results, path_stem, quick_scales: dict | None = None):
     axes = fig.subplots(1, len(samples), sharey=True, squeeze=False)[0]
     for ax, sample in zip(axes, samples):
         g = tab[tab["sample"] == sample]
-        box = g["box_factor"].mode().iloc[0]
-        main = g[(g["box_factor"] == box) & (g["seed"] == g["seed"].min())]
-        other_seeds = g[(g["box_factor"] == box) & (g["seed"] != g["seed"].min())]
-        other_box = g[g["box_factor"] != box]
+        box, in_main = _main_box(g)
+        seed1 = g["seed"].min()
+        main = in_main[in_main["seed"] == seed1]
+        other_seeds = in_main[in_main["seed"] != seed1]
+        other_geometry = g.drop(in_main.index)
+        bed = main["bed_depth_factor"].iloc[0] if len(main) else np.nan
         ax.errorbar(main["stiffness_scale"], main["phi"], yerr=main["phi_sem"], fmt="o", color="#2ca02c",
-                    ms=5, capsize=2, label=f"seed {int(g['seed'].min())}, box {box:g}⟨d⟩")
+                    ms=5, capsize=2, label=f"seed {int(seed1)}, box {box:g}⟨d⟩"
+                    + ("" if not np.isfinite(bed) else f", bed {bed:g}⟨d⟩"))
         if len(other_seeds):
             ax.plot(other_seeds["stiffness_scale"], other_seeds["phi"], "o", mfc="none", color="#2ca02c",
                     ms=6, label="other seeds")
-        for b, h in other_box.groupby("box_factor"):
-            ax.errorbar(h["stiffness_scale"], h["phi"], yerr=h["phi_sem"], fmt="s", color="#9467bd",
-                        ms=5, capsize=2, label=f"box {b:g}⟨d⟩")
+        markers = iter("sD^v<>")
+        for k, ((b, d), h) in enumerate(other_geometry.groupby(["box_factor", "bed_depth_factor"],
+                                                                dropna=False)):
+            # drawn a little right of their scale, so as not to hide the seeds there
+            ax.errorbar(h["stiffness_scale"] * 1.12 ** (k + 1), h["phi"], yerr=h["phi_sem"],
+                        fmt=next(markers, "s"),
+                        color="#9467bd" if b != box else "#d62728", ms=5, capsize=2,
+                        label=f"box {b:g}⟨d⟩" + ("" if not np.isfinite(d) else f", bed {d:g}⟨d⟩"))
         line = trend[trend["sample"] == sample]
         if len(line):
             t = line.iloc[0]

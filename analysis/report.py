@@ -434,7 +434,9 @@ def _convergence_section(path, res):
     tab = convergence_table(path)
     runs = pd.DataFrame({
         "sample": tab["sample"], "Y_used/Y": tab["stiffness_scale"].map(lambda v: f"{v:g}"),
-        "box (⟨d⟩)": tab["box_factor"].map(lambda v: f"{v:g}"), "seed": tab["seed"],
+        "box (⟨d⟩)": tab["box_factor"].map(lambda v: f"{v:g}"),
+        "bed (⟨d⟩)": tab["bed_depth_factor"].map(lambda v: "–" if not np.isfinite(v) else f"{v:g}"),
+        "seed": tab["seed"],
         "N": tab["n_particles"], "Φ": tab["phi"].map(lambda v: f"{v:.3f}"),
         "sub-box std": tab["phi_std"].map(lambda v: f"{v:.3f}"),
         "relaxed by": tab["relaxed_by"], "wall (min)": tab["wall_min"].map(lambda v: f"{v:.0f}")})
@@ -457,12 +459,14 @@ def _convergence_section(path, res):
     if len(trend):
         pm = "±"
         blocks += [_h(3, "Trend with stiffness"),
-                   _p("Least-squares line Φ = Φ(Y) + b log10(Y_used/Y) through every run of the main box "
-                      "(all seeds); Φ(Y) extrapolates to the real stiffness, and quick − Φ(Y) = "
-                      "b log10(quick scale). Standard errors from the residual scatter."),
+                   _p("Least-squares line Φ = Φ(Y) + b log10(Y_used/Y) through the runs of the main box "
+                      "and bed depth, with one intercept per seed: the slope b is measured within seeds "
+                      "(a seed fixes the particles), and seeds run at one scale only are left out. "
+                      "Φ(Y), the mean of the seeds' intercepts, extrapolates to the real stiffness, and "
+                      "quick − Φ(Y) = b log10(quick scale). Standard errors from the residual scatter."),
                    _table(pd.DataFrame({
                        "sample": trend["sample"], "Φ measure": trend["measure"],
-                       "runs": trend["n_runs"], "scales": trend["n_scales"],
+                       "runs": trend["n_runs"], "seeds": trend["n_seeds"], "scales": trend["n_scales"],
                        "Y_used/Y range": [f"{a:g}–{b:g}" for a, b in zip(trend["scale_min"], trend["scale_max"])],
                        "b per decade": [f"{v:+.4f} {pm} {e:.4f}" for v, e in zip(trend["slope_per_decade"], trend["slope_se"])],
                        "Φ(Y)": [f"{v:.3f} {pm} {e:.3f}" for v, e in zip(trend["phi_at_Y"], trend["phi_at_Y_se"])],

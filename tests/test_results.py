@@ -364,11 +364,30 @@ def test_stiffness_trend_recovers_a_known_line(tmp_path):
     assert t["slope_per_decade"] == pytest.approx(0.01, abs=1e-12)
     assert t["phi_at_Y"] == pytest.approx(0.46, abs=1e-12) and t["residual_std"] < 1e-12
     assert t["quick_minus_phi_at_Y"] == pytest.approx(0.01 * np.log10(0.005), abs=1e-12)
-    assert t["n_runs"] == 5 and t["n_scales"] == 4
-    x = stiffness_trend(_convergence_table(tmp_path), {"x": 0.01}).iloc[0]
+    # seed 2 was run at one scale only: it carries no information on the slope
+    assert t["n_runs"] == 4 and t["n_seeds"] == 1 and t["n_scales"] == 4
+    assert stiffness_trend(df, {"y": 0.005}, seed_effects=False).iloc[0]["n_runs"] == 5
+    table = _convergence_table(tmp_path)
+    x = stiffness_trend(table, {"x": 0.01}, seed_effects=False).iloc[0]
     b, a = np.polyfit(np.log10([0.01, 0.01, 0.01, 0.05, 0.1]), [0.50, 0.52, 0.48, 0.51, 0.505], 1)
     assert x["slope_per_decade"] == pytest.approx(b, rel=1e-9) and x["phi_at_Y"] == pytest.approx(a, rel=1e-9)
     assert x["n_runs"] == 5
+    # with seed effects only seed 1 (three scales) is left: the line through its runs
+    x = stiffness_trend(table, {"x": 0.01}).iloc[0]
+    b, a = np.polyfit(np.log10([0.01, 0.05, 0.1]), [0.50, 0.51, 0.505], 1)
+    assert x["slope_per_decade"] == pytest.approx(b, rel=1e-9) and x["phi_at_Y"] == pytest.approx(a, rel=1e-9)
+    # two seeds on parallel lines 0.03 apart, seed 2 at the two softest scales only: one
+    # intercept per seed recovers the slope 0.01 exactly, and Phi(Y) is the mean of the
+    # intercepts (0.475); a single line would be pulled by the offset
+    sc = [0.002, 0.01, 0.05, 0.002, 0.01]
+    two = pd.DataFrame({"sample": "z", "stiffness_scale": sc, "box_factor": 6, "seed": [1, 1, 1, 2, 2],
+                        "phi_mean": [0.46 + 0.01 * np.log10(v) + (0.03 if k >= 3 else 0.0)
+                                     for k, v in enumerate(sc)],
+                        "phi_std": 0.04, "model": "jkr+vdw", "mean_d_um": 50.0})
+    z = stiffness_trend(two).iloc[0]
+    assert z["slope_per_decade"] == pytest.approx(0.01, abs=1e-12) and z["residual_std"] < 1e-12
+    assert z["phi_at_Y"] == pytest.approx(0.475, abs=1e-12) and z["n_seeds"] == 2
+    assert abs(stiffness_trend(two, seed_effects=False).iloc[0]["slope_per_decade"] - 0.01) > 1e-3
     # the sphere-slab measure is fitted from phi_exact_mean; an unknown measure is refused
     df["phi_exact_mean"] = df["phi_mean"] + 0.01
     ex = stiffness_trend(df, {"y": 0.005}, measure="phi_exact").iloc[0]
