@@ -190,8 +190,6 @@ def airborne_mask(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1
     -------
     (N,) bool array, True for airborne particles.  O(N) neighbour work (k-d trees).
     """
-    from scipy.spatial import cKDTree
-
     pos = np.asarray(positions_m, dtype=float).reshape(-1, 3).copy()
     r = np.asarray(radii_m, dtype=float).reshape(-1)
     n = r.size
@@ -201,6 +199,10 @@ def airborne_mask(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1
     pos[:, :2] = np.mod(pos[:, :2], box_xy)
     pos[:, :2][pos[:, :2] >= box_xy] = 0.0    # mod can round up to L
     r_max = float(r.max())
+    try:
+        from scipy.spatial import cKDTree
+    except ImportError:    # YADE's system Python may lack SciPy: the same test, all pairs
+        return _airborne_all_pairs(pos, r, box_xy, z_floor_m, contact_tol)
     reach = 2.0 * r_max * (1.0 + contact_tol)
     z = pos[:, 2] - pos[:, 2].min()
     lz = 2.0 * (float(z.max()) + 2.0 * reach) + 1.0e-12    # no wrap in z: twice the span
@@ -233,6 +235,26 @@ def airborne_mask(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1
         d = min_image(pos[col, :2] - pos[k, :2])
         airborne[k] = not np.any((d ** 2).sum(axis=1) < (r[col] + r[k]) ** 2)
     return airborne
+
+
+def _airborne_all_pairs(pos, r, box_xy, z_floor_m, contact_tol, chunk=512):
+    """:func:`airborne_mask` without SciPy: every pair, ``chunk`` rows at a time (O(N^2);
+    for the few thousand particles of a quick bed)."""
+    n = r.size
+    touching = pos[:, 2] - r - z_floor_m <= contact_tol * r
+    covered = np.zeros(n, dtype=bool)
+    for lo in range(0, n, chunk):
+        sl = slice(lo, min(n, lo + chunk))
+        dxy = pos[None, :, :2] - pos[sl, None, :2]
+        dxy -= box_xy * np.round(dxy / box_xy)
+        h2 = (dxy ** 2).sum(axis=2)
+        dz = pos[None, :, 2] - pos[sl, None, 2]
+        rsum = r[sl, None] + r[None, :]
+        gap = np.sqrt(h2 + dz ** 2) - rsum
+        np.fill_diagonal(gap[:, lo:sl.stop], np.inf)
+        touching[sl] |= np.any(gap <= contact_tol * np.minimum(r[sl, None], r[None, :]), axis=1)
+        covered[sl] = np.any((dz > 0) & (h2 < rsum ** 2), axis=1)
+    return ~touching & ~covered
 
 
 def bed_packing(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0,

@@ -605,6 +605,10 @@ def test_airborne_only_the_particle_in_flight():
     assert np.flatnonzero(airborne_mask(lifted, rad, L, L)).tolist() == [16, 17]
     # a shift of the whole bed by a period changes nothing (minimum image in x, y)
     assert np.array_equal(airborne_mask(pos + np.array([L, -3 * L, 0.0]), rad, L, L), mask)
+    # the all-pairs fallback (for a Python without SciPy, e.g. YADE's) agrees, in chunks
+    from analysis.packing import _airborne_all_pairs
+    for chunk in (4, 512):
+        assert np.array_equal(_airborne_all_pairs(pos, rad, np.array([L, L]), 0.0, 1e-3, chunk), mask)
 
 
 def test_bed_packing_leaves_out_particles_in_flight(tmp_path):

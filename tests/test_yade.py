@@ -103,7 +103,7 @@ def test_particles_are_those_of_the_lammps_run(tmp_path):
 
 def test_dump_is_measured_as_a_lammps_dump(tmp_path):
     """ppyade.write_dump is read by analysis.packing like a LAMMPS dump: same particles,
-    same Eq. 11 as measuring the arrays directly."""
+    same Eq. 11 of the bed as measuring the arrays directly."""
     rng = np.random.default_rng(0)
     n, lx = 200, 1e-4
     pos = rng.uniform(0, lx, (n, 3))
@@ -114,7 +114,7 @@ def test_dump_is_measured_as_a_lammps_dump(tmp_path):
     frame = packing.read_lammps_dump(f)
     np.testing.assert_array_equal(frame["positions"], pos)
     np.testing.assert_array_equal(frame["radii"], rad)
-    direct = packing.packing_fraction(pos, rad, lx, lx)
+    direct = packing.bed_packing(pos, rad, lx, lx)["eq11"]    # the same definition (in flight left out)
     via = packing.phi_of_dump(f)["eq11"]
     assert via["phi_mean"] == direct["phi_mean"] and via["phi_std"] == direct["phi_std"]
 
