@@ -42,7 +42,8 @@ def _main_box(g: pd.DataFrame) -> tuple[float, pd.DataFrame]:
     g = g[g["box_factor"] == box]
     beds = g["bed_depth_factor"]
     if beds.notna().any():
-        g = g[beds.fillna(beds.mode().iloc[0]) == beds.mode().iloc[0]]
+        bed = beds.mode().iloc[0]
+        g = g[beds.fillna(bed) == bed]
     return box, g
 
 
@@ -188,8 +189,7 @@ def stiffness_trend(results, quick_scales: dict | None = None, measure: str = "p
         q = (quick_scales or {}).get(sample, np.nan)
         lq = np.log10(q) if np.isfinite(q) else np.nan
         rows.append({
-            "sample": sample, "box_factor": box, "n_runs": len(y), "n_seeds": k if seed_effects else
-            len(np.unique(seeds)), "n_scales": len(np.unique(x)),
+            "sample": sample, "box_factor": box, "n_runs": len(y), "n_seeds": len(np.unique(seeds)), "n_scales": len(np.unique(x)),
             "scale_min": float(10 ** x.min()), "scale_max": float(10 ** x.max()),
             "slope_per_decade": float(coef[-1]), "slope_se": float(np.sqrt(cov[-1, -1])),
             "phi_at_Y": float(mean_of @ coef), "phi_at_Y_se": float(np.sqrt(mean_of @ cov @ mean_of)),

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import sys
 import time
 from pathlib import Path
@@ -33,12 +32,6 @@ def add_parser(sub):
     p.add_argument("--dry-run", action="store_true", help="print the changes, write nothing")
     p.set_defaults(func=run)
     return p
-
-
-def _write_json_atomic(path: Path, obj):
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=1))
-    os.replace(tmp, path)
 
 
 def remeasure_run(run_dir: Path, version: str, dry_run: bool = False) -> dict:
@@ -64,13 +57,19 @@ def remeasure_run(run_dir: Path, version: str, dry_run: bool = False) -> dict:
         result.update(new)
     result.update(n_airborne=ph["n_airborne"], z_top_all_m=float(ph["z_top_all_m"]),
                   remeasured_by=f"{version} {time.strftime('%Y-%m-%d')}")
+    from powderpack.deposit import _write_json_atomic
+
     _write_json_atomic(res_file, result)
     return out
 
 
 def rebuild_results_csv(results_dir: Path):
     """Rewrite results_dir/results.csv from the run folders' result.json files, keeping the
-    rows and their order (by the ``name`` column when there is one, else sorted folders)."""
+    rows and their order: a batch table by its ``name`` column (``batch.collect``), a
+    table without one (YADE's) from the sorted folders, as yade_scripts/deposit.py
+    collects it (no names, no ``phi_history``)."""
+    from powderpack.commands.batch import collect, write_csv_atomic
+
     table = results_dir / "results.csv"
     names = None
     if table.exists():
@@ -78,20 +77,14 @@ def rebuild_results_csv(results_dir: Path):
             reader = csv.DictReader(fh)
             if "name" in (reader.fieldnames or []):
                 names = [row["name"] for row in reader]
-    if names is None:
-        names = sorted(p.name for p in results_dir.iterdir() if (p / "result.json").exists())
-    records = []
-    for name in names:
-        f = results_dir / name / "result.json"
-        if f.exists():
-            r = json.loads(f.read_text())
-            if "engine" in r:             # YADE rows: as yade_scripts/deposit.py collects them
-                r.pop("phi_history", None)
-            else:
-                r["name"] = name
-            records.append(r)
+    if names is not None:
+        records = collect(results_dir, [{"name": n} for n in names])
+    else:
+        records = [json.loads((p / "result.json").read_text()) for p in sorted(results_dir.iterdir())
+                   if (p / "result.json").exists()]
+        for r in records:
+            r.pop("phi_history", None)
     if records:
-        from powderpack.commands.batch import write_csv_atomic
         write_csv_atomic(table, records)
 
 
