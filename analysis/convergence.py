@@ -13,6 +13,8 @@ seeds), and this module reads their results table.
   real stiffness;
 * :func:`paired_differences`: Phi(scale) - Phi(quick) over the seeds run at both (the
   same particles and placement, so the seed-to-seed scatter cancels);
+* :func:`tolerance_verdict`: whether a difference and its standard error meet the issue's
+  tolerance, fail it, or leave it open;
 * :func:`figure_convergence`: Phi versus Y_used/Y (PNG and PDF).
 
 Phi is Eq. 11 (``phi_mean``); ``phi_std`` is the std over the 4 lateral sub-boxes, so the
@@ -27,7 +29,7 @@ from analysis.fit import read_results
 from analysis.material import ParameterError
 
 __all__ = ["convergence_table", "convergence_summary", "stiffness_trend", "paired_differences",
-           "figure_convergence", "TOLERANCE"]
+           "tolerance_verdict", "figure_convergence", "TOLERANCE"]
 
 TOLERANCE = 0.02
 """|Phi(quick) - Phi(converged)| the issue allows."""
@@ -126,6 +128,31 @@ def convergence_summary(results, quick_scales: dict | None = None) -> pd.DataFra
     return pd.DataFrame(rows)
 
 
+def tolerance_verdict(difference, standard_error, tolerance: float = TOLERANCE) -> np.ndarray:
+    """Does |difference| <= tolerance hold, at one standard error?
+
+    ``"yes"`` where |d| + se <= tolerance, ``"no"`` where |d| - se > tolerance, ``"open"``
+    where the one-s.e. interval straddles the tolerance; ``"–"`` where d or se is NaN.
+
+    Parameters
+    ----------
+    difference, standard_error : array_like, shape (n,)
+        E.g. quick - Phi(Y) and its standard error (packing fraction, dimensionless).
+    tolerance : float
+        The allowed |difference| (the issue's 0.02).
+
+    Returns
+    -------
+    ndarray of str, shape (n,)
+    """
+    d = np.abs(np.atleast_1d(np.asarray(difference, dtype=float)))
+    se = np.atleast_1d(np.asarray(standard_error, dtype=float))
+    if np.any(se < 0):
+        raise ParameterError(f"standard_error={se[se < 0][0]}: must be >= 0")
+    out = np.where(d + se <= tolerance, "yes", np.where(d - se > tolerance, "no", "open"))
+    return np.where(np.isfinite(d) & np.isfinite(se), out, "–")
+
+
 def stiffness_trend(results, quick_scales: dict | None = None, measure: str = "phi",
                     seed_effects: bool = True) -> pd.DataFrame:
     """Per sample, Phi = Phi_1,seed + b log10(Y_used/Y) fitted by least squares to the runs
@@ -157,7 +184,7 @@ def stiffness_trend(results, quick_scales: dict | None = None, measure: str = "p
         ``sample, n_runs, n_seeds, n_scales, scale_min, scale_max, slope_per_decade, slope_se,
         phi_at_Y, phi_at_Y_se, residual_std, quick_scale, quick_minus_phi_at_Y`` and
         ``quick_minus_phi_at_Y_se`` (= b log10(quick) and its s.e.; NaN without a quick
-        scale).  Samples with fewer than two scales, or no residual degree of freedom,
+        scale), and ``within_tolerance`` (:func:`tolerance_verdict` of the two).  Samples with fewer than two scales, or no residual degree of freedom,
         are left out.
     """
     if measure not in ("phi", "phi_exact"):
@@ -197,7 +224,11 @@ def stiffness_trend(results, quick_scales: dict | None = None, measure: str = "p
             "quick_minus_phi_at_Y": float(coef[-1] * lq),
             "quick_minus_phi_at_Y_se": float(abs(lq) * np.sqrt(cov[-1, -1])),
         })
-    return pd.DataFrame(rows)
+    out = pd.DataFrame(rows)
+    if len(out):
+        out["within_tolerance"] = tolerance_verdict(out["quick_minus_phi_at_Y"],
+                                                    out["quick_minus_phi_at_Y_se"])
+    return out
 
 
 def paired_differences(results, quick_scales: dict) -> pd.DataFrame:

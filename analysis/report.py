@@ -473,7 +473,11 @@ def _convergence_section(path, res):
                        "residual std": trend["residual_std"].map(lambda v: f"{v:.3f}"),
                        "quick − Φ(Y)": [("–" if not np.isfinite(v) else f"{v:+.3f} {pm} {e:.3f}")
                                         for v, e in zip(trend["quick_minus_phi_at_Y"],
-                                                        trend["quick_minus_phi_at_Y_se"])]}))]
+                                                        trend["quick_minus_phi_at_Y_se"])],
+                       f"within {TOLERANCE}": trend["within_tolerance"]})),
+                   _p(f"“within {TOLERANCE}”: yes if |quick − Φ(Y)| plus one standard error is at most "
+                      f"{TOLERANCE}, no if minus one standard error it still exceeds {TOLERANCE}, open "
+                      "otherwise (only more runs can decide).")]
     paired = paired_differences(path, quick)
     if len(paired):
         blocks += [_h(3, "Paired with the quick scale"),

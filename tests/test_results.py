@@ -396,6 +396,25 @@ def test_stiffness_trend_recovers_a_known_line(tmp_path):
         stiffness_trend(df, measure="phi_max")
 
 
+def test_tolerance_verdict_at_one_standard_error():
+    """Against the issue's 0.02: +0.009 +- 0.016 straddles it (open), +0.028 +- 0.007
+    exceeds it by more than one s.e. (no), -0.005 +- 0.010 is inside (yes; the sign does
+    not matter), a NaN s.e. (one run) gives no verdict, and a negative s.e. is refused.
+    In stiffness_trend the verdict of an exact line quick - Phi(Y) = -0.023 is "no"."""
+    from analysis.convergence import stiffness_trend, tolerance_verdict
+
+    v = tolerance_verdict([0.009, 0.028, -0.005, 0.01], [0.016, 0.007, 0.010, np.nan])
+    assert v.tolist() == ["open", "no", "yes", "–"]
+    assert tolerance_verdict(0.015, 0.004, tolerance=0.01).tolist() == ["no"]
+    with pytest.raises(ParameterError, match="standard_error=-0.1"):
+        tolerance_verdict([0.0], [-0.1])
+    scales = [0.002, 0.005, 0.01, 0.05]
+    df = pd.DataFrame({"sample": "y", "stiffness_scale": scales, "box_factor": 6, "seed": 1,
+                       "phi_mean": [0.46 + 0.01 * np.log10(s) for s in scales],
+                       "phi_std": 0.04, "model": "jkr+vdw", "mean_d_um": 50.0})
+    assert stiffness_trend(df, {"y": 0.005}).iloc[0]["within_tolerance"] == "no"
+
+
 def test_paired_differences_by_hand(tmp_path):
     """Phi(0.05) - Phi(0.01) over the common seeds: only seed 1 was run at both, so one
     pair (0.51 - 0.50 = +0.01, no s.e.); with seeds 2 and 3 added at 0.05 (0.53, 0.47)
