@@ -184,8 +184,8 @@ def stiffness_trend(results, quick_scales: dict | None = None, measure: str = "p
         ``sample, n_runs, n_seeds, n_scales, scale_min, scale_max, slope_per_decade, slope_se,
         phi_at_Y, phi_at_Y_se, residual_std, quick_scale, quick_minus_phi_at_Y`` and
         ``quick_minus_phi_at_Y_se`` (= b log10(quick) and its s.e.; NaN without a quick
-        scale), and ``within_tolerance`` (:func:`tolerance_verdict` of the two).  Samples with fewer than two scales, or no residual degree of freedom,
-        are left out.
+        scale), and ``within_tolerance`` (:func:`tolerance_verdict` of the two).  Samples
+        with fewer than two scales, or no residual degree of freedom, are left out.
     """
     if measure not in ("phi", "phi_exact"):
         raise ParameterError(f"measure={measure!r}: use 'phi' (Eq. 11) or 'phi_exact'")
