@@ -222,7 +222,7 @@ def airborne_mask(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1
     gap = np.sqrt((dxy ** 2).sum(axis=1) + (pos[j, 2] - pos[i, 2]) ** 2) - r[i] - r[j]
     touching = np.zeros(n, dtype=bool)
     touching[i[gap <= contact_tol * np.minimum(r[i], r[j])]] = True
-    touching |= pos[:, 2] - r - z_floor_m <= contact_tol * r
+    touching |= floor_contacts(pos, r, z_floor_m, contact_tol)
     airborne = np.zeros(n, dtype=bool)
     loose = np.flatnonzero(~touching)
     if loose.size == 0:
@@ -241,7 +241,7 @@ def _airborne_all_pairs(pos, r, box_xy, z_floor_m, contact_tol, chunk=512):
     """:func:`airborne_mask` without SciPy: every pair, ``chunk`` rows at a time (O(N^2);
     for the few thousand particles of a quick bed)."""
     n = r.size
-    touching = pos[:, 2] - r - z_floor_m <= contact_tol * r
+    touching = floor_contacts(pos, r, z_floor_m, contact_tol)
     covered = np.zeros(n, dtype=bool)
     for lo in range(0, n, chunk):
         sl = slice(lo, min(n, lo + chunk))
@@ -267,8 +267,9 @@ def bed_packing(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), n_sub=2, z_
     -------
     dict
         ``eq11``, ``exact`` (the dicts of :func:`packing_fraction` and
-        :func:`packing_fraction_exact` over the bed), ``n_airborne`` and
-        ``z_top_all_m`` (top of the highest particle, airborne ones included).
+        :func:`packing_fraction_exact` over the bed), ``n_airborne``,
+        ``z_top_all_m`` (top of the highest particle, airborne ones included) and
+        ``n_floor_contacts`` (:func:`floor_contacts`).
     """
     pos, rad = _prepare(positions_m, radii_m, lx_m, ly_m, window, n_sub, z_floor_m)[:2]    # validates
     bed = (~airborne_mask(pos, rad, lx_m, ly_m, z_floor_m=z_floor_m) if exclude_airborne
@@ -279,7 +280,32 @@ def bed_packing(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), n_sub=2, z_
         "exact": packing_fraction_exact(pos[bed], rad[bed], lx_m, ly_m, **kw),
         "n_airborne": int(rad.size - bed.sum()),
         "z_top_all_m": float((pos[:, 2] + rad).max()),
+        "n_floor_contacts": int(floor_contacts(pos, rad, z_floor_m=z_floor_m).sum()),
     }
+
+
+def floor_contacts(positions_m, radii_m, z_floor_m=0.0, contact_tol=1e-3):
+    """Particles touching the floor: surface gap ``z_i - R_i - z_floor <= contact_tol * R_i``.
+
+    The tolerance is the one :func:`airborne_mask` uses for contacts.  An adhesive bed on
+    the non-adhesive floor (STUDY.md, item 5) can rest on a handful of such contacts,
+    where a cohesionless one rests on a full layer; with no rolling resistance in the
+    law the whole bed can then roll on them (see the README, sample a).
+
+    Parameters
+    ----------
+    positions_m : (N, 3) array, centres (m).
+    radii_m : (N,) array (m).
+    z_floor_m : floor height (m).
+    contact_tol : touching tolerance, as a fraction of the radius.
+
+    Returns
+    -------
+    (N,) bool array, True for particles on the floor.
+    """
+    z = np.asarray(positions_m, dtype=float).reshape(-1, 3)[:, 2]
+    r = np.asarray(radii_m, dtype=float).reshape(-1)
+    return z - r - z_floor_m <= contact_tol * r
 
 
 def read_lammps_dump(path: str | Path) -> dict:
@@ -400,7 +426,8 @@ def phi_of_dump(path: str | Path, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0,
     -------
     dict
         ``eq11`` and ``exact`` (the dicts of :func:`packing_fraction` and
-        :func:`packing_fraction_exact`), ``n_airborne``, ``z_top_all_m``, ``step``,
+        :func:`packing_fraction_exact`), ``n_airborne``, ``z_top_all_m``,
+        ``n_floor_contacts``, ``step``,
         ``n_particles``, ``box``, ``path``.
     """
     frame = read_lammps_dump(path)

@@ -629,6 +629,23 @@ def test_bed_packing_leaves_out_particles_in_flight(tmp_path):
     assert phi_of_dump(f, exclude_airborne=False)["n_airborne"] == 0
 
 
+def test_floor_contacts_count_the_layer_on_the_floor():
+    from analysis.packing import bed_packing, floor_contacts
+
+    R = 1e-5
+    pos, rad, L, hollow = _bed_with_visitors(R)
+    # the 16 layer spheres touch the floor; C (r = 0.2 R at z = R) floats 0.8 R above it,
+    # A, B, D, E are a layer higher
+    assert np.flatnonzero(floor_contacts(pos, rad)).tolist() == list(range(16))
+    assert bed_packing(pos, rad, L, L)["n_floor_contacts"] == 16
+    # the tolerance is 1e-3 R: a gap of 0.5e-3 R still touches, 2e-3 R does not
+    for lift, n in ((0.5e-3, 16), (2e-3, 0)):
+        up = pos + np.array([0.0, 0.0, lift * R])
+        assert floor_contacts(up, rad).sum() == n
+    # a floor raised to z_floor is the same bed shifted
+    assert floor_contacts(pos + np.array([0, 0, 3e-6]), rad, z_floor_m=3e-6).sum() == 16
+
+
 def test_remeasure_keeps_the_first_measurement(tmp_path, capsys):
     from powderpack.commands import remeasure
 

@@ -73,6 +73,7 @@ def run(args) -> int:
     print(f"{res['path']}: step {res['step']}, {res['n_particles']} particles"
           + (f", {res['n_airborne']} in flight left out (top of all: "
              f"{res['z_top_all_m'] * 1e6:.4g} um)" if res["n_airborne"] else ""))
+    print(f"{res['n_floor_contacts']} particles touch the floor")
     print(f"bed top z_max = {e['z_max_m'] * 1e6:.4g} um, window "
           f"{e['h_lower_m'] * 1e6:.4g}-{e['h_upper_m'] * 1e6:.4g} um")
     print(f"Eq. 11 (whole spheres, centre in window): phi = {e['phi_mean']:.4f} "
