@@ -198,31 +198,19 @@ def airborne_mask(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1
     box_xy = np.array([lx_m, ly_m], dtype=float)
     pos[:, :2] = np.mod(pos[:, :2], box_xy)
     pos[:, :2][pos[:, :2] >= box_xy] = 0.0    # mod can round up to L
-    r_max = float(r.max())
     try:
         from scipy.spatial import cKDTree
     except ImportError:    # YADE's system Python may lack SciPy: the same test, all pairs
         return _airborne_all_pairs(pos, r, box_xy, z_floor_m, contact_tol)
-    reach = 2.0 * r_max * (1.0 + contact_tol)
-    z = pos[:, 2] - pos[:, 2].min()
-    lz = 2.0 * (float(z.max()) + 2.0 * reach) + 1.0e-12    # no wrap in z: twice the span
-    tree = cKDTree(np.column_stack([pos[:, :2], z]), boxsize=[lx_m, ly_m, lz])
+    r_max = float(r.max())
+    i, j = _touching_pairs(pos, r, box_xy, contact_tol)
+    touching = np.zeros(n, dtype=bool)
+    touching[i] = True
+    touching |= floor_contacts(pos, r, z_floor_m, contact_tol)
 
     def min_image(d):
         return d - box_xy * np.round(d / box_xy)
 
-    # touching: candidate neighbours within R_i + R_max, then the exact gap per pair
-    hits = tree.query_ball_point(np.column_stack([pos[:, :2], z]), r + r_max * (1.0 + contact_tol))
-    counts = np.fromiter((len(h) for h in hits), dtype=np.int64, count=n)
-    i = np.repeat(np.arange(n), counts)
-    j = np.fromiter((k for h in hits for k in h), dtype=np.int64, count=int(counts.sum()))
-    keep = i != j
-    i, j = i[keep], j[keep]
-    dxy = min_image(pos[j, :2] - pos[i, :2])
-    gap = np.sqrt((dxy ** 2).sum(axis=1) + (pos[j, 2] - pos[i, 2]) ** 2) - r[i] - r[j]
-    touching = np.zeros(n, dtype=bool)
-    touching[i[gap <= contact_tol * np.minimum(r[i], r[j])]] = True
-    touching |= floor_contacts(pos, r, z_floor_m, contact_tol)
     airborne = np.zeros(n, dtype=bool)
     loose = np.flatnonzero(~touching)
     if loose.size == 0:
@@ -235,6 +223,85 @@ def airborne_mask(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1
         d = min_image(pos[col, :2] - pos[k, :2])
         airborne[k] = not np.any((d ** 2).sum(axis=1) < (r[col] + r[k]) ** 2)
     return airborne
+
+
+def _touching_pairs(pos, r, box_xy, contact_tol, chunk=512):
+    """Pairs (i, j), i != j, both orders, whose surface gap is at most ``contact_tol *
+    min(R_i, R_j)`` (minimum image in x, y; no wrap in z).  k-d tree candidates within
+    R_i + R_max when SciPy is there, else every pair ``chunk`` rows at a time."""
+    n = r.size
+    try:
+        from scipy.spatial import cKDTree
+    except ImportError:
+        cand = []
+        for lo in range(0, n, chunk):
+            hi = min(n, lo + chunk)
+            ii, jj = np.meshgrid(np.arange(lo, hi), np.arange(n), indexing="ij")
+            cand.append((ii.ravel(), jj.ravel()))
+        i = np.concatenate([c[0] for c in cand])
+        j = np.concatenate([c[1] for c in cand])
+    else:
+        r_max = float(r.max())
+        reach = 2.0 * r_max * (1.0 + contact_tol)
+        z = pos[:, 2] - pos[:, 2].min()
+        lz = 2.0 * (float(z.max()) + 2.0 * reach) + 1.0e-12    # no wrap in z: twice the span
+        tree = cKDTree(np.column_stack([pos[:, :2], z]), boxsize=[box_xy[0], box_xy[1], lz])
+        hits = tree.query_ball_point(np.column_stack([pos[:, :2], z]), r + r_max * (1.0 + contact_tol))
+        counts = np.fromiter((len(h) for h in hits), dtype=np.int64, count=n)
+        i = np.repeat(np.arange(n), counts)
+        j = np.fromiter((k for h in hits for k in h), dtype=np.int64, count=int(counts.sum()))
+    keep = i != j
+    i, j = i[keep], j[keep]
+    dxy = pos[j, :2] - pos[i, :2]
+    dxy -= box_xy * np.round(dxy / box_xy)
+    gap = np.sqrt((dxy ** 2).sum(axis=1) + (pos[j, 2] - pos[i, 2]) ** 2) - r[i] - r[j]
+    touch = gap <= contact_tol * np.minimum(r[i], r[j])
+    return i[touch], j[touch]
+
+
+def bed_lift(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1e-3):
+    """Height (m) at which the bed hovers above the floor, 0 when it rests on it.
+
+    The bed is the largest cluster (by volume) of spheres connected by contacts
+    (surface gap ``<= contact_tol * min(R_i, R_j)``, adhesive overlaps included).  Its lift
+    is the smallest gap ``z_i - R_i - z_floor`` of its members, or 0 if one of them
+    touches the floor (:func:`floor_contacts`).  An adhesive bed is a rigid cake: on the
+    non-adhesive floor of STUDY.md (item 5), where e(v) -> 1 as v -> 0 (Eq. 2), it can hop
+    as a whole long after its packing has frozen (README, sample a).
+
+    Parameters
+    ----------
+    positions_m : (N, 3) array, centres (m); x, y periodic.
+    radii_m : (N,) array (m).
+    lx_m, ly_m : periodic box lengths (m).
+    z_floor_m : floor height (m).
+    contact_tol : touching tolerance, as a fraction of the smaller radius.
+
+    Returns
+    -------
+    float, >= 0 (m).
+    """
+    pos = np.asarray(positions_m, dtype=float).reshape(-1, 3).copy()
+    r = np.asarray(radii_m, dtype=float).reshape(-1)
+    if r.size == 0:
+        return 0.0
+    box_xy = np.array([lx_m, ly_m], dtype=float)
+    pos[:, :2] = np.mod(pos[:, :2], box_xy)
+    i, j = _touching_pairs(pos, r, box_xy, contact_tol)
+    # connected components by label propagation with pointer jumping (no SciPy needed)
+    label = np.arange(r.size)
+    while True:
+        new = label.copy()
+        np.minimum.at(new, i, label[j])
+        new = new[new]
+        if np.array_equal(new, label):
+            break
+        label = new
+    volume = np.bincount(label, weights=r ** 3, minlength=r.size)
+    cake = label == np.argmax(volume)
+    if np.any(floor_contacts(pos[cake], r[cake], z_floor_m, contact_tol)):
+        return 0.0
+    return float(np.min(pos[cake, 2] - r[cake] - z_floor_m))
 
 
 def _airborne_all_pairs(pos, r, box_xy, z_floor_m, contact_tol, chunk=512):
@@ -258,29 +325,43 @@ def _airborne_all_pairs(pos, r, box_xy, z_floor_m, contact_tol, chunk=512):
 
 
 def bed_packing(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0,
-                exclude_airborne=True):
+                exclude_airborne=True, bed_frame=True):
     """Eq. 11 and exact-slab packing fractions of the *bed*: particles in flight
     (:func:`airborne_mask`) are not part of the packing and are left out, so that one
     particle bouncing on the surface does not set z_max and stretch the window.
+
+    With ``bed_frame`` (default) heights are measured from the bed's own bottom: a bed
+    that hovers ``bed_lift_m`` above the floor (:func:`bed_lift`, a rigid adhesive cake
+    caught in mid-hop) is measured as if it rested on it.  A resting bed (lift 0) is
+    measured as it is.
 
     Returns
     -------
     dict
         ``eq11``, ``exact`` (the dicts of :func:`packing_fraction` and
         :func:`packing_fraction_exact` over the bed), ``n_airborne``,
-        ``z_top_all_m`` (top of the highest particle, airborne ones included) and
-        ``n_floor_contacts`` (:func:`floor_contacts`).
+        ``z_top_all_m`` (top of the highest particle, airborne ones included, in the
+        floor's frame), ``n_floor_contacts`` (:func:`floor_contacts`) and ``bed_lift_m``.
     """
     pos, rad = _prepare(positions_m, radii_m, lx_m, ly_m, window, n_sub, z_floor_m)[:2]    # validates
     bed = (~airborne_mask(pos, rad, lx_m, ly_m, z_floor_m=z_floor_m) if exclude_airborne
            else np.ones(rad.size, dtype=bool))
+    lift = bed_lift(pos, rad, lx_m, ly_m, z_floor_m=z_floor_m) if bed_frame else 0.0
+    floor_pos = pos
+    if lift > 0.0:
+        # heights from the bed's own bottom: lower it onto the floor, except what lies below
+        # it (fines on the floor under a hopping cake), which is lowered by its own gap
+        pos = pos.copy()
+        on_floor = floor_contacts(pos, rad, z_floor_m)
+        pos[~on_floor, 2] -= np.minimum(lift, pos[~on_floor, 2] - rad[~on_floor] - z_floor_m)
     kw = {"window": window, "n_sub": n_sub, "z_floor_m": z_floor_m}
     return {
+        "bed_lift_m": lift,
         "eq11": packing_fraction(pos[bed], rad[bed], lx_m, ly_m, **kw),
         "exact": packing_fraction_exact(pos[bed], rad[bed], lx_m, ly_m, **kw),
         "n_airborne": int(rad.size - bed.sum()),
-        "z_top_all_m": float((pos[:, 2] + rad).max()),
-        "n_floor_contacts": int(floor_contacts(pos, rad, z_floor_m=z_floor_m).sum()),
+        "z_top_all_m": float((floor_pos[:, 2] + rad).max()),
+        "n_floor_contacts": int(floor_contacts(floor_pos, rad, z_floor_m=z_floor_m).sum()),
     }
 
 
@@ -414,13 +495,13 @@ def _parse_frame(path, lines, k):
 
 
 def phi_of_dump(path: str | Path, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0,
-                exclude_airborne=True) -> dict:
+                exclude_airborne=True, bed_frame=True) -> dict:
     """Eq. 11 and exact-slab packing fractions of the last frame of a dump.
 
     x and y are taken relative to the box origin (``xlo``, ``ylo``) and the box lengths
     are the periodic lengths; ``z_floor_m`` is the floor height (the protocol puts it at
-    z = 0).  With ``exclude_airborne`` (default) particles in flight are left out
-    (:func:`bed_packing`).
+    z = 0).  With ``exclude_airborne`` (default) particles in flight are left out, and with
+    ``bed_frame`` (default) heights are measured from the bed's bottom (:func:`bed_packing`).
 
     Returns
     -------
@@ -434,7 +515,8 @@ def phi_of_dump(path: str | Path, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0,
     box = frame["box"]
     pos = frame["positions"] - np.array([box["xlo"], box["ylo"], 0.0])
     bed = bed_packing(pos, frame["radii"], box["lx"], box["ly"], window=window, n_sub=n_sub,
-                      z_floor_m=z_floor_m, exclude_airborne=exclude_airborne)
+                      z_floor_m=z_floor_m, exclude_airborne=exclude_airborne,
+                      bed_frame=bed_frame)
     return {
         **bed,
         "step": frame["step"],

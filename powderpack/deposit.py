@@ -299,8 +299,11 @@ def _bulk_kinetic_energy(lmp, n_excluded: int, masses_kg: np.ndarray,
 
 
 def _packing_frozen(history: list, preset: Preset) -> bool:
-    """history rows [t, phi, z_max, ke, ke_bulk] every half fall time."""
-    if len(history) < 3:
+    """history rows [t, phi, z_max, ke, ke_bulk, bed_lift] every half fall time.
+
+    Only rows measured in the bed's own frame (with the bed_lift column, since session 7)
+    are compared: older rows measured from the floor, where a hopping cake moves z_max."""
+    if len(history) < 3 or any(len(row) < 6 for row in history[-3:]):
         return False
     last = np.array(history[-3:], dtype=float)
     dphi = np.ptp(last[:, 1])
@@ -503,8 +506,11 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
                 state["below"] = 0
             if len(state["phi_history"]) < int(t / (0.5 * s.fall_time_s)):
                 pos = np.ctypeslib.as_array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)
-                ph = packing.bed_packing(pos, radii, s.lx_m, s.lx_m)["eq11"]    # particles in flight left out
-                state["phi_history"].append([t, float(ph["phi_mean"]), float(ph["z_max_m"]), ke, ke_bulk])
+                # particles in flight left out; heights from the bed's bottom (a hopping cake)
+                bed_now = packing.bed_packing(pos, radii, s.lx_m, s.lx_m)
+                ph = bed_now["eq11"]
+                state["phi_history"].append([t, float(ph["phi_mean"]), float(ph["z_max_m"]), ke, ke_bulk,
+                                             bed_now["bed_lift_m"]])
                 if t > 2.0 * s.fall_time_s and _packing_frozen(state["phi_history"], preset):
                     relaxed, relaxed_by = True, "frozen packing"
                     break
@@ -577,7 +583,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "phi_mean": float(eq11["phi_mean"]), "phi_std": float(eq11["phi_std"]),
         "phi_exact_mean": float(exact["phi_mean"]), "phi_exact_std": float(exact["phi_std"]),
         "z_max_m": float(eq11["z_max_m"]), "n_airborne": bed["n_airborne"],
-        "n_floor_contacts": bed["n_floor_contacts"],
+        "n_floor_contacts": bed["n_floor_contacts"], "bed_lift_m": bed["bed_lift_m"],
         "z_top_all_m": bed["z_top_all_m"], "sim_time_s": t, "steps": steps,
         "wall_s": state_wall(), "relaxed": relaxed, "relaxed_by": relaxed_by or "time limit",
         "resumed": bool(resume), "frozen_tolerance": preset.frozen_tolerance,

@@ -99,6 +99,20 @@ def test_blow_up_stops_and_keeps_the_failed_state(tmp_path):
                                    "omegax", "omegay", "omegaz"]
 
 
+def test_frozen_packing_compares_rows_measured_in_the_bed_frame():
+    """Rows [t, phi, z_max, ke, ke_bulk, bed_lift]: three within 1e-3 in Phi and z_max
+    (relative) freeze the packing; rows without the bed_lift column were measured from
+    the floor (before session 7) and are not compared with the bed-frame ones."""
+    pre = deposit.PRESETS["quick"]
+    rows = [[t, 0.2342 + 1e-4 * k, 59.49e-6, 1e-16, 1e-16, 5e-7] for k, t in enumerate((1, 2, 3))]
+    assert deposit._packing_frozen(rows, pre)
+    assert not deposit._packing_frozen([r[:5] for r in rows[:1]] + rows[1:], pre)
+    moved = [r.copy() for r in rows]
+    moved[2][2] *= 1.002    # z_max up 0.2 %
+    assert not deposit._packing_frozen(moved, pre)
+    assert not deposit._packing_frozen(rows[:2], pre)
+
+
 def test_time_step_guard():
     """A step above T_col/20 of the smallest pair is refused unless forced."""
     s = deposit.prepare(_small(capture_check=False, model="none"))

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import os
 import tempfile
 
@@ -644,6 +645,36 @@ def test_floor_contacts_count_the_layer_on_the_floor():
         assert floor_contacts(up, rad).sum() == n
     # a floor raised to z_floor is the same bed shifted
     assert floor_contacts(pos + np.array([0, 0, 3e-6]), rad, z_floor_m=3e-6).sum() == 16
+
+
+def test_bed_lift_measures_a_hopping_cake_from_its_own_bottom(monkeypatch):
+    """A rigid cake caught in mid-hop (sample a, README) has the packing it has at rest:
+    Eq. 11 in the bed's frame must not depend on how high it hovers."""
+    from analysis.packing import bed_lift, bed_packing
+
+    R = 1e-5
+    pos, rad, L, hollow = _bed_with_visitors(R)
+    rest = bed_packing(pos, rad, L, L)
+    assert bed_lift(pos, rad, L, L) == 0.0 and rest["bed_lift_m"] == 0.0
+    # the whole bed 0.3 R up, and a fine (r = 0.05 R) rolling on the floor under it,
+    # touching nothing else (its top at 0.1 R, the cake's bottom at 0.3 R)
+    up = np.vstack([pos + np.array([0.0, 0.0, 0.3 * R]), [[1.0 * R, 2.0 * R, 0.05 * R]]])
+    rad_up = np.concatenate([rad, [0.05 * R]])
+    assert bed_lift(up, rad_up, L, L) == pytest.approx(0.3 * R, rel=1e-9)
+    hop = bed_packing(up, rad_up, L, L)
+    assert hop["bed_lift_m"] == pytest.approx(0.3 * R, rel=1e-9)
+    assert hop["n_floor_contacts"] == 1    # the fine; the cake touches nothing
+    for key in ("eq11", "exact"):
+        assert hop[key]["phi_mean"] == pytest.approx(rest[key]["phi_mean"], rel=1e-12)
+        assert hop[key]["z_max_m"] == pytest.approx(rest[key]["z_max_m"], rel=1e-12)
+    assert hop["z_top_all_m"] == pytest.approx(rest["z_top_all_m"] + 0.3 * R, rel=1e-12)
+    # from the floor, the window of the hovering cake is 0.3 R higher: z_max moves by it
+    floor = bed_packing(up, rad_up, L, L, bed_frame=False)
+    assert floor["bed_lift_m"] == 0.0
+    assert floor["eq11"]["z_max_m"] == pytest.approx(rest["eq11"]["z_max_m"] + 0.3 * R, rel=1e-12)
+    # without SciPy (YADE's Python) the same contacts, all pairs
+    monkeypatch.setitem(sys.modules, "scipy.spatial", None)
+    assert bed_lift(up, rad_up, L, L) == pytest.approx(0.3 * R, rel=1e-9)
 
 
 def test_remeasure_keeps_the_first_measurement(tmp_path, capsys):

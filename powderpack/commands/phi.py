@@ -37,6 +37,9 @@ def add_parser(subparsers):
     p.add_argument("--include-airborne", action="store_true",
                    help="count particles in flight above the bed too (default: left out, "
                         "so that a bouncing particle does not set z_max)")
+    p.add_argument("--floor-frame", action="store_true",
+                   help="measure heights from the floor even when the whole bed hovers "
+                        "above it (default: from the bed's own bottom, see bed_lift)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=run)
     return p
@@ -61,7 +64,8 @@ def run(args) -> int:
     try:
         res = phi_of_dump(args.dump, window=tuple(args.window), n_sub=args.n_sub,
                           z_floor_m=args.z_floor_um * 1e-6,
-                          exclude_airborne=not args.include_airborne)
+                          exclude_airborne=not args.include_airborne,
+                          bed_frame=not args.floor_frame)
     except ParameterError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
@@ -73,7 +77,9 @@ def run(args) -> int:
     print(f"{res['path']}: step {res['step']}, {res['n_particles']} particles"
           + (f", {res['n_airborne']} in flight left out (top of all: "
              f"{res['z_top_all_m'] * 1e6:.4g} um)" if res["n_airborne"] else ""))
-    print(f"{res['n_floor_contacts']} particles touch the floor")
+    print(f"{res['n_floor_contacts']} particles touch the floor"
+          + (f"; the bed hovers {res['bed_lift_m'] * 1e9:.4g} nm above it (heights from its "
+             f"own bottom)" if res["bed_lift_m"] > 0 else ""))
     print(f"bed top z_max = {e['z_max_m'] * 1e6:.4g} um, window "
           f"{e['h_lower_m'] * 1e6:.4g}-{e['h_upper_m'] * 1e6:.4g} um")
     print(f"Eq. 11 (whole spheres, centre in window): phi = {e['phi_mean']:.4f} "
