@@ -383,8 +383,11 @@ def _check_state(lmp, steps: int, n: int, ke: float, ke_runaway: float):
 
 
 def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
-        checkpoint_minutes: float = 10.0) -> dict:
+        checkpoint_minutes: float = 10.0, time_limit_s: float | None = None) -> dict:
     """Run (or, with resume=True, continue from its checkpoint) one deposition.
+
+    ``time_limit_s`` on resume replaces the interrupted run's time limit (s of simulated
+    time; recorded in ``time_limit_changes``); a limit already passed ends the run at once.
 
     Writes under out_dir: particles.data (initial state), log.lammps, snapshots/,
     checkpoint.restart + checkpoint.json (every checkpoint_minutes of wall time and on
@@ -409,6 +412,12 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         state.update(saved["state"])
         if "code_versions" not in state and saved.get("code_version"):
             state["code_versions"] = [saved["code_version"]]    # checkpoints before the list
+        if time_limit_s is not None and time_limit_s != cfg.time_limit_s:
+            if not (math.isfinite(time_limit_s) and time_limit_s > 0):
+                raise ParameterError(f"--time-limit-s={time_limit_s!r} must be a positive number")
+            state.setdefault("time_limit_changes", []).append(
+                {"at_sim_time_s": state["steps"] * saved["dt_s"], "from_s": cfg.time_limit_s, "to_s": time_limit_s})
+            cfg.time_limit_s = time_limit_s
     elif cfg is None:
         raise ParameterError("run needs a configuration or resume=True")
     s = prepare(cfg)    # bad parameters fail here, before anything is written
@@ -609,6 +618,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "d_large_um": float(s.diameters_m.max() / UM), "d_cut_um": summary.get("d_cut_um"),
         "lost_mass_fraction": summary.get("lost_mass_fraction"),
         "code_version": code_version(), "code_versions": "+".join(state["code_versions"]),
+        "time_limit_changes": json.dumps(state.get("time_limit_changes", [])),
         "engine_version": f"LAMMPS {LAMMPS_VERSION}", "mpi_ranks": nranks,
         "python": platform.python_version(), "host": platform.node(),
     }

@@ -180,6 +180,9 @@ def test_batch_row_command_with_mpi_ranks(tmp_path):
     (tmp_path / "r").mkdir()
     (tmp_path / "r" / "checkpoint.json").write_text("{}")
     assert batch.row_argv(row, tmp_path / "r", ranks=2)[-2:] == ["--resume", str(tmp_path / "r")]
+    # the table's time limit goes with the resume (it may have been set after the start)
+    limited = batch.row_argv({**row, "time-limit-s": 0.0143}, tmp_path / "r")
+    assert limited[-4:] == ["--resume", str(tmp_path / "r"), "--time-limit-s", "0.0143"]
     table = tmp_path / "t.csv"
     table.write_text("sample,model\ni,none\n")
     res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(table), "--ranks", "0",

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import signal
 import subprocess
 import sys
@@ -48,6 +49,18 @@ def test_sigterm_checkpoint_and_resume(tmp_path):
     again = _run([*SMALL, "--out", str(tmp_path / "cut")])
     again.communicate(timeout=120)
     assert again.returncode == 2
+    # a copy resumed with a time limit it has already passed ends at once, as not relaxed
+    # by the time limit, with the change of limit on record
+    shutil.copytree(tmp_path / "cut", tmp_path / "short")
+    short = _run(["--resume", str(tmp_path / "short"), "--time-limit-s", "1e-6"])
+    out, _ = short.communicate(timeout=300)
+    assert short.returncode == 0, out
+    c = json.loads((tmp_path / "short" / "result.json").read_text())
+    assert c["relaxed"] is False and c["relaxed_by"] == "time limit" and c["time_limit_s"] == 1e-6
+    assert c["steps"] == ck["state"]["steps"]
+    change, = json.loads(c["time_limit_changes"])
+    assert change["from_s"] is None and change["to_s"] == 1e-6
+    assert change["at_sim_time_s"] == pytest.approx(ck["state"]["steps"] * ck["dt_s"], rel=1e-12)
     res = _run(["--resume", str(tmp_path / "cut")])
     out, _ = res.communicate(timeout=600)
     assert res.returncode == 0, out

@@ -107,8 +107,9 @@ def mpi_launcher(ranks: int) -> list[str]:
 
 def row_argv(row: dict, out_dir: Path, ranks: int = 1) -> list[str]:
     run = mpi_launcher(ranks) + [sys.executable, "-m", "powderpack.cli", "run", "--no-progress"]
-    if (out_dir / "checkpoint.json").exists():    # interrupted before: continue it
-        return run + ["--resume", str(out_dir)]
+    if (out_dir / "checkpoint.json").exists():    # interrupted before: continue it, with
+        limit = ["--time-limit-s", str(row["time-limit-s"])] if "time-limit-s" in row else []
+        return run + ["--resume", str(out_dir)] + limit    # the table's time limit
     argv = run + ["--out", str(out_dir)]
     for key, value in row.items():
         if key != "name":

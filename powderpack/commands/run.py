@@ -74,7 +74,8 @@ def add_parser(sub):
     p.add_argument("--out", default=None, help="output folder (default runs/<sample>_<model>_<preset>_s<seed>)")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--resume", metavar="DIR", default=None,
-                   help="continue the interrupted run in DIR from its checkpoint (other options ignored)")
+                   help="continue the interrupted run in DIR from its checkpoint (other options "
+                        "ignored, except --time-limit-s, which replaces its time limit)")
     p.add_argument("--checkpoint-minutes", type=float, default=10.0,
                    help="write a checkpoint every this many minutes of wall time (default 10)")
     p.set_defaults(func=run)
@@ -98,7 +99,8 @@ def run(args) -> int:
             raise ParameterError(f"{out} holds an interrupted run: continue it with --resume {out}")
     try:
         result = deposit.run(cfg, out, progress=not args.no_progress, resume=bool(args.resume),
-                             checkpoint_minutes=args.checkpoint_minutes)
+                             checkpoint_minutes=args.checkpoint_minutes,
+                             time_limit_s=args.time_limit_s if args.resume else None)
     except deposit.Interrupted as exc:
         print(f"powderpack run: interrupted: {exc}", file=sys.stderr)
         return 3
