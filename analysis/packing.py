@@ -228,35 +228,34 @@ def airborne_mask(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1
 def _touching_pairs(pos, r, box_xy, contact_tol, chunk=512):
     """Pairs (i, j), i != j, both orders, whose surface gap is at most ``contact_tol *
     min(R_i, R_j)`` (minimum image in x, y; no wrap in z).  k-d tree candidates within
-    R_i + R_max when SciPy is there, else every pair ``chunk`` rows at a time."""
+    R_i + R_max when SciPy is there, else every pair, ``chunk`` rows at a time."""
     n = r.size
+
+    def touching(i, j):
+        keep = i != j
+        i, j = i[keep], j[keep]
+        dxy = pos[j, :2] - pos[i, :2]
+        dxy -= box_xy * np.round(dxy / box_xy)
+        gap = np.sqrt((dxy ** 2).sum(axis=1) + (pos[j, 2] - pos[i, 2]) ** 2) - r[i] - r[j]
+        touch = gap <= contact_tol * np.minimum(r[i], r[j])
+        return i[touch], j[touch]
+
     try:
         from scipy.spatial import cKDTree
-    except ImportError:
-        cand = []
-        for lo in range(0, n, chunk):
-            hi = min(n, lo + chunk)
-            ii, jj = np.meshgrid(np.arange(lo, hi), np.arange(n), indexing="ij")
-            cand.append((ii.ravel(), jj.ravel()))
-        i = np.concatenate([c[0] for c in cand])
-        j = np.concatenate([c[1] for c in cand])
-    else:
-        r_max = float(r.max())
-        reach = 2.0 * r_max * (1.0 + contact_tol)
-        z = pos[:, 2] - pos[:, 2].min()
-        lz = 2.0 * (float(z.max()) + 2.0 * reach) + 1.0e-12    # no wrap in z: twice the span
-        tree = cKDTree(np.column_stack([pos[:, :2], z]), boxsize=[box_xy[0], box_xy[1], lz])
-        hits = tree.query_ball_point(np.column_stack([pos[:, :2], z]), r + r_max * (1.0 + contact_tol))
-        counts = np.fromiter((len(h) for h in hits), dtype=np.int64, count=n)
-        i = np.repeat(np.arange(n), counts)
-        j = np.fromiter((k for h in hits for k in h), dtype=np.int64, count=int(counts.sum()))
-    keep = i != j
-    i, j = i[keep], j[keep]
-    dxy = pos[j, :2] - pos[i, :2]
-    dxy -= box_xy * np.round(dxy / box_xy)
-    gap = np.sqrt((dxy ** 2).sum(axis=1) + (pos[j, 2] - pos[i, 2]) ** 2) - r[i] - r[j]
-    touch = gap <= contact_tol * np.minimum(r[i], r[j])
-    return i[touch], j[touch]
+    except ImportError:    # YADE's system Python may lack SciPy
+        pairs = [touching(*(a.ravel() for a in np.meshgrid(np.arange(lo, min(n, lo + chunk)),
+                                                          np.arange(n), indexing="ij")))
+                 for lo in range(0, n, chunk)]
+        return np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs])
+    r_max = float(r.max())
+    reach = 2.0 * r_max * (1.0 + contact_tol)
+    z = pos[:, 2] - pos[:, 2].min()
+    lz = 2.0 * (float(z.max()) + 2.0 * reach) + 1.0e-12    # no wrap in z: twice the span
+    tree = cKDTree(np.column_stack([pos[:, :2], z]), boxsize=[box_xy[0], box_xy[1], lz])
+    hits = tree.query_ball_point(np.column_stack([pos[:, :2], z]), r + r_max * (1.0 + contact_tol))
+    counts = np.fromiter((len(h) for h in hits), dtype=np.int64, count=n)
+    return touching(np.repeat(np.arange(n), counts),
+                    np.fromiter((k for h in hits for k in h), dtype=np.int64, count=int(counts.sum())))
 
 
 def bed_lift(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1e-3):
@@ -508,7 +507,7 @@ def phi_of_dump(path: str | Path, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0,
     dict
         ``eq11`` and ``exact`` (the dicts of :func:`packing_fraction` and
         :func:`packing_fraction_exact`), ``n_airborne``, ``z_top_all_m``,
-        ``n_floor_contacts``, ``step``,
+        ``n_floor_contacts``, ``bed_lift_m``, ``step``,
         ``n_particles``, ``box``, ``path``.
     """
     frame = read_lammps_dump(path)
