@@ -164,7 +164,7 @@ def packing_fraction_exact(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), 
 
 
 # ---------------------------------------------------------------------------
-# LAMMPS text dumps
+# The bed: particles in flight, floor contacts, a hovering cake
 # ---------------------------------------------------------------------------
 def airborne_mask(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1e-3):
     """Particles in flight above the bed, which a relaxed packing must not have.
@@ -190,52 +190,78 @@ def airborne_mask(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1
     -------
     (N,) bool array, True for airborne particles.  O(N) neighbour work (k-d trees).
     """
+    pos, r, box_xy = _wrapped(positions_m, radii_m, lx_m, ly_m)
+    if r.size == 0:
+        return np.zeros(0, dtype=bool)
+    return _airborne(pos, r, box_xy, z_floor_m, contact_tol, _touching_pairs(pos, r, box_xy, contact_tol))
+
+
+# the all-pairs searches without SciPy (YADE's system Python may lack it) take this many
+# rows at a time: O(N^2) work, fine for the few thousand particles of a quick bed
+_FALLBACK_CHUNK = 512
+
+
+def _wrapped(positions_m, radii_m, lx_m, ly_m):
+    """(N, 3) centres with x, y wrapped into [0, L), (N,) radii, and the box (2,), all in m."""
     pos = np.asarray(positions_m, dtype=float).reshape(-1, 3).copy()
     r = np.asarray(radii_m, dtype=float).reshape(-1)
-    n = r.size
-    if n == 0:
-        return np.zeros(0, dtype=bool)
     box_xy = np.array([lx_m, ly_m], dtype=float)
     pos[:, :2] = np.mod(pos[:, :2], box_xy)
     pos[:, :2][pos[:, :2] >= box_xy] = 0.0    # mod can round up to L
-    try:
-        from scipy.spatial import cKDTree
-    except ImportError:    # YADE's system Python may lack SciPy: the same test, all pairs
-        return _airborne_all_pairs(pos, r, box_xy, z_floor_m, contact_tol)
-    r_max = float(r.max())
-    i, j = _touching_pairs(pos, r, box_xy, contact_tol)
-    touching = np.zeros(n, dtype=bool)
-    touching[i] = True
+    return pos, r, box_xy
+
+
+def _min_image(d_xy, box_xy):
+    return d_xy - box_xy * np.round(d_xy / box_xy)
+
+
+def _airborne(pos, r, box_xy, z_floor_m, contact_tol, pairs):
+    """:func:`airborne_mask` on wrapped positions, given the touching ``pairs`` (i, j)."""
+    touching = np.zeros(r.size, dtype=bool)
+    touching[pairs[0]] = True
     touching |= floor_contacts(pos, r, z_floor_m, contact_tol)
-
-    def min_image(d):
-        return d - box_xy * np.round(d / box_xy)
-
-    airborne = np.zeros(n, dtype=bool)
+    airborne = np.zeros(r.size, dtype=bool)
     loose = np.flatnonzero(~touching)
-    if loose.size == 0:
-        return airborne
-    # covered: any sphere above within horizontal reach R_i + R_j (a column search in x, y)
-    tree_xy = cKDTree(pos[:, :2], boxsize=box_xy)
-    for k, col in zip(loose, tree_xy.query_ball_point(pos[loose, :2], r[loose] + r_max)):
-        col = np.asarray(col, dtype=np.int64)
-        col = col[pos[col, 2] > pos[k, 2]]
-        d = min_image(pos[col, :2] - pos[k, :2])
-        airborne[k] = not np.any((d ** 2).sum(axis=1) < (r[col] + r[k]) ** 2)
+    if loose.size:
+        airborne[loose] = ~_covered(pos, r, box_xy, loose)
     return airborne
 
 
-def _touching_pairs(pos, r, box_xy, contact_tol, chunk=512):
+def _covered(pos, r, box_xy, idx):
+    """For each particle k of ``idx``: is there a sphere j above it (z_j > z_k) within
+    horizontal reach, |x_j - x_k|_xy < R_j + R_k (minimum image)?  A column search in x, y
+    (k-d tree when SciPy is there, else all pairs, _FALLBACK_CHUNK rows at a time)."""
+    try:
+        from scipy.spatial import cKDTree
+    except ImportError:
+        out = np.zeros(idx.size, dtype=bool)
+        for lo in range(0, idx.size, _FALLBACK_CHUNK):
+            k = idx[lo:lo + _FALLBACK_CHUNK]
+            h2 = (_min_image(pos[None, :, :2] - pos[k, None, :2], box_xy) ** 2).sum(axis=2)
+            above = pos[None, :, 2] > pos[k, None, 2]    # excludes k itself
+            out[lo:lo + k.size] = np.any(above & (h2 < (r[k, None] + r[None, :]) ** 2), axis=1)
+        return out
+    tree_xy = cKDTree(pos[:, :2], boxsize=box_xy)
+    out = np.zeros(idx.size, dtype=bool)
+    hits = tree_xy.query_ball_point(pos[idx, :2], r[idx] + float(r.max()))
+    for m, (k, col) in enumerate(zip(idx, hits)):
+        col = np.asarray(col, dtype=np.int64)
+        col = col[pos[col, 2] > pos[k, 2]]
+        h2 = (_min_image(pos[col, :2] - pos[k, :2], box_xy) ** 2).sum(axis=1)
+        out[m] = bool(np.any(h2 < (r[col] + r[k]) ** 2))
+    return out
+
+
+def _touching_pairs(pos, r, box_xy, contact_tol):
     """Pairs (i, j), i != j, both orders, whose surface gap is at most ``contact_tol *
     min(R_i, R_j)`` (minimum image in x, y; no wrap in z).  k-d tree candidates within
-    R_i + R_max when SciPy is there, else every pair, ``chunk`` rows at a time."""
+    R_i + R_max when SciPy is there, else every pair, _FALLBACK_CHUNK rows at a time."""
     n = r.size
 
     def touching(i, j):
         keep = i != j
         i, j = i[keep], j[keep]
-        dxy = pos[j, :2] - pos[i, :2]
-        dxy -= box_xy * np.round(dxy / box_xy)
+        dxy = _min_image(pos[j, :2] - pos[i, :2], box_xy)
         gap = np.sqrt((dxy ** 2).sum(axis=1) + (pos[j, 2] - pos[i, 2]) ** 2) - r[i] - r[j]
         touch = gap <= contact_tol * np.minimum(r[i], r[j])
         return i[touch], j[touch]
@@ -243,9 +269,9 @@ def _touching_pairs(pos, r, box_xy, contact_tol, chunk=512):
     try:
         from scipy.spatial import cKDTree
     except ImportError:    # YADE's system Python may lack SciPy
-        pairs = [touching(*(a.ravel() for a in np.meshgrid(np.arange(lo, min(n, lo + chunk)),
+        pairs = [touching(*(a.ravel() for a in np.meshgrid(np.arange(lo, min(n, lo + _FALLBACK_CHUNK)),
                                                           np.arange(n), indexing="ij")))
-                 for lo in range(0, n, chunk)]
+                 for lo in range(0, n, _FALLBACK_CHUNK)]
         return np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs])
     r_max = float(r.max())
     reach = 2.0 * r_max * (1.0 + contact_tol)
@@ -280,13 +306,15 @@ def bed_lift(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1e-3):
     -------
     float, >= 0 (m).
     """
-    pos = np.asarray(positions_m, dtype=float).reshape(-1, 3).copy()
-    r = np.asarray(radii_m, dtype=float).reshape(-1)
+    pos, r, box_xy = _wrapped(positions_m, radii_m, lx_m, ly_m)
     if r.size == 0:
         return 0.0
-    box_xy = np.array([lx_m, ly_m], dtype=float)
-    pos[:, :2] = np.mod(pos[:, :2], box_xy)
-    i, j = _touching_pairs(pos, r, box_xy, contact_tol)
+    return _bed_lift(pos, r, z_floor_m, contact_tol, _touching_pairs(pos, r, box_xy, contact_tol))
+
+
+def _bed_lift(pos, r, z_floor_m, contact_tol, pairs):
+    """:func:`bed_lift` on wrapped positions, given the touching ``pairs`` (i, j)."""
+    i, j = pairs
     # connected components by label propagation with pointer jumping (no SciPy needed)
     label = np.arange(r.size)
     while True:
@@ -301,26 +329,6 @@ def bed_lift(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1e-3):
     if np.any(floor_contacts(pos[cake], r[cake], z_floor_m, contact_tol)):
         return 0.0
     return float(np.min(pos[cake, 2] - r[cake] - z_floor_m))
-
-
-def _airborne_all_pairs(pos, r, box_xy, z_floor_m, contact_tol, chunk=512):
-    """:func:`airborne_mask` without SciPy: every pair, ``chunk`` rows at a time (O(N^2);
-    for the few thousand particles of a quick bed)."""
-    n = r.size
-    touching = floor_contacts(pos, r, z_floor_m, contact_tol)
-    covered = np.zeros(n, dtype=bool)
-    for lo in range(0, n, chunk):
-        sl = slice(lo, min(n, lo + chunk))
-        dxy = pos[None, :, :2] - pos[sl, None, :2]
-        dxy -= box_xy * np.round(dxy / box_xy)
-        h2 = (dxy ** 2).sum(axis=2)
-        dz = pos[None, :, 2] - pos[sl, None, 2]
-        rsum = r[sl, None] + r[None, :]
-        gap = np.sqrt(h2 + dz ** 2) - rsum
-        np.fill_diagonal(gap[:, lo:sl.stop], np.inf)
-        touching[sl] |= np.any(gap <= contact_tol * np.minimum(r[sl, None], r[None, :]), axis=1)
-        covered[sl] = np.any((dz > 0) & (h2 < rsum ** 2), axis=1)
-    return ~touching & ~covered
 
 
 def bed_packing(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0,
@@ -343,9 +351,13 @@ def bed_packing(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), n_sub=2, z_
         floor's frame), ``n_floor_contacts`` (:func:`floor_contacts`) and ``bed_lift_m``.
     """
     pos, rad = _prepare(positions_m, radii_m, lx_m, ly_m, window, n_sub, z_floor_m)[:2]    # validates
-    bed = (~airborne_mask(pos, rad, lx_m, ly_m, z_floor_m=z_floor_m) if exclude_airborne
+    # one contact search serves both the airborne test and the bed's lift
+    wrapped, _, box_xy = _wrapped(pos, rad, lx_m, ly_m)
+    tol = 1e-3    # the default contact tolerance of airborne_mask and bed_lift
+    pairs = _touching_pairs(wrapped, rad, box_xy, tol) if (exclude_airborne or bed_frame) else None
+    bed = (~_airborne(wrapped, rad, box_xy, z_floor_m, tol, pairs) if exclude_airborne
            else np.ones(rad.size, dtype=bool))
-    lift = bed_lift(pos, rad, lx_m, ly_m, z_floor_m=z_floor_m) if bed_frame else 0.0
+    lift = _bed_lift(wrapped, rad, z_floor_m, tol, pairs) if bed_frame else 0.0
     floor_pos = pos
     if lift > 0.0:
         # heights from the bed's own bottom: lower it onto the floor, except what lies below
@@ -388,6 +400,9 @@ def floor_contacts(positions_m, radii_m, z_floor_m=0.0, contact_tol=1e-3):
     return z - r - z_floor_m <= contact_tol * r
 
 
+# ---------------------------------------------------------------------------
+# LAMMPS text dumps
+# ---------------------------------------------------------------------------
 def read_lammps_dump(path: str | Path) -> dict:
     """Read the last complete frame of a LAMMPS text dump (``dump ... custom ...``).
 

@@ -592,7 +592,8 @@ def _bed_with_visitors(R=1e-5):
     return pos, rad, L, hollow
 
 
-def test_airborne_only_the_particle_in_flight():
+def test_airborne_only_the_particle_in_flight(monkeypatch):
+    from analysis import packing
     from analysis.packing import airborne_mask
 
     pos, rad, L, hollow = _bed_with_visitors()
@@ -606,10 +607,13 @@ def test_airborne_only_the_particle_in_flight():
     assert np.flatnonzero(airborne_mask(lifted, rad, L, L)).tolist() == [16, 17]
     # a shift of the whole bed by a period changes nothing (minimum image in x, y)
     assert np.array_equal(airborne_mask(pos + np.array([L, -3 * L, 0.0]), rad, L, L), mask)
-    # the all-pairs fallback (for a Python without SciPy, e.g. YADE's) agrees, in chunks
-    from analysis.packing import _airborne_all_pairs
+    # without SciPy (YADE's Python) the all-pairs searches give the same mask, in chunks
+    # of 4 rows (the bed's 21 spheres span several chunks) and of the default size
+    monkeypatch.setitem(sys.modules, "scipy.spatial", None)
     for chunk in (4, 512):
-        assert np.array_equal(_airborne_all_pairs(pos, rad, np.array([L, L]), 0.0, 1e-3, chunk), mask)
+        monkeypatch.setattr(packing, "_FALLBACK_CHUNK", chunk)
+        assert np.array_equal(airborne_mask(pos, rad, L, L), mask)
+        assert np.array_equal(airborne_mask(lifted, rad, L, L), np.isin(np.arange(rad.size), [16, 17]))
 
 
 def test_bed_packing_leaves_out_particles_in_flight(tmp_path):
