@@ -44,7 +44,8 @@ class Preset:
     consecutive checks after the fall time (rattlers: loose particles under an adhesive
     arch or bouncing on the non-adhesive floor, whose e(v) -> 1 as v -> 0, keep moving
     long after the packing is fixed; their number is reported);
-    time_limit_falls: stop after this many free-fall times of the column top.
+    time_limit_falls: stop after this many free-fall times of the column top (RunConfig's
+    time_limit_falls or time_limit_s override it).
     """
 
     name: str
@@ -62,8 +63,11 @@ class Preset:
 PRESETS = {
     # STUDY.md protocol, Y = 63 GPa
     "paper": Preset("paper", box_factor=12.0, bed_depth_factor=30.0, stiffness_scale=1.0),
-    # the embedded default of `make study`: see README "quick preset"
-    "quick": Preset("quick", box_factor=6.0, bed_depth_factor=10.0, stiffness_scale=None),
+    # the embedded default of `make study`: see README "quick preset".  Its time limit is 5
+    # fall times: all 42 runs committed by session 7 that relaxed did so by 3.74, and the one
+    # that did not (a hopping cake of sample a, README) would have run 20 for nothing
+    "quick": Preset("quick", box_factor=6.0, bed_depth_factor=10.0, stiffness_scale=None,
+                    time_limit_falls=5.0),
 }
 
 
@@ -83,6 +87,7 @@ class RunConfig:
     d_cut_um: float | None = None
     psd_shape: str = "exact"    # analysis.psd.PSD_SHAPES: exact | unimodal (samples only)
     time_limit_s: float | None = None
+    time_limit_falls: float | None = None    # the limit in fall times; not with time_limit_s
     ke_relative: float | None = None
     dt_s: float | None = None
     capture_check: bool = True
@@ -96,10 +101,13 @@ class RunConfig:
         if (self.sample is None) == (self.psd_file is None):
             raise ParameterError("give exactly one of --sample or --psd-file")
         for name in ("stiffness_scale", "box_factor", "bed_depth_factor", "time_limit_s",
-                     "ke_relative", "dt_s", "d_cut_um"):
+                     "time_limit_falls", "ke_relative", "dt_s", "d_cut_um"):
             v = getattr(self, name)
             if v is not None and not (v > 0 and math.isfinite(v)):
                 raise ParameterError(f"{name}={v!r} must be a positive number")
+        if self.time_limit_s is not None and self.time_limit_falls is not None:
+            raise ParameterError(f"time_limit_s={self.time_limit_s!r} and time_limit_falls="
+                                 f"{self.time_limit_falls!r}: give one time limit, not both")
         psdmod.shape_options(self.psd_shape)
         if self.psd_file is not None and self.psd_shape != "exact":
             raise ParameterError(f"psd_shape={self.psd_shape!r} applies to --sample only: "
@@ -115,8 +123,9 @@ class RunConfig:
         p = PRESETS[self.preset]
         changes = {k: getattr(self, k) for k in ("stiffness_scale", "box_factor", "bed_depth_factor")
                    if getattr(self, k) is not None}
-        if self.ke_relative is not None:
-            changes["ke_relative"] = self.ke_relative
+        for k in ("ke_relative", "time_limit_falls"):
+            if getattr(self, k) is not None:
+                changes[k] = getattr(self, k)
         return dataclasses.replace(p, **changes)
 
 
@@ -312,6 +321,13 @@ def _packing_frozen(history: list, preset: Preset) -> bool:
                 and last[-1, 4] <= 1.5 * last[0, 4])
 
 
+def effective_time_limit_s(cfg: RunConfig, s: Setup) -> float:
+    """Simulated-time limit (s): time_limit_s, else the (resolved) preset's fall times."""
+    if cfg.time_limit_s is not None:
+        return cfg.time_limit_s
+    return s.preset.time_limit_falls * s.fall_time_s
+
+
 def mpi_rank() -> int:
     """This process's rank under mpiexec (MPICH/Hydra or Open MPI), 0 when serial.  Every
     rank runs the same Python driver (LAMMPS is collective); only rank 0 writes files."""
@@ -383,11 +399,13 @@ def _check_state(lmp, steps: int, n: int, ke: float, ke_runaway: float):
 
 
 def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
-        checkpoint_minutes: float = 10.0, time_limit_s: float | None = None) -> dict:
+        checkpoint_minutes: float = 10.0, time_limit_s: float | None = None,
+        time_limit_falls: float | None = None) -> dict:
     """Run (or, with resume=True, continue from its checkpoint) one deposition.
 
-    ``time_limit_s`` on resume replaces the interrupted run's time limit (s of simulated
-    time; recorded in ``time_limit_changes``); a limit already passed ends the run at once.
+    ``time_limit_s`` (s of simulated time) or ``time_limit_falls`` (free-fall times of the
+    column top) on resume replaces the interrupted run's time limit (recorded in
+    ``time_limit_changes``, in s); a limit already passed ends the run at once.
 
     Writes under out_dir: particles.data (initial state), log.lammps, snapshots/,
     checkpoint.restart + checkpoint.json (every checkpoint_minutes of wall time and on
@@ -412,15 +430,21 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         state.update(saved["state"])
         if "code_versions" not in state and saved.get("code_version"):
             state["code_versions"] = [saved["code_version"]]    # checkpoints before the list
-        if time_limit_s is not None and time_limit_s != cfg.time_limit_s:
-            if not (math.isfinite(time_limit_s) and time_limit_s > 0):
-                raise ParameterError(f"--time-limit-s={time_limit_s!r} must be a positive number")
-            state.setdefault("time_limit_changes", []).append(
-                {"at_sim_time_s": state["steps"] * saved["dt_s"], "from_s": cfg.time_limit_s, "to_s": time_limit_s})
-            cfg.time_limit_s = time_limit_s
+        for name, v in (("--time-limit-s", time_limit_s), ("--time-limit-falls", time_limit_falls)):
+            if v is not None and not (math.isfinite(v) and v > 0):
+                raise ParameterError(f"{name}={v!r} must be a positive number")
+        if time_limit_s is not None and time_limit_falls is not None:
+            raise ParameterError("--time-limit-s and --time-limit-falls: give one time limit, not both")
     elif cfg is None:
         raise ParameterError("run needs a configuration or resume=True")
     s = prepare(cfg)    # bad parameters fail here, before anything is written
+    if resume and (time_limit_s is not None or time_limit_falls is not None):
+        old_s = effective_time_limit_s(cfg, s)
+        new_s = time_limit_s if time_limit_s is not None else time_limit_falls * s.fall_time_s
+        if new_s != old_s:
+            state.setdefault("time_limit_changes", []).append(
+                {"at_sim_time_s": state["steps"] * saved["dt_s"], "from_s": old_s, "to_s": new_s})
+        cfg.time_limit_s, cfg.time_limit_falls = new_s, None    # the checkpoint keeps seconds
     out_dir.mkdir(parents=True, exist_ok=True)
     if resume:
         s.dt_capture_s = saved.get("dt_capture_s")
@@ -442,7 +466,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     masses = npforces.sphere_mass(radii, mat)
     ke_target = preset.ke_relative * float(masses.mean()) * n * mat.gravity_m_s2 * s.mean_d_m
     ke_runaway = 10.0 * float(masses.sum()) * mat.gravity_m_s2 * s.fill_height_m
-    time_limit = cfg.time_limit_s if cfg.time_limit_s is not None else preset.time_limit_falls * s.fall_time_s
+    time_limit = effective_time_limit_s(cfg, s)
     skin = neighbor_skin_m(mat, law, float(s.diameters_m.min()))
     n_rattlers = max(1, int(math.ceil(preset.rattler_fraction * n)))
 

@@ -123,6 +123,24 @@ def test_time_step_guard():
     assert forced.dt_s == pytest.approx(3 * s.dt_eq13_s)
 
 
+def test_time_limit_in_fall_times():
+    """The default limit is the preset's: 5 fall times of the column top for quick, 20 for
+    paper; --time-limit-falls F makes it F fall times of the same column, and a limit in
+    both seconds and fall times is refused, naming both values."""
+    s = deposit.prepare(_small(capture_check=False, model="none"))
+    assert deposit.effective_time_limit_s(s.config, s) == pytest.approx(5.0 * s.fall_time_s, rel=1e-12)
+    assert deposit.PRESETS["paper"].time_limit_falls == 20.0
+    four = deposit.prepare(_small(capture_check=False, model="none", time_limit_falls=4.0))
+    assert four.fall_time_s == s.fall_time_s
+    assert deposit.effective_time_limit_s(four.config, four) == pytest.approx(4.0 * s.fall_time_s, rel=1e-12)
+    sec = deposit.prepare(_small(capture_check=False, model="none", time_limit_s=1e-3))
+    assert deposit.effective_time_limit_s(sec.config, sec) == 1e-3
+    with pytest.raises(ParameterError, match=r"time_limit_s=0.001 and time_limit_falls=4.0"):
+        _small(time_limit_s=1e-3, time_limit_falls=4.0).validate()
+    with pytest.raises(ParameterError, match=r"time_limit_falls=-1"):
+        _small(time_limit_falls=-1.0).validate()
+
+
 def test_damping_bound_sets_the_step_of_sample_a():
     """The time step is the smallest of Eq. 13, the capture check and the damping bound
     (analysis.collision.damping_limited_dt).  For sample a at the quick stiffness (Y 0.05,
@@ -183,6 +201,8 @@ def test_batch_row_command_with_mpi_ranks(tmp_path):
     # the table's time limit goes with the resume (it may have been set after the start)
     limited = batch.row_argv({**row, "time-limit-s": 0.0143}, tmp_path / "r")
     assert limited[-4:] == ["--resume", str(tmp_path / "r"), "--time-limit-s", "0.0143"]
+    falls = batch.row_argv({**row, "time-limit-falls": 4.0}, tmp_path / "r")
+    assert falls[-4:] == ["--resume", str(tmp_path / "r"), "--time-limit-falls", "4.0"]
     table = tmp_path / "t.csv"
     table.write_text("sample,model\ni,none\n")
     res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(table), "--ranks", "0",

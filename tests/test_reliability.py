@@ -59,7 +59,8 @@ def test_sigterm_checkpoint_and_resume(tmp_path):
     assert c["relaxed"] is False and c["relaxed_by"] == "time limit" and c["time_limit_s"] == 1e-6
     assert c["steps"] == ck["state"]["steps"]
     change, = json.loads(c["time_limit_changes"])
-    assert change["from_s"] is None and change["to_s"] == 1e-6
+    # from the quick preset's 5 fall times of the column top, which the run had until then
+    assert change["from_s"] == pytest.approx(5.0 * c["fall_time_s"], rel=1e-12) and change["to_s"] == 1e-6
     assert change["at_sim_time_s"] == pytest.approx(ck["state"]["steps"] * ck["dt_s"], rel=1e-12)
     res = _run(["--resume", str(tmp_path / "cut")])
     out, _ = res.communicate(timeout=600)

@@ -108,8 +108,9 @@ def mpi_launcher(ranks: int) -> list[str]:
 def row_argv(row: dict, out_dir: Path, ranks: int = 1) -> list[str]:
     run = mpi_launcher(ranks) + [sys.executable, "-m", "powderpack.cli", "run", "--no-progress"]
     if (out_dir / "checkpoint.json").exists():    # interrupted before: continue it, with
-        limit = ["--time-limit-s", str(row["time-limit-s"])] if "time-limit-s" in row else []
-        return run + ["--resume", str(out_dir)] + limit    # the table's time limit
+        limit = [a for key in ("time-limit-s", "time-limit-falls") if key in row    # the table's
+                 for a in (f"--{key}", str(row[key]))]                             # time limit
+        return run + ["--resume", str(out_dir)] + limit
     argv = run + ["--out", str(out_dir)]
     for key, value in row.items():
         if key != "name":

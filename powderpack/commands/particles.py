@@ -27,6 +27,8 @@ def add_parser(sub):
 
 def params_of(s) -> dict:
     """Everything another engine needs to repeat the deposition of Setup s (SI units)."""
+    from powderpack import deposit
+
     mat, preset = s.material, s.preset
     return {
         "sample": s.config.sample, "psd_file": s.config.psd_file, "seed": int(s.config.seed),
@@ -37,8 +39,7 @@ def params_of(s) -> dict:
         "restitution": s.config.restitution, "damping_time_s": s.law.damping_time_s,
         "ke_relative": preset.ke_relative, "rattler_fraction": preset.rattler_fraction,
         "frozen_tolerance": preset.frozen_tolerance,
-        "time_limit_s": (s.config.time_limit_s if s.config.time_limit_s is not None
-                         else preset.time_limit_falls * s.fall_time_s),
+        "time_limit_s": deposit.effective_time_limit_s(s.config, s),
         "material": dataclasses.asdict(mat),
         "youngs_pa": mat.youngs_pa, "poisson": mat.poisson, "friction": mat.friction,
         "density_kg_m3": mat.density_kg_m3, "gravity_m_s2": mat.gravity_m_s2,

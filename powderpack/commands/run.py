@@ -25,6 +25,8 @@ RUN_OPTIONS = {
     "psd-shape": (str, "exact (the four published numbers, may be U-shaped) | unimodal "
                        "(single-peaked, misses <d> by 0.5-3.3 %)"),
     "time-limit-s": (float, "simulated-time limit (s); default 20 fall times"),
+    "time-limit-falls": (float, "simulated-time limit in free-fall times of the column top "
+                                "(default 20); not with --time-limit-s"),
     "ke-relative": (float, "relaxed when E_kin < value * N m g <d>"),
     "dt-s": (float, "force this time step (s)"),
 }
@@ -47,7 +49,7 @@ def add_run_options(p, required_sample=False):
     p.add_argument("--force-dt", action="store_true",
                    help="accept a --dt-s above T_col/20 of the smallest pair (unsafe)")
     for name in ("stiffness-scale", "box-factor", "bed-depth-factor", "restitution", "d-cut-um",
-                 "time-limit-s", "ke-relative", "dt-s"):
+                 "time-limit-s", "time-limit-falls", "ke-relative", "dt-s"):
         p.add_argument(f"--{name}", type=float, default=None, help=RUN_OPTIONS[name][1])
 
 
@@ -64,6 +66,7 @@ def config_from_args(args):
         restitution=collision.DEFAULT_RESTITUTION if args.restitution is None else args.restitution,
         tension_damping=args.tension_damping, friction_normal=args.friction_normal,
         d_cut_um=args.d_cut_um, psd_shape=args.psd_shape, time_limit_s=args.time_limit_s,
+        time_limit_falls=args.time_limit_falls,
         ke_relative=args.ke_relative,
         dt_s=args.dt_s, force_dt=bool(getattr(args, "force_dt", False)))
 
@@ -75,7 +78,8 @@ def add_parser(sub):
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--resume", metavar="DIR", default=None,
                    help="continue the interrupted run in DIR from its checkpoint (other options "
-                        "ignored, except --time-limit-s, which replaces its time limit)")
+                        "ignored, except --time-limit-s or --time-limit-falls, which replaces "
+                        "its time limit)")
     p.add_argument("--checkpoint-minutes", type=float, default=10.0,
                    help="write a checkpoint every this many minutes of wall time (default 10)")
     p.set_defaults(func=run)
@@ -100,7 +104,8 @@ def run(args) -> int:
     try:
         result = deposit.run(cfg, out, progress=not args.no_progress, resume=bool(args.resume),
                              checkpoint_minutes=args.checkpoint_minutes,
-                             time_limit_s=args.time_limit_s if args.resume else None)
+                             time_limit_s=args.time_limit_s if args.resume else None,
+                             time_limit_falls=args.time_limit_falls if args.resume else None)
     except deposit.Interrupted as exc:
         print(f"powderpack run: interrupted: {exc}", file=sys.stderr)
         return 3
