@@ -332,7 +332,7 @@ def _bed_lift(pos, r, z_floor_m, contact_tol, pairs):
 
 
 def bed_packing(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0,
-                exclude_airborne=True, bed_frame=True):
+                exclude_airborne=True, bed_frame=True, with_contacts=False):
     """Eq. 11 and exact-slab packing fractions of the *bed*: particles in flight
     (:func:`airborne_mask`) are not part of the packing and are left out, so that one
     particle bouncing on the surface does not set z_max and stretch the window.
@@ -348,13 +348,15 @@ def bed_packing(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), n_sub=2, z_
         ``eq11``, ``exact`` (the dicts of :func:`packing_fraction` and
         :func:`packing_fraction_exact` over the bed), ``n_airborne``,
         ``z_top_all_m`` (top of the highest particle, airborne ones included, in the
-        floor's frame), ``n_floor_contacts`` (:func:`floor_contacts`) and ``bed_lift_m``.
+        floor's frame), ``n_floor_contacts`` (:func:`floor_contacts`), ``bed_lift_m``
+        and ``n_contacts`` (touching sphere pairs); with ``with_contacts`` also
+        ``contact_pairs``, the (M, 2) array of :func:`contact_pairs`.
     """
     pos, rad = _prepare(positions_m, radii_m, lx_m, ly_m, window, n_sub, z_floor_m)[:2]    # validates
     # one contact search serves both the airborne test and the bed's lift
     wrapped, _, box_xy = _wrapped(pos, rad, lx_m, ly_m)
     tol = 1e-3    # the default contact tolerance of airborne_mask and bed_lift
-    pairs = _touching_pairs(wrapped, rad, box_xy, tol) if (exclude_airborne or bed_frame) else None
+    pairs = _touching_pairs(wrapped, rad, box_xy, tol)
     bed = (~_airborne(wrapped, rad, box_xy, z_floor_m, tol, pairs) if exclude_airborne
            else np.ones(rad.size, dtype=bool))
     lift = _bed_lift(wrapped, rad, z_floor_m, tol, pairs) if bed_frame else 0.0
@@ -373,7 +375,49 @@ def bed_packing(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), n_sub=2, z_
         "n_airborne": int(rad.size - bed.sum()),
         "z_top_all_m": float((floor_pos[:, 2] + rad).max()),
         "n_floor_contacts": int(floor_contacts(floor_pos, rad, z_floor_m=z_floor_m).sum()),
+        "n_contacts": int(np.count_nonzero(pairs[0] < pairs[1])),
+        **({"contact_pairs": _ordered_pairs(pairs)} if with_contacts else {}),
     }
+
+
+def contact_pairs(positions_m, radii_m, lx_m, ly_m, contact_tol=1e-3):
+    """The contact network: every pair of spheres whose surface gap is at most
+    ``contact_tol * min(R_i, R_j)`` (the touching test of :func:`airborne_mask`; adhesive
+    overlaps included; minimum image in x, y).
+
+    Parameters
+    ----------
+    positions_m : (N, 3) array, centres (m); x, y periodic.  Row k is particle k: keep one
+        order (e.g. by atom ID) to compare networks of one packing at two times.
+    radii_m : (N,) array (m).
+    lx_m, ly_m : periodic box lengths (m).
+    contact_tol : touching tolerance, as a fraction of the smaller radius.
+
+    Returns
+    -------
+    (M, 2) int64 array of pairs (i, j), i < j, rows in lexicographic order.
+    """
+    pos, r, box_xy = _wrapped(positions_m, radii_m, lx_m, ly_m)
+    if r.size == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    return _ordered_pairs(_touching_pairs(pos, r, box_xy, contact_tol))
+
+
+def _ordered_pairs(pairs):
+    i, j = (np.asarray(a, dtype=np.int64) for a in pairs)
+    keep = i < j
+    out = np.column_stack([i[keep], j[keep]])
+    return out[np.lexsort((out[:, 1], out[:, 0]))]
+
+
+def contact_changes(pairs_a, pairs_b) -> int:
+    """Contacts made or broken between two contact networks of the same particles: the
+    size of the symmetric difference of two (M, 2) pair lists of :func:`contact_pairs`.
+    A packing whose network does not change has not rearranged, whatever its rigid
+    motion (a hopping cake, README "Sample a") or its elastic vibration."""
+    a = {tuple(p) for p in np.asarray(pairs_a, dtype=np.int64).reshape(-1, 2).tolist()}
+    b = {tuple(p) for p in np.asarray(pairs_b, dtype=np.int64).reshape(-1, 2).tolist()}
+    return len(a ^ b)
 
 
 def floor_contacts(positions_m, radii_m, z_floor_m=0.0, contact_tol=1e-3):

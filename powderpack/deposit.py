@@ -44,6 +44,9 @@ class Preset:
     consecutive checks after the fall time (rattlers: loose particles under an adhesive
     arch or bouncing on the non-adhesive floor, whose e(v) -> 1 as v -> 0, keep moving
     long after the packing is fixed; their number is reported);
+    frozen_tolerance: after two fall times, also relaxed when over a whole fall time Phi
+    and z_max of the bed change by less than this (relative for z_max), or when at most
+    this fraction of the contacts is made or broken per half fall time;
     time_limit_falls: stop after this many free-fall times of the column top (RunConfig's
     time_limit_falls or time_limit_s override it).
     """
@@ -321,6 +324,19 @@ def _packing_frozen(history: list, preset: Preset) -> bool:
                 and last[-1, 4] <= 1.5 * last[0, 4])
 
 
+def _contacts_frozen(history: list, preset: Preset) -> bool:
+    """history rows [t, n_contacts, n_changed] every half fall time; n_changed is the
+    number of contacts made or broken since the row before (-1: not known).
+
+    Frozen when, over each of the last two half fall times (a whole fall time), at most
+    frozen_tolerance of the contacts changed: the packing has not rearranged, though a
+    rigid cake may still hop and slide on the floor and vibrate (README, sample a)."""
+    if len(history) < 2:
+        return False
+    last = history[-2:]
+    return all(n > 0 and 0 <= changed <= preset.frozen_tolerance * n for _, n, changed in last)
+
+
 def effective_time_limit_s(cfg: RunConfig, s: Setup) -> float:
     """Simulated-time limit (s): time_limit_s, else the (resolved) preset's fall times."""
     if cfg.time_limit_s is not None:
@@ -540,12 +556,21 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
             if len(state["phi_history"]) < int(t / (0.5 * s.fall_time_s)):
                 pos = np.ctypeslib.as_array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)
                 # particles in flight left out; heights from the bed's bottom (a hopping cake)
-                bed_now = packing.bed_packing(pos, radii, s.lx_m, s.lx_m)
+                bed_now = packing.bed_packing(pos, radii, s.lx_m, s.lx_m, with_contacts=True)
                 ph = bed_now["eq11"]
                 state["phi_history"].append([t, float(ph["phi_mean"]), float(ph["z_max_m"]), ke, ke_bulk,
                                              bed_now["bed_lift_m"]])
+                # the contact network, rows in atom-ID order (gather_atoms), and its changes
+                network = bed_now["contact_pairs"]
+                changed = (packing.contact_changes(state["last_contacts"], network)
+                           if "last_contacts" in state else -1)
+                state["last_contacts"] = network.tolist()
+                state.setdefault("contact_history", []).append([t, len(network), changed])
                 if t > 2.0 * s.fall_time_s and _packing_frozen(state["phi_history"], preset):
                     relaxed, relaxed_by = True, "frozen packing"
+                    break
+                if t > 2.0 * s.fall_time_s and _contacts_frozen(state["contact_history"], preset):
+                    relaxed, relaxed_by = True, "frozen contacts"
                     break
             # rank 0 decides when to checkpoint; under MPI it announces the chunk through a
             # file, a few chunks ahead, so that every rank calls write_restart together
@@ -621,6 +646,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "wall_s": state_wall(), "relaxed": relaxed, "relaxed_by": relaxed_by or "time limit",
         "resumed": bool(resume), "frozen_tolerance": preset.frozen_tolerance,
         "phi_history": json.dumps(state["phi_history"]),
+        "n_contacts": bed["n_contacts"],
+        "contact_history": json.dumps(state.get("contact_history", [])),
         "ke_final_j": ke, "ke_bulk_final_j": ke_bulk,
         "max_drift_velocity_m_s": state.get("max_drift_m_s"),
         # explicit-damping margin of the smallest particle with 6 adhesive contacts (< 2)

@@ -113,6 +113,21 @@ def test_frozen_packing_compares_rows_measured_in_the_bed_frame():
     assert not deposit._packing_frozen(rows[:2], pre)
 
 
+def test_frozen_contacts_allow_a_hopping_cake():
+    """Rows [t, n_contacts, n_changed] every half fall time: a network of 2585 contacts
+    (sample a at Y*0.01) that changes by at most 1e-3 of them (2) over each of the last two
+    half falls is frozen, whatever Phi does; 3 changes, an unknown count (-1, the first
+    row after a resume from an older checkpoint) or no contacts at all are not."""
+    pre = deposit.PRESETS["quick"]
+    rows = [[1.0, 2568, 14], [1.5, 2585, 2], [2.0, 2585, 0]]
+    assert deposit._contacts_frozen(rows, pre)
+    assert not deposit._contacts_frozen(rows[:1], pre)
+    assert not deposit._contacts_frozen(rows[:2], pre)    # 14 changes in the first half
+    assert not deposit._contacts_frozen(rows[:2] + [[2.0, 2585, 3]], pre)
+    assert not deposit._contacts_frozen([rows[0], [1.5, 2585, -1], rows[2]], pre)
+    assert not deposit._contacts_frozen([[1.5, 0, 0], [2.0, 0, 0]], pre)
+
+
 def test_time_step_guard():
     """A step above T_col/20 of the smallest pair is refused unless forced."""
     s = deposit.prepare(_small(capture_check=False, model="none"))

@@ -616,6 +616,34 @@ def test_airborne_only_the_particle_in_flight(monkeypatch):
         assert np.array_equal(airborne_mask(lifted, rad, L, L), np.isin(np.arange(rad.size), [16, 17]))
 
 
+def test_contact_network_and_its_changes(monkeypatch):
+    """The contact network of the bed with visitors: the periodic 4 x 4 layer has 32
+    side-by-side contacts, A, D and E rest on 4 spheres each, C and B touch nothing: 44.
+    A rigid motion of the whole bed (a hop and a slide across the periodic boundary)
+    changes no contact; lifting A by 1 % of R breaks its 4."""
+    from analysis.packing import bed_packing, contact_changes, contact_pairs
+
+    R = 1e-5
+    pos, rad, L, hollow = _bed_with_visitors(R)
+    net = contact_pairs(pos, rad, L, L)
+    assert net.shape == (44, 2) and np.all(net[:, 0] < net[:, 1])
+    assert np.array_equal(net, np.unique(net, axis=0))    # lexicographic rows, no repeats
+    # A, at (2R, 2R), rests on the four layer spheres at x, y in {R, 3R}
+    assert sorted(net[net[:, 1] == 16, 0].tolist()) == [0, 1, 4, 5]
+    bed = bed_packing(pos, rad, L, L, with_contacts=True)
+    assert bed["n_contacts"] == 44 and np.array_equal(bed["contact_pairs"], net)
+    assert "contact_pairs" not in bed_packing(pos, rad, L, L)
+    moved = pos + np.array([0.3 * R, 7.1 * R - L, 0.5 * R])
+    assert contact_changes(net, contact_pairs(moved, rad, L, L)) == 0
+    lifted = pos.copy()
+    lifted[16, 2] += 0.01 * R
+    assert contact_changes(net, contact_pairs(lifted, rad, L, L)) == 4
+    assert contact_changes(net, net[:0]) == 44
+    # without SciPy (YADE's Python) the same network, all pairs
+    monkeypatch.setitem(sys.modules, "scipy.spatial", None)
+    assert np.array_equal(contact_pairs(moved, rad, L, L), net)
+
+
 def test_bed_packing_leaves_out_particles_in_flight(tmp_path):
     from analysis.packing import bed_packing
 

@@ -77,7 +77,7 @@ def run(args) -> int:
     print(f"{res['path']}: step {res['step']}, {res['n_particles']} particles"
           + (f", {res['n_airborne']} in flight left out (top of all: "
              f"{res['z_top_all_m'] * 1e6:.4g} um)" if res["n_airborne"] else ""))
-    print(f"{res['n_floor_contacts']} particles touch the floor"
+    print(f"{res['n_contacts']} sphere-sphere contacts; {res['n_floor_contacts']} particles touch the floor"
           + (f"; the bed hovers {res['bed_lift_m'] * 1e9:.4g} nm above it (heights from its "
              f"own bottom)" if res["bed_lift_m"] > 0 else ""))
     print(f"bed top z_max = {e['z_max_m'] * 1e6:.4g} um, window "
