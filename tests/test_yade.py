@@ -81,19 +81,38 @@ def test_floor_youngs_gives_our_floor_stiffness():
     assert estar_yade * math.sqrt(0.5) == pytest.approx(y / (2 * (1 - nu ** 2)), rel=1e-12)
 
 
+def _is_number(word):
+    try:
+        float(word)
+    except ValueError:
+        return False
+    return True
+
+
 def test_particles_are_those_of_the_lammps_run(tmp_path):
     """`powderpack particles` writes the same particles.data as `powderpack run` did for
-    sample i, seed 1, quick (committed), and ppyade reads back its sizes and positions."""
+    sample i, seed 1, quick (committed), and ppyade reads back its sizes and positions.
+
+    Same particles, same order, same layout; the numbers agree to 1e-13 relative, not
+    bit for bit: the committed file was written on another CPU, and the PSD's special
+    functions and NumPy's vectorised sums differ there in the last one or two digits
+    (seen in session 8: 5.4656025279184297e-05 against ...183809e-05)."""
     out = tmp_path / "i"
     subprocess.run(POWDERPACK + ["particles", "--sample", "i", "--seed", "1", "--out", str(out)],
                    check=True, cwd=REPO_ROOT, capture_output=True)
     ours = (out / "particles.data").read_text().splitlines()[1:]
     committed = (REPO_ROOT / "results/quick/i_none_quick_s1/particles.data").read_text().splitlines()[1:]
-    assert ours == committed
+    assert len(ours) == len(committed)
+    for a, b in zip(ours, committed):
+        wa, wb = a.split(), b.split()
+        assert [w for w in wa if not _is_number(w)] == [w for w in wb if not _is_number(w)], (a, b)
+        na = [float(w) for w in wa if _is_number(w)]
+        nb = [float(w) for w in wb if _is_number(w)]
+        assert na == pytest.approx(nb, rel=1e-13, abs=0.0), (a, b)
     params = json.loads((out / "params.json").read_text())
     lammps = json.loads((REPO_ROOT / "results/quick/i_none_quick_s1/result.json").read_text())
     for key in ("dt_s", "youngs_pa", "fall_time_s", "box_lx_m", "n_particles", "restitution"):
-        assert params[key] == lammps[key], key
+        assert params[key] == pytest.approx(lammps[key], rel=1e-13), key
     data = ppyade.read_data_file(out / "particles.data")
     s = deposit.prepare(deposit.RunConfig(sample="i", model="none", seed=1))
     np.testing.assert_array_equal(data["diameters"], s.diameters_m)
