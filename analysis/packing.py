@@ -582,3 +582,44 @@ def phi_of_dump(path: str | Path, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0,
         "box": box,
         "path": str(path),
     }
+
+
+def contacts_of_dumps(paths, contact_tol=1e-3) -> list[dict]:
+    """The contact network (:func:`contact_pairs`) of the last frame of each LAMMPS dump,
+    in the order given, and how it changed from the dump before: the frozen-contacts view
+    of a run's ``snapshots/`` (README, "Protocol").
+
+    Particles are matched by atom ID, so the dumps must hold the same IDs; rigid motion
+    and periodic wrapping change no contact.
+
+    Returns
+    -------
+    list of dict, one per dump: ``path``, ``step``, ``n_particles``, ``n_contacts``, and
+    ``made``, ``broken`` (contacts since the dump before; None for the first), and
+    ``mean_shift_m`` (3,): mean minimum-image displacement of all particles since the dump
+    before (m; None for the first), the motion of a rigid cake (meaningful while it moves
+    less than half a box between dumps: displacements are taken as minimum images).
+    """
+    out, before = [], None
+    for path in paths:
+        frame = read_lammps_dump(path)
+        order = np.argsort(frame["ids"])
+        ids = frame["ids"][order]
+        box = frame["box"]
+        pos = frame["positions"][order] - np.array([box["xlo"], box["ylo"], 0.0])
+        net = contact_pairs(pos, frame["radii"][order], box["lx"], box["ly"], contact_tol)
+        row = {"path": str(path), "step": frame["step"], "n_particles": int(ids.size),
+               "n_contacts": int(len(net)), "made": None, "broken": None, "mean_shift_m": None}
+        pairs = {(int(ids[i]), int(ids[j])) for i, j in net.tolist()}    # by atom ID
+        if before is not None:
+            ids0, pos0, pairs0 = before
+            if not np.array_equal(ids0, ids):
+                raise ParameterError(f"{path}: its atom IDs differ from those of the dump before")
+            shift = pos - pos0
+            box_xy = np.array([box["lx"], box["ly"]])
+            shift[:, :2] = _min_image(shift[:, :2], box_xy)
+            row.update(made=len(pairs - pairs0), broken=len(pairs0 - pairs),
+                       mean_shift_m=shift.mean(axis=0).tolist())
+        out.append(row)
+        before = (ids, pos, pairs)
+    return out

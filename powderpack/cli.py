@@ -1,6 +1,6 @@
 """The ``powderpack`` command line.  SI units inside; diameters in um at this edge.
 
-Subcommands: forces, restitution, capture (the force law, issue 2); psd, phi, run,
+Subcommands: forces, restitution, capture (the force law, issue 2); psd, phi, contacts, run,
 batch (depositions).  Bad input: a message naming the value, exit status 2.
 """
 from __future__ import annotations
@@ -208,7 +208,7 @@ def build_parser() -> argparse.ArgumentParser:
     _capture_parser(sub)
     import importlib
 
-    for name in ("psd", "phi", "run", "batch", "table", "fit", "particles", "remeasure"):
+    for name in ("psd", "phi", "contacts", "run", "batch", "table", "fit", "particles", "remeasure"):
         importlib.import_module(f"powderpack.commands.{name}").add_parser(sub)
     return parser
 

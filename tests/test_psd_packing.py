@@ -23,6 +23,7 @@ from analysis.packing import (packing_fraction, packing_fraction_exact, phi_of_d
                               read_lammps_dump, sphere_slab_volume)
 from analysis.psd import (UM, shape_options, load_samples, number_mean_volume_m3, psd_from_table,
                           psd_summary, read_psd_csv, reconstruct, sample_diameters)
+from powderpack.commands import contacts as contacts_cmd
 from powderpack.commands import phi as phi_cmd
 from powderpack.commands import psd as psd_cmd
 from powderpack.placement import check_no_overlaps, random_placement
@@ -63,6 +64,7 @@ def make_parser():
     sp = ap.add_subparsers(dest="command")
     psd_cmd.add_parser(sp)
     phi_cmd.add_parser(sp)
+    contacts_cmd.add_parser(sp)
     return ap
 
 
@@ -642,6 +644,35 @@ def test_contact_network_and_its_changes(monkeypatch):
     # without SciPy (YADE's Python) the same network, all pairs
     monkeypatch.setitem(sys.modules, "scipy.spatial", None)
     assert np.array_equal(contact_pairs(moved, rad, L, L), net)
+
+
+def test_contacts_of_dumps_follow_atom_ids(tmp_path):
+    """`powderpack contacts` on three dumps of the bed with visitors (44 contacts): the
+    second is the bed slid by (0.3 R, 7.1 R - L, 0.5 R) and written in reverse ID order,
+    so no contact changes and the mean shift is that slide; in the third A is lifted by
+    1 % of R, which breaks its 4 contacts.  Dumps with other IDs are refused (exit 2)."""
+    from analysis.packing import contacts_of_dumps
+
+    R = 1e-5
+    pos, rad, L, hollow = _bed_with_visitors(R)
+    box = [(0.0, L), (0.0, L), (0.0, 1e-3)]
+    n = len(rad)
+    write_dump(tmp_path / "a.dump", pos, rad, 0, box)
+    shift = np.array([0.3 * R, 7.1 * R - L, 0.5 * R])
+    rev = np.arange(n)[::-1]
+    write_dump(tmp_path / "b.dump", (pos + shift)[rev], rad[rev], 10, box, ids=rev + 1)
+    lifted = pos + shift
+    lifted[16, 2] += 0.01 * R
+    write_dump(tmp_path / "c.dump", lifted, rad, 20, box)
+    rows = contacts_of_dumps([tmp_path / f"{k}.dump" for k in "abc"])
+    assert [r["n_contacts"] for r in rows] == [44, 44, 40]
+    assert rows[0]["made"] is None and (rows[1]["made"], rows[1]["broken"]) == (0, 0)
+    assert (rows[2]["made"], rows[2]["broken"]) == (0, 4)
+    # the slide across the periodic boundary, as a minimum image: 7.1 R - L = -0.9 R
+    assert rows[1]["mean_shift_m"] == pytest.approx([0.3 * R, 7.1 * R - L, 0.5 * R], rel=1e-9)
+    assert run_cli(["contacts", str(tmp_path / "a.dump"), str(tmp_path / "c.dump")]) == 0
+    write_dump(tmp_path / "d.dump", pos, rad, 30, box, ids=np.arange(n) + 100)
+    assert run_cli(["contacts", str(tmp_path / "a.dump"), str(tmp_path / "d.dump")]) == 2
 
 
 def test_bed_packing_leaves_out_particles_in_flight(tmp_path):
