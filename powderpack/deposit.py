@@ -337,6 +337,19 @@ def _contacts_frozen(history: list, preset: Preset) -> bool:
     return all(n > 0 and 0 <= changed <= preset.frozen_tolerance * n for _, n, changed in last)
 
 
+def _network_to_state(pairs: np.ndarray) -> str:
+    """A contact network (M, 2) as one line of checkpoint.json: "i j i j ..." (a list of
+    pairs would take four lines per contact in the indented JSON)."""
+    return " ".join(map(str, np.asarray(pairs, dtype=np.int64).ravel().tolist()))
+
+
+def _network_from_state(value) -> np.ndarray:
+    """The (M, 2) network of _network_to_state, or of a list of pairs (b1247ee wrote those)."""
+    if isinstance(value, str):
+        return np.array(value.split(), dtype=np.int64).reshape(-1, 2)
+    return np.asarray(value, dtype=np.int64).reshape(-1, 2)
+
+
 def effective_time_limit_s(cfg: RunConfig, s: Setup) -> float:
     """Simulated-time limit (s): time_limit_s, else the (resolved) preset's fall times."""
     if cfg.time_limit_s is not None:
@@ -562,9 +575,9 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
                                              bed_now["bed_lift_m"]])
                 # the contact network, rows in atom-ID order (gather_atoms), and its changes
                 network = bed_now["contact_pairs"]
-                changed = (packing.contact_changes(state["last_contacts"], network)
+                changed = (packing.contact_changes(_network_from_state(state["last_contacts"]), network)
                            if "last_contacts" in state else -1)
-                state["last_contacts"] = network.tolist()
+                state["last_contacts"] = _network_to_state(network)
                 state.setdefault("contact_history", []).append([t, len(network), changed])
                 if t > 2.0 * s.fall_time_s and _packing_frozen(state["phi_history"], preset):
                     relaxed, relaxed_by = True, "frozen packing"

@@ -128,6 +128,17 @@ def test_frozen_contacts_allow_a_hopping_cake():
     assert not deposit._contacts_frozen([[1.5, 0, 0], [2.0, 0, 0]], pre)
 
 
+def test_contact_network_round_trips_through_the_checkpoint():
+    """checkpoint.json keeps the last network on one line; both that and the list of pairs
+    an earlier checkpoint holds read back as the same (M, 2) array."""
+    net = np.array([[0, 5], [0, 7], [3, 1116]])
+    line = deposit._network_to_state(net)
+    assert line == "0 5 0 7 3 1116" and json.dumps({"c": line}, indent=1).count("\n") == 2
+    for stored in (line, net.tolist()):
+        np.testing.assert_array_equal(deposit._network_from_state(stored), net)
+    assert deposit._network_from_state("").shape == (0, 2)
+
+
 def test_time_step_guard():
     """A step above T_col/20 of the smallest pair is refused unless forced."""
     s = deposit.prepare(_small(capture_check=False, model="none"))

@@ -24,9 +24,9 @@ RUN_OPTIONS = {
     "d-cut-um": (float, "lower truncation of the PSD (um); default d1"),
     "psd-shape": (str, "exact (the four published numbers, may be U-shaped) | unimodal "
                        "(single-peaked, misses <d> by 0.5-3.3 %)"),
-    "time-limit-s": (float, "simulated-time limit (s); default 20 fall times"),
+    "time-limit-s": (float, "simulated-time limit (s); default: the preset's fall times"),
     "time-limit-falls": (float, "simulated-time limit in free-fall times of the column top "
-                                "(default 20); not with --time-limit-s"),
+                                "(default 5 for quick, 20 for paper); not with --time-limit-s"),
     "ke-relative": (float, "relaxed when E_kin < value * N m g <d>"),
     "dt-s": (float, "force this time step (s)"),
 }
