@@ -212,6 +212,7 @@ def _wrapped(positions_m, radii_m, lx_m, ly_m):
 
 
 def _min_image(d_xy, box_xy):
+    """Minimum-image (…, 2) displacements in x, y of a periodic box (m)."""
     return d_xy - box_xy * np.round(d_xy / box_xy)
 
 
