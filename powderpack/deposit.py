@@ -24,7 +24,7 @@ from analysis import collision, packing, psd as psdmod
 from analysis import forces as npforces
 from analysis.material import GLASS, REPO_ROOT, Material, ParameterError
 from powderpack import placement
-from powderpack.lammps_input import (HEADER, LawSettings, interaction_range_m, neighbor_commands,
+from powderpack.lammps_input import (HEADER, LID, LawSettings, interaction_range_m, neighbor_commands,
                                      neighbor_skin_m, pair_style_command)
 
 UM = 1e-6
@@ -391,6 +391,7 @@ def _lammps_setup(s: Setup, source: str, skin: float) -> str:
 pair_coeff * *
 {neighbor_commands(skin, s.diameters_m)}
 fix floor all powder/floor zplane 0.0
+{LID}
 fix gravity all gravity {mat.gravity_m_s2:.17g} vector 0 0 -1
 fix integrate all nve/sphere
 compute ke all ke

@@ -139,6 +139,62 @@ def test_contact_network_round_trips_through_the_checkpoint():
     assert deposit._network_from_state("").shape == (0, 2)
 
 
+def _thrown_up(lid: bool):
+    """One 10 um glass sphere thrown up at 0.2 m/s from z = 0.9 mm in a 1 mm tall box
+    (it would rise 2.04 mm), with the deposition's floor, gravity and integrator, and the
+    lid or not; returns [(z, vz)] every 100 steps of 1 us, until it is back below its
+    start (before it reaches the floor, where this step would be far too long), and the
+    atom counts."""
+    from analysis.material import GLASS
+    from powderpack.engine import new_lammps
+    from powderpack.lammps_input import HEADER, LID, LawSettings, pair_style_command
+
+    lmp = new_lammps()
+    lmp.commands_string(HEADER + f"""
+region box block 0 1e-4 0 1e-4 0 1e-3
+create_box 1 box
+create_atoms 1 single 5e-5 5e-5 9e-4
+set atom 1 diameter 1e-5 density 2500
+velocity all set 0 0 0.2
+{pair_style_command(GLASS, LawSettings(model="none"))}
+pair_coeff * *
+comm_modify vel yes
+fix floor all powder/floor zplane 0.0
+{LID if lid else ""}
+fix gravity all gravity 9.81 vector 0 0 -1
+fix integrate all nve/sphere
+thermo_modify lost error
+timestep 1e-6
+""")
+    track, counts = [], []
+    for _ in range(12):    # 1.2 ms: up to the lid (0.51 ms), and back down past 0.9 mm
+        lmp.command("run 100")
+        counts.append(lmp.get_natoms())
+        x, v = lmp.numpy.extract_atom("x"), lmp.numpy.extract_atom("v")
+        track.append((float(x[0, 2]), float(v[0, 2])))
+    lmp.close()
+    return np.array(track), counts
+
+
+def test_the_lid_keeps_a_particle_thrown_out_of_the_column():
+    """Without the lid a particle thrown above the box top is lost and the run dies
+    ("Lost atoms", quick h jkr in session 8).  With it the particle stays in the box,
+    below the lid, and comes back down with its energy v^2/2 + g z (per unit mass): exact
+    to 1e-9 in free flight (velocity Verlet is exact under constant gravity), and changed
+    by at most g dt |v| (2e-6 J/kg here, 7e-5 relative; 1e-8 at a deposition's ns step)
+    by the reflection, which flips the half-step velocity."""
+    with pytest.raises(Exception, match="Lost atoms"):
+        _thrown_up(lid=False)
+    track, counts = _thrown_up(lid=True)
+    assert set(counts) == {1}
+    z, vz = track[:, 0], track[:, 1]
+    assert z.max() <= 1e-3 and np.any(vz < 0) and z[-1] < 9e-4
+    energy = 0.5 * vz ** 2 + 9.81 * z    # the sphere moves along z only
+    e0, up = 0.5 * 0.2 ** 2 + 9.81 * 9e-4, vz > 0
+    assert energy[up] == pytest.approx(e0, rel=1e-9)
+    assert np.all(np.abs(energy[~up] - e0) <= 9.81 * 1e-6 * 0.2)
+
+
 def test_time_step_guard():
     """A step above T_col/20 of the smallest pair is refused unless forced."""
     s = deposit.prepare(_small(capture_check=False, model="none"))
