@@ -52,6 +52,7 @@ __all__ = [
     "default_damping_time",
     "equilibrium_overlap",
     "pulloff_force",
+    "snap_in_energy",
 ]
 
 #: Default coefficient of normal restitution (documented choice; the paper gives none).
@@ -437,6 +438,50 @@ def pulloff_force(r1_m, r2_m, model, mat: Material = GLASS):
     """
     out = np.vectorize(lambda a, b: _pulloff_scalar(a, b, model, mat),
                        otypes=[float])(r1_m, r2_m)
+    return out[()] if out.ndim == 0 else out
+
+
+def _snap_in_scalar(r1, r2, model, mat):
+    from scipy.integrate import quad
+
+    xi_eq = _equilibrium_scalar(r1, r2, model, mat)    # validates
+    if model == "none" or xi_eq == 0.0:
+        return 0.0
+
+    def f(xi):
+        return float(_static_force(xi, r1, r2, model, mat))
+
+    # xi < 0 is a gap h = -xi (vdW only: D_max cut-off, D_min clamp); JKR switches on at 0+
+    pieces = [(0.0, xi_eq)]
+    if model == "jkr+vdw":
+        pieces = [(-mat.d_max_m, -mat.d_min_m), (-mat.d_min_m, 0.0)] + pieces
+    return -sum(quad(f, a, b, epsabs=0.0, epsrel=1e-10, limit=200)[0] for a, b in pieces)
+
+
+def snap_in_energy(r1_m, r2_m, model, mat: Material = GLASS):
+    """Energy a pair gains as it snaps from out of range into adhesive contact at rest, J.
+
+    W = -integral of F_n(xi) dxi (rate 0) from xi = -D_max (the van der Waals range; 0
+    for model "jkr") to the equilibrium overlap of :func:`equilibrium_overlap`: the work
+    of the attraction (Eq. 6, with the Hamaker force of item 4 for "jkr+vdw") less that of
+    the Hertz repulsion (Eq. 2).  The contact gains it as kinetic energy and damps it.
+
+    For model "jkr" W scales as Y^(-2/3): the JKR force is gamma R_eff times a function of
+    xi / (a0^2 / R_eff), and a0^3 is proportional to gamma R_eff^2 / Y (Eq. 8).  Softening
+    Y by S (the quick preset) multiplies it by S^(2/3), 34 at S = 200.
+
+    Parameters
+    ----------
+    r1_m, r2_m : array_like
+        Radii, m.
+    model : {"none", "jkr", "jkr+vdw"}
+    mat : Material
+
+    Returns
+    -------
+    energy_j : float or ndarray, >= 0 (0 for model "none").
+    """
+    out = np.vectorize(lambda a, b: _snap_in_scalar(a, b, model, mat), otypes=[float])(r1_m, r2_m)
     return out[()] if out.ndim == 0 else out
 
 

@@ -368,6 +368,26 @@ def test_pulloff_vdw_only_branch():
     assert p == pytest.approx(-forces.hamaker_force(0.0, r1, r2, mat), rel=1e-12)
 
 
+def test_snap_in_energy_from_the_universal_jkr_curve():
+    """Set II: W = -int F dxi from touch to rest = pi gamma a0^2 int_0^sigma_eq t(sigma) dsigma,
+    with the dimensionless tension t of numpy.roots above (F = -pi gamma R_eff t,
+    xi = sigma a0^2 / R_eff).  a0^2 goes as Y^(-2/3), so softening Y by 200 (quick, sample
+    h) multiplies W by 200^(2/3) = 34.2.  Set III gains the van der Waals work on top;
+    set I snaps in with nothing."""
+    sigma_eq = brentq(lambda s: s * (C_EQ**2 * s - 1.0) ** 2 - C_EQ, 1.0 / C_EQ**2, 10.0,
+                      xtol=1e-15)
+    integral = quad(lambda s: float(_dimensionless_jkr_tension(s)[0]), 0.0, sigma_eq,
+                    epsabs=0.0, epsrel=1e-11, limit=200)[0]
+    soft = MAT.replace(youngs_pa=MAT.youngs_pa / 200)
+    for r1, r2 in PAIRS:
+        a0 = forces.jkr_touch_radius(forces.effective_radius(r1, r2), MAT)
+        w = collision.snap_in_energy(r1, r2, "jkr", MAT)
+        assert w == pytest.approx(np.pi * GAMMA * a0 ** 2 * integral, rel=1e-8)    # quad tol
+        assert collision.snap_in_energy(r1, r2, "jkr", soft) == pytest.approx(200 ** (2 / 3) * w, rel=1e-8)
+        assert collision.snap_in_energy(r1, r2, "jkr+vdw", MAT) > w
+        assert collision.snap_in_energy(r1, r2, "none", MAT) == 0.0
+
+
 # ---------------------------------------------------------------------------
 # bad parameters
 # ---------------------------------------------------------------------------
