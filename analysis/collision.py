@@ -362,9 +362,7 @@ def equilibrium_overlap(r1_m, r2_m, model, mat: Material = GLASS):
         The stable root xi_eq > 0 of F_n(xi) = 0 (Eq. 2 + Eq. 6 [+ vdW at D_min]), i.e.
         the first crossing from attraction to repulsion; 0 for model "none".
     """
-    out = np.vectorize(lambda a, b: _equilibrium_scalar(a, b, model, mat),
-                       otypes=[float])(r1_m, r2_m)
-    return out[()] if out.ndim == 0 else out
+    return _per_pair(_equilibrium_scalar, r1_m, r2_m, model, mat)
 
 
 def _pulloff_scalar(r1, r2, model, mat):
@@ -436,8 +434,12 @@ def pulloff_force(r1_m, r2_m, model, mat: Material = GLASS):
     force_n : float or ndarray
         Pull-off force, N, >= 0 (0 for model "none").
     """
-    out = np.vectorize(lambda a, b: _pulloff_scalar(a, b, model, mat),
-                       otypes=[float])(r1_m, r2_m)
+    return _per_pair(_pulloff_scalar, r1_m, r2_m, model, mat)
+
+
+def _per_pair(scalar, r1_m, r2_m, model, mat):
+    """scalar(r1, r2, model, mat) over broadcast radius arrays; a float for scalars."""
+    out = np.vectorize(lambda a, b: scalar(a, b, model, mat), otypes=[float])(r1_m, r2_m)
     return out[()] if out.ndim == 0 else out
 
 
@@ -470,19 +472,10 @@ def snap_in_energy(r1_m, r2_m, model, mat: Material = GLASS):
     xi / (a0^2 / R_eff), and a0^3 is proportional to gamma R_eff^2 / Y (Eq. 8).  Softening
     Y by S (the quick preset) multiplies it by S^(2/3), 34 at S = 200.
 
-    Parameters
-    ----------
-    r1_m, r2_m : array_like
-        Radii, m.
-    model : {"none", "jkr", "jkr+vdw"}
-    mat : Material
-
-    Returns
-    -------
-    energy_j : float or ndarray, >= 0 (0 for model "none").
+    Parameters as :func:`equilibrium_overlap`; returns energy_j, float or ndarray, >= 0
+    (0 for model "none").
     """
-    out = np.vectorize(lambda a, b: _snap_in_scalar(a, b, model, mat), otypes=[float])(r1_m, r2_m)
-    return out[()] if out.ndim == 0 else out
+    return _per_pair(_snap_in_scalar, r1_m, r2_m, model, mat)
 
 
 def damping_step_ratio(r_m: float, damping_time_s: float, dt_s: float, mat: Material = GLASS,
