@@ -176,9 +176,11 @@ def _values(df, col, spec=".4g", scale=1.0):
     num = pd.to_numeric(s, errors="coerce")
     if num.notna().all() and s.dtype != bool:
         u = np.unique(num.to_numpy(float))
-        if u.size > 4:
-            return f"{format(u.min() * scale, spec)} – {format(u.max() * scale, spec)}"
-        return ", ".join(format(x * scale, spec) for x in u)
+        # distinct as printed: runs of one sample made on two CPUs differ in the last digits
+        text = list(dict.fromkeys(format(x * scale, spec) for x in u))
+        if len(text) > 4:
+            return f"{text[0]} – {text[-1]}"
+        return ", ".join(text)
     return ", ".join(sorted({str(x) for x in s}))
 
 
@@ -368,7 +370,11 @@ def _settings_section(res):
     blocks = [_h(2, "Run settings"), _table(pd.DataFrame(rows))]
     if "relaxed" in res.columns:
         bad = res[~res["relaxed"]]
-        txt = f"{len(res) - len(bad)} of {len(res)} runs relaxed (kinetic-energy criterion)."
+        txt = f"{len(res) - len(bad)} of {len(res)} runs relaxed"
+        if "relaxed_by" in res.columns and len(bad) < len(res):
+            by = res.loc[res["relaxed"], "relaxed_by"].value_counts()
+            txt += " (" + ", ".join(f"{n} by {k}" for k, n in by.items()) + ")"
+        txt += "."
         if len(bad):
             names = bad["name"] if "name" in bad.columns else bad.index.astype(str)
             txt += " Not relaxed (time limit reached): " + ", ".join(map(str, names)) + "."

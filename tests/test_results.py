@@ -444,3 +444,18 @@ def test_convergence_figure_and_report_section(tmp_path):
     text = report.render_markdown(report.build_report(None, figures_dir=tmp_path, report_dir=tmp_path,
                                                       convergence=table))
     assert "Stiffness convergence of the quick preset" in text and "+0.005" in text
+
+
+def test_report_settings_read_as_printed():
+    """Two runs of sample h made on two CPUs have <d> 44.38 um differing in the 15th digit:
+    the report lists one value, not '44.38, 44.38'.  The relaxation line counts the
+    criteria that ended the runs (frozen packing, kinetic energy) instead of naming one."""
+    from analysis import report
+
+    df = pd.DataFrame({"mean_d_um": [44.380000000000003, 44.379999999999995, 52.04]})
+    assert report._values(df, "mean_d_um", ".2f") == "44.38, 52.04"
+    res = pd.DataFrame({"name": ["a", "b", "c"], "relaxed": [True, True, False],
+                        "relaxed_by": ["frozen packing", "kinetic energy", "time limit"]})
+    text = " ".join(str(b) for b in report._settings_section(res))
+    assert "2 of 3 runs relaxed (1 by frozen packing, 1 by kinetic energy)." in text
+    assert "Not relaxed (time limit reached): c." in text
