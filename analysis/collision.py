@@ -446,8 +446,8 @@ def _per_pair(scalar, r1_m, r2_m, model, mat):
 def _snap_in_scalar(r1, r2, model, mat):
     from scipy.integrate import quad
 
-    xi_eq = _equilibrium_scalar(r1, r2, model, mat)    # validates
-    if model == "none" or xi_eq == 0.0:
+    xi_eq = _equilibrium_scalar(r1, r2, model, mat)    # validates; 0 for "none"
+    if xi_eq == 0.0:
         return 0.0
 
     def f(xi):

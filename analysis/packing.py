@@ -416,9 +416,14 @@ def contact_changes(pairs_a, pairs_b) -> int:
     size of the symmetric difference of two (M, 2) pair lists of :func:`contact_pairs`.
     A packing whose network does not change has not rearranged, whatever its rigid
     motion (a hopping cake, README "Sample a") or its elastic vibration."""
+    return sum(_made_broken(pairs_a, pairs_b))
+
+
+def _made_broken(pairs_a, pairs_b) -> tuple[int, int]:
+    """(contacts in b and not in a, contacts in a and not in b) of two (M, 2) pair lists."""
     a = {tuple(p) for p in np.asarray(pairs_a, dtype=np.int64).reshape(-1, 2).tolist()}
     b = {tuple(p) for p in np.asarray(pairs_b, dtype=np.int64).reshape(-1, 2).tolist()}
-    return len(a ^ b)
+    return len(b - a), len(a - b)
 
 
 def floor_contacts(positions_m, radii_m, z_floor_m=0.0, contact_tol=1e-3):
@@ -611,16 +616,16 @@ def contacts_of_dumps(paths, contact_tol=1e-3) -> list[dict]:
         net = contact_pairs(pos, frame["radii"][order], box["lx"], box["ly"], contact_tol)
         row = {"path": str(path), "step": frame["step"], "n_particles": int(ids.size),
                "n_contacts": int(len(net)), "made": None, "broken": None, "mean_shift_m": None}
-        pairs = {(int(ids[i]), int(ids[j])) for i, j in net.tolist()}    # by atom ID
         if before is not None:
-            ids0, pos0, pairs0 = before
+            ids0, pos0, net0 = before
             if not np.array_equal(ids0, ids):
                 raise ParameterError(f"{path}: its atom IDs differ from those of the dump before")
+            # rows are in atom-ID order in both dumps, so index pairs compare by atom ID
+            made, broken = _made_broken(net0, net)
             shift = pos - pos0
             box_xy = np.array([box["lx"], box["ly"]])
             shift[:, :2] = _min_image(shift[:, :2], box_xy)
-            row.update(made=len(pairs - pairs0), broken=len(pairs0 - pairs),
-                       mean_shift_m=shift.mean(axis=0).tolist())
+            row.update(made=made, broken=broken, mean_shift_m=shift.mean(axis=0).tolist())
         out.append(row)
-        before = (ids, pos, pairs)
+        before = (ids, pos, net)
     return out

@@ -74,6 +74,20 @@ PRESETS = {
 }
 
 
+def _check_positive(name: str, value):
+    if value is not None and not (value > 0 and math.isfinite(value)):
+        raise ParameterError(f"{name}={value!r} must be a positive number")
+
+
+def _check_time_limits(limit_s, limit_falls, names=("time_limit_s", "time_limit_falls")):
+    """Each limit positive if given, and at most one of them (seconds or fall times)."""
+    for name, value in zip(names, (limit_s, limit_falls)):
+        _check_positive(name, value)
+    if limit_s is not None and limit_falls is not None:
+        raise ParameterError(f"{names[0]}={limit_s!r} and {names[1]}={limit_falls!r}: "
+                             "give one time limit, not both")
+
+
 @dataclasses.dataclass
 class RunConfig:
     sample: str | None = "i"
@@ -103,14 +117,10 @@ class RunConfig:
             raise ParameterError(f"unknown preset {self.preset!r} (choose from {', '.join(PRESETS)})")
         if (self.sample is None) == (self.psd_file is None):
             raise ParameterError("give exactly one of --sample or --psd-file")
-        for name in ("stiffness_scale", "box_factor", "bed_depth_factor", "time_limit_s",
-                     "time_limit_falls", "ke_relative", "dt_s", "d_cut_um"):
-            v = getattr(self, name)
-            if v is not None and not (v > 0 and math.isfinite(v)):
-                raise ParameterError(f"{name}={v!r} must be a positive number")
-        if self.time_limit_s is not None and self.time_limit_falls is not None:
-            raise ParameterError(f"time_limit_s={self.time_limit_s!r} and time_limit_falls="
-                                 f"{self.time_limit_falls!r}: give one time limit, not both")
+        for name in ("stiffness_scale", "box_factor", "bed_depth_factor", "ke_relative", "dt_s",
+                     "d_cut_um"):
+            _check_positive(name, getattr(self, name))
+        _check_time_limits(self.time_limit_s, self.time_limit_falls)
         psdmod.shape_options(self.psd_shape)
         if self.psd_file is not None and self.psd_shape != "exact":
             raise ParameterError(f"psd_shape={self.psd_shape!r} applies to --sample only: "
@@ -460,11 +470,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         state.update(saved["state"])
         if "code_versions" not in state and saved.get("code_version"):
             state["code_versions"] = [saved["code_version"]]    # checkpoints before the list
-        for name, v in (("--time-limit-s", time_limit_s), ("--time-limit-falls", time_limit_falls)):
-            if v is not None and not (math.isfinite(v) and v > 0):
-                raise ParameterError(f"{name}={v!r} must be a positive number")
-        if time_limit_s is not None and time_limit_falls is not None:
-            raise ParameterError("--time-limit-s and --time-limit-falls: give one time limit, not both")
+        _check_time_limits(time_limit_s, time_limit_falls, ("--time-limit-s", "--time-limit-falls"))
     elif cfg is None:
         raise ParameterError("run needs a configuration or resume=True")
     s = prepare(cfg)    # bad parameters fail here, before anything is written
