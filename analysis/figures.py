@@ -336,6 +336,9 @@ def figure_deposition(run_dir, path_stem, color_by="size"):
 # Fig. 3: packing fraction versus size
 # ---------------------------------------------------------------------------
 def _fit_label(name, f):
+    if not f.determined:
+        return (f"Eq. 12, {name}: parameters not determined ($\\alpha \\to 0$),\n"
+                f"    mean $\\Phi$ = {f.phi_const:.3f} ± {f.phi_const_err:.3f}, $r$ = {f.r:.3f}")
     pi = (rf"$\Phi_\infty$ = {f.phi_inf:.3f} ± {f.phi_inf_err:.3f}" if f.free_phi_inf
           else rf"$\Phi_\infty$ = {f.phi_inf:g} (fixed)")
     return (f"Eq. 12, {name}: {pi},\n    $C$ = {f.C:.3g} ± {f.C_err:.2g}, "

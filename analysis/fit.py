@@ -19,6 +19,16 @@ chi-square, i.e. the scatter of the points about the fit sets the size of the er
 this is the appropriate choice for ``phi_std`` of a run (a spread over four sub-boxes,
 not a calibrated standard error, and blind to the systematic error of the model).
 ``absolute_sigma=True`` takes ``sigma`` as standard errors.
+
+Undetermined fits
+-----------------
+When the data show no size dependence, a fit with ``Phi_inf`` free runs to
+``alpha -> 0``, where Eq. 12 is the constant ``Phi_inf - C``: only that difference is
+fixed by the data, and the covariance is singular (uncertainties of 1e5 and more).
+Such a fit is flagged ``determined = False`` (the correlation matrix of the
+parameters has a condition number above 1e8, about ``1/sqrt(eps)``, beyond which its
+inverse has no significant digits), and ``phi_const +- phi_const_err``, the
+(weighted) mean of the data, states what the data do fix.
 """
 from __future__ import annotations
 
@@ -71,6 +81,14 @@ class Eq12Fit:
         Covariance of the free parameters, in the order ``(phi_inf,) C, alpha``.
     label : str
         What was fitted (e.g. ``"experiment"`` or ``"jkr+vdw"``).
+    determined : bool
+        Whether the data fix the parameters separately (see "Undetermined fits" in the
+        module docstring); when false, ``phi_inf``, ``C``, ``alpha`` and their errors
+        are not meaningful one by one.
+    phi_const, phi_const_err : float
+        Mean of the data (weighted by ``1/sigma^2`` when ``sigma`` is given) and its
+        standard error, scaled by the reduced chi-square of that constant unless
+        ``absolute_sigma``: the ``alpha = 0`` limit of Eq. 12.
     """
 
     phi_inf: float
@@ -88,6 +106,9 @@ class Eq12Fit:
     chi2_red: float
     covariance: np.ndarray = dataclasses.field(repr=False, compare=False)
     label: str = ""
+    determined: bool = True
+    phi_const: float = math.nan
+    phi_const_err: float = math.nan
 
     def __call__(self, d_um):
         """Fitted ``Phi`` at the mean sizes ``d_um`` (um, array_like, any shape)."""
@@ -110,11 +131,42 @@ class Eq12Fit:
 
     def describe(self, digits: int = 3) -> str:
         """One-line text, e.g. ``Phi_inf = 0.64 (fixed), C = 1.05 +- 0.11, ...``."""
+        if not self.determined:
+            return (f"Phi_inf, C, alpha not determined (alpha -> {self.alpha:.2g}, singular "
+                    f"covariance); the data fix only Phi = {self.phi_const:.{digits}f} "
+                    f"+- {self.phi_const_err:.{digits}f} (mean), r = {self.r:.4f}, "
+                    f"rms = {self.rms:.3g}, n = {self.n}")
         pi = (f"Phi_inf = {self.phi_inf:.{digits}f} +- {self.phi_inf_err:.{digits}f}"
               if self.free_phi_inf else f"Phi_inf = {self.phi_inf:g} (fixed)")
         return (f"{pi}, C = {self.C:.{digits}g} +- {self.C_err:.2g} um^alpha, "
                 f"alpha = {self.alpha:.{digits}g} +- {self.alpha_err:.2g}, r = {self.r:.4f}, "
                 f"rms = {self.rms:.3g}, n = {self.n}")
+
+
+_DETERMINED_MAX_COND = 1e8
+"""Largest condition number of the parameters' correlation matrix for which the fit
+counts as determined: about ``1/sqrt(eps)``; beyond it the inverse that gave the
+covariance has no significant digits."""
+
+
+def _parameters_determined(pcov) -> bool:
+    """Whether a curve_fit covariance ``pcov`` (shape (p, p)) is finite and regular."""
+    pcov = np.asarray(pcov, dtype=float)
+    sd = np.sqrt(np.diag(pcov))
+    if not (np.all(np.isfinite(pcov)) and np.all(sd > 0)):
+        return False
+    return bool(np.linalg.cond(pcov / np.outer(sd, sd)) < _DETERMINED_MAX_COND)
+
+
+def _weighted_mean(y, s, absolute_sigma):
+    """Mean of ``y`` (weights ``1/s^2``, or equal if ``s`` is None) and its standard
+    error, scaled by the reduced chi-square about the mean unless ``absolute_sigma``."""
+    w = np.ones_like(y) if s is None else 1.0 / s ** 2
+    mean = float(np.sum(w * y) / np.sum(w))
+    if s is not None and absolute_sigma:
+        return mean, float(np.sqrt(1.0 / np.sum(w)))
+    chi2_red = np.sum(w * (y - mean) ** 2) / (y.size - 1)
+    return mean, float(np.sqrt(chi2_red / np.sum(w)))
 
 
 def _model(d, phi_inf, C, alpha):
@@ -256,12 +308,15 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
         r = float(np.corrcoef(y, fitted)[0, 1])
     else:
         r = math.nan
+    phi_const, phi_const_err = _weighted_mean(y, s, absolute_sigma)
     return Eq12Fit(phi_inf=float(pi), C=float(C), alpha=float(alpha),
                    phi_inf_err=float(pi_err), C_err=float(C_err), alpha_err=float(a_err),
                    r=r, rms=float(np.sqrt(np.mean(res ** 2))), n=int(d.size),
                    free_phi_inf=bool(free_phi_inf), weighted=s is not None,
                    absolute_sigma=bool(absolute_sigma), chi2_red=chi2_red,
-                   covariance=np.asarray(pcov, dtype=float), label=str(label))
+                   covariance=np.asarray(pcov, dtype=float), label=str(label),
+                   determined=_parameters_determined(pcov), phi_const=phi_const,
+                   phi_const_err=phi_const_err)
 
 
 def fit_experiment(samples=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,

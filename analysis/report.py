@@ -251,16 +251,20 @@ def _sample_section(res, samples):
 
 
 def _fit_row(name, f):
-    return {"data": name, "n": f.n, "weighted": "yes (phi_std)" if f.weighted else "no",
-            "Φ∞": (f"{f.phi_inf:.3f} ± {f.phi_inf_err:.3f}" if f.free_phi_inf
-                   else f"{f.phi_inf:g} (fixed)"),
-            "C (µm^α)": f"{f.C:.3f} ± {f.C_err:.3f}",
-            "α": f"{f.alpha:.3f} ± {f.alpha_err:.3f}",
-            "r": f"{f.r:.4f}", "rms": f"{f.rms:.4f}"}
+    row = {"data": name, "n": f.n, "weighted": "yes (phi_std)" if f.weighted else "no",
+           "Φ∞": (f"{f.phi_inf:.3f} ± {f.phi_inf_err:.3f}" if f.free_phi_inf
+                  else f"{f.phi_inf:g} (fixed)"),
+           "C (µm^α)": f"{f.C:.3f} ± {f.C_err:.3f}",
+           "α": f"{f.alpha:.3f} ± {f.alpha_err:.3f}",
+           "r": f"{f.r:.4f}", "rms": f"{f.rms:.4f}"}
+    if not f.determined:
+        # A singular covariance: the printed errors would be 1e5 and more.
+        row.update({"Φ∞": "not determined†", "C (µm^α)": "–", "α": f"→ {f.alpha:.2g}"})
+    return row
 
 
 def _fit_section(res, samples, phi_inf):
-    rows, notes = [], []
+    rows, notes, undetermined = [], [], []
     for free in (False, True):
         try:
             f = fit_experiment(samples, phi_inf=phi_inf, free_phi_inf=free)
@@ -280,6 +284,9 @@ def _fit_section(res, samples, phi_inf):
             try:
                 f = fit_results(res, m, phi_inf=phi_inf, free_phi_inf=free)
                 rows.append(_fit_row(_model_label(m), f))
+                if not f.determined:
+                    undetermined.append(f"{_model_label(m)}: Φ = {f.phi_const:.3f} ± "
+                                        f"{f.phi_const_err:.3f}")
             except ParameterError as exc:
                 if not free:
                     notes.append(f"{_model_label(m)}: {exc}")
@@ -292,6 +299,12 @@ def _fit_section(res, samples, phi_inf):
                      "Experiment: published ⟨d⟩ and Φ, unweighted. Models: one point per run "
                      "at the run's ⟨d⟩, weighted by 1/phi_std when all phi_std > 0; a fit "
                      "with Φ∞ free is listed when there are at least 4 points."))
+    if undetermined:
+        blocks.append(_p("† With Φ∞ free the fit runs to α → 0, where Eq. 12 is the constant "
+                         "Φ∞ − C: these data show no size dependence that separates the three "
+                         "parameters (their covariance is singular), and fix only the mean "
+                         "Φ (weighted as the fit, ± its standard error): "
+                         + "; ".join(undetermined) + "."))
     bad = {m: k for m, k in n_unrelaxed.items() if k}
     if bad:
         blocks.append(_p("Runs that hit the time limit are included in the fits: "

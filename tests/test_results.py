@@ -87,6 +87,30 @@ def test_fit_noise_free_is_exact():
         np.testing.assert_allclose(f(d), phi, atol=1e-9)
 
 
+def test_fit_flags_size_independent_data_as_undetermined():
+    """Data with no size dependence (constant 0.45 plus noise of 0.01): with Phi_inf free
+    Eq. 12 can only reach them at alpha -> 0, where Phi_inf and C trade one for the other,
+    so the fit is flagged undetermined and phi_const is the plain mean, with the standard
+    error s/sqrt(n) (to 1e-12; curve_fit's own errors would be 1e5 and more). A fit
+    of real Eq. 12 data (and the experiment's, with Phi_inf free: condition ~2e3) stays
+    determined; with sigma given phi_const is the 1/sigma^2-weighted mean."""
+    rng = np.random.default_rng(7)
+    d = np.geomspace(14.0, 52.0, 5)
+    phi = 0.45 + 0.01 * rng.standard_normal(d.size)
+    f = fit_eq12(d, phi, free_phi_inf=True)
+    assert not f.determined and abs(f.alpha) < 0.01
+    assert f.phi_const == pytest.approx(phi.mean(), rel=1e-12)
+    assert f.phi_const_err == pytest.approx(phi.std(ddof=1) / np.sqrt(d.size), rel=1e-12)
+    assert "not determined" in f.describe() and f.as_dict()["determined"] is False
+    s = np.array([0.01, 0.01, 0.02, 0.02, 0.04])
+    w = fit_eq12(d, phi, sigma=s, free_phi_inf=True, absolute_sigma=True)
+    assert w.phi_const == pytest.approx(np.sum(phi / s**2) / np.sum(1 / s**2), rel=1e-12)
+    assert w.phi_const_err == pytest.approx(1 / np.sqrt(np.sum(1 / s**2)), rel=1e-12)
+    dd, pp = _synthetic()
+    assert fit_eq12(dd, pp, free_phi_inf=True).determined
+    assert fit_experiment(free_phi_inf=True).determined
+
+
 def test_fit_weights():
     """Equal sigma = unweighted estimates; absolute_sigma=True with the true noise gives
     errors close to the chi2-scaled ones (reduced chi2 ~ 1); weights change the fit when

@@ -10,7 +10,9 @@ Usage::
 results table (``results.csv`` of ``powderpack batch``) the runs of one model set are
 fitted, one point per run at its ``mean_d_um``, weighted by ``1/phi_std`` when all
 ``phi_std > 0``.  ``Phi_inf`` is fixed (default 0.64) unless ``--free-phi-inf``.
-``--json`` prints ``phi_inf, phi_inf_err, C, C_err, alpha, alpha_err, r, rms, n, ...``.
+``--json`` prints ``phi_inf, phi_inf_err, C, C_err, alpha, alpha_err, r, rms, n, determined,
+phi_const, phi_const_err, ...`` (``determined`` false: the data fix only their mean
+``phi_const``, see :mod:`analysis.fit`).
 """
 from __future__ import annotations
 
@@ -86,11 +88,17 @@ def run(args) -> int:
     w = "weighted by 1/phi_std" if f.weighted else "unweighted"
     print(f"Eq. 12 fit, Phi = Phi_inf - C / <d>^alpha (<d> in um), {what} ({source}), "
           f"{f.n} points, {w}:")
-    if f.free_phi_inf:
+    if not f.determined:
+        print(f"  Phi_inf, C and alpha are not determined: the fit runs to alpha -> "
+              f"{f.alpha:.2g}, where Eq. 12 is the constant Phi_inf - C, and its covariance "
+              f"is singular. The data fix only their mean, Phi = {f.phi_const:.4f} +- "
+              f"{f.phi_const_err:.4f}.")
+    elif f.free_phi_inf:
         print(f"  Phi_inf = {f.phi_inf:.4f} +- {f.phi_inf_err:.4f}")
     else:
         print(f"  Phi_inf = {f.phi_inf:g} (fixed)")
-    print(f"  C       = {f.C:.4g} +- {f.C_err:.2g} um^alpha")
-    print(f"  alpha   = {f.alpha:.4g} +- {f.alpha_err:.2g}")
+    if f.determined:
+        print(f"  C       = {f.C:.4g} +- {f.C_err:.2g} um^alpha")
+        print(f"  alpha   = {f.alpha:.4g} +- {f.alpha_err:.2g}")
     print(f"  r = {f.r:.4f} (Pearson, data vs fit), rms residual = {f.rms:.4f}")
     return 0
