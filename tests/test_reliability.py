@@ -144,3 +144,17 @@ def test_unknown_column_and_cli_exit_status(tmp_path):
                           str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
     assert res.returncode == 2
     assert "speed" in res.stderr and str(path) in res.stderr
+
+
+def test_every_subcommand_prints_its_help(capsys):
+    """`powderpack CMD --help` exits 0 and names the command for every subcommand: argparse
+    %-formats each help string, so a bare '%' in one (as the run option --psd-shape had
+    until session 9) crashes `run --help` and `particles --help`."""
+    from powderpack.cli import build_parser, main
+    sub = next(a for a in build_parser()._actions if a.__class__.__name__ == "_SubParsersAction")
+    assert len(sub.choices) >= 12
+    for name in sub.choices:
+        with pytest.raises(SystemExit) as exc:
+            main([name, "--help"])
+        assert exc.value.code == 0, name
+        assert f"powderpack {name}" in capsys.readouterr().out, name

@@ -23,7 +23,7 @@ RUN_OPTIONS = {
     "friction-normal": (str, "ve | total"),
     "d-cut-um": (float, "lower truncation of the PSD (um); default d1"),
     "psd-shape": (str, "exact (the four published numbers, may be U-shaped) | unimodal "
-                       "(single-peaked, misses <d> by 0.5-3.3 %)"),
+                       "(single-peaked, misses <d> by 0.5-3.3 %%)"),
     "time-limit-s": (float, "simulated-time limit (s); default: the preset's fall times"),
     "time-limit-falls": (float, "simulated-time limit in free-fall times of the column top "
                                 "(default 5 for quick, 20 for paper); not with --time-limit-s"),
