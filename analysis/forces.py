@@ -61,6 +61,7 @@ __all__ = [
     "tangential_stiffness",
     "tangential_damping_coefficient",
     "tangential_damping",
+    "spring_stiffening_energy",
     "collision_time",
     "COLLISION_TIME_PREFACTOR",
 ]
@@ -597,6 +598,39 @@ def tangential_damping(overlap_m, r_eff_m, mat: Material, damping_time_s):
     xi = np.asarray(overlap_m, dtype=float)
     a_t = np.asarray(tangential_damping_coefficient(damping_time_s, mat))
     return _out(a_t * np.sqrt(r * np.maximum(xi, 0.0)))
+
+
+def spring_stiffening_energy(overlap_m, overlap_before_m, zeta_m, r_eff_m, mat: Material):
+    """Energy the Mindlin spring of Eq. 5 gains, without work, as its stiffness changes.
+
+    The stored energy of the spring is ``U = k_t |zeta|^2 / 2`` with
+    ``k_t = 4G/(2 - nu) sqrt(R_eff xi)``.  Work done on the spring changes it by
+    ``k_t zeta . dzeta``; the rest, ``dU_stiff = |zeta|^2 dk_t / 2``, comes from nowhere
+    (positive as the contact loads, negative as it unloads).  Over a closed cycle in
+    ``(xi, zeta)`` it need not vanish: the displacement form of Eq. 5 is not
+    conservative.  This is the diagnostic the plugin sums (``powder_law.h``
+    ``spring_stiffening_energy``).
+
+    Parameters
+    ----------
+    overlap_m, overlap_before_m : array_like
+        Overlap after and before the step (m); a negative value counts as 0 (k_t = 0).
+    zeta_m : array_like, shape (..., 3) or (...)
+        Tangential displacement held over the step (m): a vector (last axis) or its
+        length.
+    r_eff_m : float or array_like
+        Effective radius (m).
+
+    Returns
+    -------
+    ndarray or float
+        ``|zeta|^2 (k_t(xi) - k_t(xi_before)) / 2`` (J), broadcast over the inputs.
+    """
+    z = np.asarray(zeta_m, dtype=float)
+    z2 = np.sum(z * z, axis=-1) if z.ndim and z.shape[-1] == 3 else z * z
+    dk = (np.asarray(tangential_stiffness(overlap_m, r_eff_m, mat))
+          - np.asarray(tangential_stiffness(overlap_before_m, r_eff_m, mat)))
+    return _out(0.5 * z2 * dk)
 
 
 # ---------------------------------------------------------------------------

@@ -203,20 +203,25 @@ inline NormalForce normal_force(const LawConstants &c, double r1_m, double r2_m,
  *  vt[3]     : relative tangential velocity at the contact point (m/s);
  *  ft[3]     : out, tangential force on particle 1 (N);
  *  fn_cap    : |F_n| that sets the Coulomb limit (N);
- *  dt_s      : time step; 0 means "do not advance the history" (setup step).
+ *  dt_s      : time step; 0 means "do not advance the history" (setup step);
+ *  slide_loss_j : if given, increased by the spring energy k_t |zeta|^2 / 2 that the
+ *              truncation removes when the contact slides (J; a diagnostic).
  * Returns 1 if the contact slides, 0 if it sticks. */
 inline int tangential_force_sqrt(const LawConstants &c, double sqrt_rxi, double fn_cap,
-                                 const double vt[3], double dt_s, double zeta[3], double ft[3]);
+                                 const double vt[3], double dt_s, double zeta[3], double ft[3],
+                                 double *slide_loss_j = nullptr);
 
 inline int tangential_force(const LawConstants &c, double r_eff_m, double overlap_m,
                             double fn_cap, const double vt[3], double dt_s, double zeta[3],
-                            double ft[3]) {
-  return tangential_force_sqrt(c, std::sqrt(r_eff_m * overlap_m), fn_cap, vt, dt_s, zeta, ft);
+                            double ft[3], double *slide_loss_j = nullptr) {
+  return tangential_force_sqrt(c, std::sqrt(r_eff_m * overlap_m), fn_cap, vt, dt_s, zeta, ft,
+                               slide_loss_j);
 }
 
 /* The same with sqrt(R_eff xi) given (the pair loop has sqrt(R_eff) and sqrt(xi) already). */
 inline int tangential_force_sqrt(const LawConstants &c, double sqrt_rxi, double fn_cap,
-                                 const double vt[3], double dt_s, double zeta[3], double ft[3]) {
+                                 const double vt[3], double dt_s, double zeta[3], double ft[3],
+                                 double *slide_loss_j) {
   zeta[0] += vt[0] * dt_s;
   zeta[1] += vt[1] * dt_s;
   zeta[2] += vt[2] * dt_s;
@@ -234,10 +239,31 @@ inline int tangential_force_sqrt(const LawConstants &c, double sqrt_rxi, double 
   ft[1] *= scale;
   ft[2] *= scale;
   const double inv_kt = (kt > 0.0) ? 1.0 / kt : 0.0;
+  const double trial2 = zeta[0] * zeta[0] + zeta[1] * zeta[1] + zeta[2] * zeta[2];
   zeta[0] = -ft[0] * inv_kt;
   zeta[1] = -ft[1] * inv_kt;
   zeta[2] = -ft[2] * inv_kt;
+  if (slide_loss_j)
+    *slide_loss_j += 0.5 * kt * (trial2 - (zeta[0] * zeta[0] + zeta[1] * zeta[1] + zeta[2] * zeta[2]));
   return 1;
+}
+
+/* Energy (J) the Mindlin spring of Eq. 5 gains in one step without any work being done
+ * on it: its stiffness k_t = 4G/(2-nu) sqrt(R_eff xi) changes with the overlap while the
+ * stored displacement zeta is held, so U = k_t |zeta|^2 / 2 changes by
+ * dU = |zeta|^2 dk_t / 2.  Positive while the contact loads, negative while it unloads;
+ * over a closed cycle in (xi, zeta) the sum need not vanish: the displacement form of
+ * Eq. 5 (the paper's) is not conservative.  The previous overlap is xi - xidot dt (the
+ * pair has moved by its overlap rate over the step), clamped at first touch.  A
+ * diagnostic only: it does not change any force.
+ *  sqrt_r_eff : sqrt(R_eff) (m^1/2); zeta2_m2 : |zeta|^2 before this step's increment. */
+inline double spring_stiffening_energy(const LawConstants &c, double sqrt_r_eff,
+                                       double overlap_m, double overlap_rate_m_s,
+                                       double dt_s, double zeta2_m2) {
+  if (zeta2_m2 == 0.0 || dt_s == 0.0 || overlap_m <= 0.0) return 0.0;
+  const double before = overlap_m - overlap_rate_m_s * dt_s;
+  const double dsqrt = std::sqrt(overlap_m) - (before > 0.0 ? std::sqrt(before) : 0.0);
+  return 0.5 * zeta2_m2 * c.tangential_prefactor * sqrt_r_eff * dsqrt;
 }
 
 /* Rotate a stored tangential displacement into the tangent plane of normal n

@@ -414,6 +414,25 @@ timestep {s.dt_s:.17g}
 """
 
 
+def _spring_energy_j(lmp) -> tuple[list[float], float]:
+    """The tangential springs' energy ledger (J) of this LAMMPS instance, pair and floor
+    contacts together: ([gained by pair contacts, gained by floor contacts, removed by
+    sliding], held now). "Gained" is the energy from stiffness changes at fixed zeta (the
+    displacement form of Eq. 5 is not conservative: laws/powder_law.h
+    spring_stiffening_energy); held is the sum of k_t |zeta|^2 / 2. The first three count
+    from this instance's start. A diagnostic; collective under MPI."""
+    pair = [float(lmp.extract_fix("POWDER_HISTORY", 0, 1, k)) for k in range(3)]
+    floor = [float(lmp.extract_fix("floor", 0, 1, k)) for k in range(3)]
+    return [pair[0], floor[0], pair[2] + floor[2]], pair[1] + floor[1]
+
+
+def spring_net_work_j(gained_pair_j, gained_floor_j, slide_loss_j, held_j):
+    """Net work (J) the tangential springs have done on the particles since t = 0:
+    gained - held - removed by sliding. A conservative spring that starts unloaded can
+    only take energy (<= 0); what is positive came from the stiffness changes."""
+    return gained_pair_j + gained_floor_j - held_j - slide_loss_j
+
+
 def _write_json_atomic(path: Path, data: dict):
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(data, indent=1))
@@ -524,6 +543,11 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
             "written": time.strftime("%Y-%m-%d %H:%M:%S"), "code_version": code_version()})
 
     wall_start, wall_base = time.time(), float(state["wall_before_s"])
+    # this process's LAMMPS counts the springs' energy from 0; earlier sessions' in state
+    spring_base = [float(v) for v in state.get("spring_energy_j", (0.0, 0.0, 0.0))]
+    spring_held = 0.0
+    if "spring_energy_j" not in state:    # a checkpoint older than the ledger counts from here
+        state["spring_ledger_from_s"] = state["steps"] * s.dt_s
     # every code version that advanced this run (a resume may use a newer plugin)
     state.setdefault("code_versions", [])
     if not state["code_versions"] or state["code_versions"][-1] != code_version():
@@ -565,6 +589,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
             ke = float(lmp.extract_variable("ekin"))
             _check_state(lmp, steps, n, ke, ke_runaway)
             ke_bulk, drift = _bulk_kinetic_energy(lmp, n_rattlers, masses, radii)
+            counted, spring_held = _spring_energy_j(lmp)
+            state["spring_energy_j"] = [b + e for b, e in zip(spring_base, counted)]
             state["max_drift_m_s"] = max(state.get("max_drift_m_s", 0.0), drift)
             if t > s.fall_time_s and ke_bulk < ke_target:
                 state["below"] += 1
@@ -586,6 +612,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
                            if "last_contacts" in state else -1)
                 state["last_contacts"] = _network_to_state(network)
                 state.setdefault("contact_history", []).append([t, len(network), changed])
+                gp, gf, loss = state["spring_energy_j"]
+                state.setdefault("spring_energy_history", []).append([t, gp, gf, spring_held, loss])
                 if t > 2.0 * s.fall_time_s and _packing_frozen(state["phi_history"], preset):
                     relaxed, relaxed_by = True, "frozen packing"
                     break
@@ -622,7 +650,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
                 print(f"{chr(13) if progress else ''}[{cfg.sample or 'file'} {cfg.model} {cfg.preset}] t = {t * 1e3:.3f} ms "
                       f"(fall {s.fall_time_s * 1e3:.2f} ms, limit {time_limit * 1e3:.0f} ms)  "
                       f"KE = {ke:.3e} J, w/o {n_rattlers} rattlers {ke_bulk:.3e} J (target {ke_target:.1e})  "
-                      f"drift {drift:.1e} m/s  "
+                      f"drift {drift:.1e} m/s  springs' net work {spring_net_work_j(*state['spring_energy_j'], spring_held):+.1e} J  "
                       f"wall {_fmt_time(wall)}  ETA ~{_fmt_time(eta)}   ",
                       end="" if progress else "\n", file=sys.stderr, flush=True)
     except Interrupted:
@@ -669,6 +697,15 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "n_contacts": bed["n_contacts"],
         "contact_history": json.dumps(state.get("contact_history", [])),
         "ke_final_j": ke, "ke_bulk_final_j": ke_bulk,
+        # the Mindlin springs' ledger (README "Tangential springs"); history rows [t, gained
+        # by pair contacts, gained by floor contacts, held now, removed by sliding] (J)
+        **dict(zip(("spring_stiffening_energy_j", "spring_stiffening_energy_floor_j",
+                    "spring_slide_loss_j"), state.get("spring_energy_j", [0.0] * 3))),
+        "spring_energy_held_j": spring_held,
+        "spring_net_work_j": spring_net_work_j(*state.get("spring_energy_j", [0.0] * 3),
+                                               spring_held),
+        "spring_energy_history": json.dumps(state.get("spring_energy_history", [])),
+        "spring_ledger_from_s": state.get("spring_ledger_from_s", 0.0),
         "max_drift_velocity_m_s": state.get("max_drift_m_s"),
         # explicit-damping margin of the smallest particle with 6 adhesive contacts (< 2)
         **{f"damping_step_ratio_{k}": v for k, v in collision.damping_step_ratio(

@@ -65,6 +65,17 @@ def test_small_deposition_relaxes(tmp_path):
         assert np.ptp([h[1] for h in hist[-3:]]) < 1e-3
     for f in ("result.json", "final.dump", "final.vtk", "log.lammps", "particles.data"):
         assert (tmp_path / "run" / f).exists()
+    # the Mindlin springs' ledger is recorded at every half fall time (rows t, gained by
+    # pair and floor contacts, held now, removed by sliding); the springs of a bed at rest
+    # hold k_t zeta^2/2 > 0, sliding only removes energy, and the net work is the balance
+    springs = np.array(json.loads(r["spring_energy_history"]))
+    assert springs.shape == (len(json.loads(r["phi_history"])), 5)
+    assert springs[-1, 3] > 0 and r["spring_slide_loss_j"] >= 0 and np.all(np.isfinite(springs))
+    assert r["spring_net_work_j"] == pytest.approx(
+        r["spring_stiffening_energy_j"] + r["spring_stiffening_energy_floor_j"]
+        - r["spring_energy_held_j"] - r["spring_slide_loss_j"], rel=1e-12)
+    if r["relaxed_by"] != "kinetic energy":    # it ended right after that row
+        assert r["spring_stiffening_energy_j"] == springs[-1, 1]
     # Eq. 11 re-measured from the dump (the bed: particles in flight left out) equals the
     # run's own number; an adhesive bed at rest has none in flight
     again = packing.phi_of_dump(tmp_path / "run" / "final.dump")

@@ -199,6 +199,22 @@ def test_capture_comes_to_rest_at_deposition_step(d1, d2):
     assert a.final_overlap_m == pytest.approx(eq, rel=1e-2)
 
 
+def _pressed_pair(d, overlap_m, law, dt):
+    """LAMMPS with two spheres of diameter d overlapping by overlap_m on the x axis, the
+    plugin's law, and group `mover` = atom 2 (nothing integrates yet)."""
+    lmp = new_lammps()
+    lmp.commands_string(_two_atoms(d, d, d - overlap_m, 4 * d, f"set type 1 diameter {d:.17g}") + f"""
+{pair_style_command(GLASS, law)}
+pair_coeff * *
+comm_modify vel yes
+neighbor {0.1 * d} bin
+neigh_modify every 1 delay 0 check yes
+group mover id 2
+timestep {dt:.17g}
+""")
+    return lmp
+
+
 def _stick_slip(ratio: float, chunks: int, chunk_steps: int):
     """Particle 2 pressed on a fixed particle 1 by F_N along -x and pulled along +y by
     F_T = ratio * mu * F_N (no rotation: nve, not nve/sphere).  Returns (y(t), v_y(t), t)."""
@@ -208,23 +224,16 @@ def _stick_slip(ratio: float, chunks: int, chunk_steps: int):
     r_eff = d / 4
     overlap0 = (fn_load / float(F.hertz_coefficient(r_eff, GLASS))) ** (2 / 3)
     ft_load = ratio * GLASS.friction * fn_load
-    lmp = new_lammps()
-    half = 4 * d
-    lmp.commands_string(_two_atoms(d, d, d - overlap0, half, f"set type 1 diameter {d:.17g}") + f"""
-{pair_style_command(GLASS, law)}
-pair_coeff * *
-comm_modify vel yes
-neighbor {0.1 * d} bin
-neigh_modify every 1 delay 0 check yes
-group mover id 2
+    lmp = _pressed_pair(d, overlap0, law, dt)
+    lmp.commands_string(f"""
 fix integrate mover nve
 fix load mover addforce {-fn_load:.17g} {ft_load:.17g} 0.0
-timestep {dt:.17g}
 """)
-    ys, vs, ts, zs = [], [], [], []
+    ys, vs, ts, zs, losses = [], [], [], [], []
     for k in range(chunks):
         lmp.command(f"run {chunk_steps} pre no post no" if k else f"run {chunk_steps}")
         zs.append(float(lmp.extract_fix("POWDER_HISTORY", 0, 0)) / 2)    # both atoms hold it
+        losses.append(float(lmp.extract_fix("POWDER_HISTORY", 0, 1, 2)))
         ids = list(lmp.numpy.extract_atom("id"))
         i2 = ids.index(2)
         ys.append(float(lmp.numpy.extract_atom("x")[i2, 1]))
@@ -232,6 +241,7 @@ timestep {dt:.17g}
         ts.append((k + 1) * chunk_steps * dt)
     mass = float(F.sphere_mass(d / 2, GLASS))
     lmp.close()
+    _stick_slip.slide_loss = np.array(losses)    # fix POWDER_HISTORY [3], J
     return np.array(ys), np.array(vs), np.array(ts), np.array(zs), mass, ft_load, fn_load, overlap0
 
 
@@ -257,6 +267,10 @@ def test_contact_slides_at_coulomb_limit():
     kt = float(F.tangential_stiffness(ov, 10 * UM / 4, GLASS))
     assert z[-1] == pytest.approx(GLASS.friction * fn / kt, rel=2e-2)
     assert y[-1] > 10 * ft / kt
+    # each truncation removes k_t zeta . v_t dt = mu F_N v_t dt from the spring: the
+    # plugin's sliding loss is the Coulomb work mu F_N times the distance slid (2 %)
+    loss = _stick_slip.slide_loss
+    assert loss[-1] - loss[10] == pytest.approx(GLASS.friction * fn * (y[-1] - y[10]), rel=2e-2)
 
 
 # ------------------------------------------- history: neighbours, MPI, restart ----
@@ -377,3 +391,69 @@ def test_cli_forces_numpy_and_lammps_tables_agree(tmp_path):
     res = subprocess.run([sys.executable, "-m", "powderpack.cli", "forces", "--d1", "2", "--d2", "10",
                           "--csv", str(tmp_path / "numpy.csv")], capture_output=True, text=True)
     assert res.returncode == 2 and "exists" in res.stderr
+
+
+# ------------------------------- the Mindlin spring's energy from nowhere ----
+
+def test_header_spring_stiffening_energy_equals_numpy():
+    """One step, header (C ABI) against NumPy: |zeta|^2 (k_t(xi) - k_t(xi - xidot dt)) / 2
+    to 1e-12, loading and unloading; zero at first touch with zeta = 0 and for dt = 0."""
+    lib = _capi()
+    lib.pp_spring_stiffening_energy.argtypes = [np.ctypeslib.ndpointer(np.float64)] + \
+        [ctypes.c_double] * 5
+    lib.pp_spring_stiffening_energy.restype = ctypes.c_double
+    r_eff, zeta, dt = 2.5 * UM, 3e-10, 1e-9
+    for xi, rate in ((1e-8, 0.02), (1e-8, -0.02), (5e-12, 0.01)):
+        got = lib.pp_spring_stiffening_energy(_params(), r_eff, xi, rate, dt, zeta**2)
+        want = F.spring_stiffening_energy(xi, xi - rate * dt, zeta, r_eff, GLASS)
+        assert got == pytest.approx(float(want), rel=1e-12) and np.sign(got) == np.sign(rate)
+    assert lib.pp_spring_stiffening_energy(_params(), r_eff, 1e-8, 0.02, 0.0, zeta**2) == 0.0
+
+
+def test_mindlin_displacement_form_gains_energy_over_a_closed_cycle():
+    """Eq. 5 with k_t ~ sqrt(xi) and a stored displacement zeta is not conservative. Two
+    10 um spheres (model none, no damping), one held, the other driven round a closed
+    cycle with fix move: shear to zeta at xi0, load to xi1, shear back to 0, unload to
+    xi0. The springs gain |zeta|^2 K sqrt(R_eff) (sqrt(xi1) - sqrt(xi0)) / 2 on loading
+    (K = 4G/(2-nu)) and lose nothing on unloading (zeta = 0 then): the plugin's
+    accumulator (fix POWDER_HISTORY vector) gives that closed form to 1e-3 (the tilt of
+    the contact normal while shearing, zeta/d ~ 1e-5, changes xi to second order), and
+    the NumPy twin on the recorded (xi, zeta) gives the same. No sliding: k_t zeta stays
+    below 0.3 mu F_n, and the springs hold ~0 at the end."""
+    d = 10 * UM
+    r_eff = d / 4
+    law = LawSettings(model="none", damping_time_s=0.0)
+    xi0, xi1 = 10e-9, 30e-9
+    k_coef = 4 * GLASS.shear_modulus_pa / (2 - GLASS.poisson)
+    fn0 = float(F.hertz_coefficient(r_eff, GLASS)) * xi0**1.5
+    zeta = 0.3 * GLASS.friction * fn0 / float(F.tangential_stiffness(xi0, r_eff, GLASS))
+    dt, steps = 1e-10, 2000
+    v_shear, v_load = zeta / (steps * dt), (xi1 - xi0) / (steps * dt)
+    lmp = _pressed_pair(d, xi0, law, dt)
+
+    def leg(vx, vy):
+        lmp.command(f"fix drive mover move linear {vx:.17g} {vy:.17g} 0.0")
+        lmp.command(f"run {steps}")
+        lmp.command("unfix drive")
+        x = lmp.numpy.extract_atom("x")
+        overlap = d - float(np.linalg.norm(x[1] - x[0]))
+        held = float(lmp.extract_fix("POWDER_HISTORY", 0, 0)) / 2    # both atoms hold it
+        return overlap, held, float(lmp.extract_fix("POWDER_HISTORY", 0, 1, 0))
+
+    xi_a, zeta_a, e_shear = leg(0.0, v_shear)
+    xi_b, zeta_b, e_load = leg(-v_load, 0.0)
+    xi_c, zeta_c, e_unshear = leg(0.0, -v_shear)
+    xi_d, zeta_d, e_cycle = leg(v_load, 0.0)
+    held, slid = (float(lmp.extract_fix("POWDER_HISTORY", 0, 1, k)) for k in (1, 2))
+    lmp.close()
+    assert zeta_a == pytest.approx(zeta, rel=1e-6) and zeta_c < 1e-2 * zeta
+    assert xi_b == pytest.approx(xi1, rel=1e-3) and xi_d == pytest.approx(xi0, rel=1e-3)
+    closed_form = 0.5 * zeta**2 * k_coef * math.sqrt(r_eff) * (math.sqrt(xi1) - math.sqrt(xi0))
+    twin = float(F.spring_stiffening_energy(xi_b, xi_a, zeta_a, r_eff, GLASS))
+    assert abs(e_shear) < 1e-3 * closed_form
+    assert e_load - e_shear == pytest.approx(closed_form, rel=1e-3)
+    assert e_load - e_shear == pytest.approx(twin, rel=1e-3)
+    assert e_cycle == pytest.approx(closed_form, rel=1e-3)
+    # nothing slid, so the springs' net work on the particles (gained - held - slid) is
+    # the gain itself: a conservative spring, starting and ending unloaded, would give 0
+    assert slid == 0.0 and held < 1e-3 * closed_form

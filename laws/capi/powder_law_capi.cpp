@@ -59,6 +59,14 @@ int pp_tangential_step(const double *params, double r_eff, double overlap, doubl
   return tangential_force(c, r_eff, overlap, fn_cap, vt, dt, zeta, ft);
 }
 
+/* the spring stiffening energy of one step (J), see powder_law.h */
+double pp_spring_stiffening_energy(const double *params, double r_eff, double overlap,
+                                   double overlap_rate, double dt, double zeta2)
+{
+  return spring_stiffening_energy(constants_from(params), std::sqrt(r_eff), overlap,
+                                  overlap_rate, dt, zeta2);
+}
+
 double pp_collision_time(const double *params, double m_eff, double r_eff, double v)
 {
   return collision_time(constants_from(params), m_eff, r_eff, v);

@@ -33,6 +33,9 @@ FixPowderFloor::FixPowderFloor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, nar
   create_attribute = 1;
   scalar_flag = 1;
   extscalar = 0;
+  vector_flag = 1;    // the floor contacts' tangential springs, as fix powder/history's
+  size_vector = 3;    // vector for the pair: gained from stiffness changes, held now,
+  extvector = 0;      // removed by sliding (J, all ranks; a diagnostic)
   maxexchange = 3;
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
@@ -71,6 +74,7 @@ void FixPowderFloor::post_force(int)
   const double dt_history = update->setupflag ? 0.0 : update->dt;
   const powderpack::LawConstants &c = pair_->constants();
   ncontact_ = 0;
+  spring_energy_j_ = 0.0;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -95,8 +99,14 @@ void FixPowderFloor::post_force(int)
     // contact point at -R e_z: v_c = v + w x (-R e_z) = (vx - R wy, vy + R wx, vz)
     double vt[3] = {v[i][0] - rad * omega[i][1], v[i][1] + rad * omega[i][0], 0.0};
     zeta[2] = 0.0;    // the floor's tangent plane never turns
+    stiffening_energy_j_ += powderpack::spring_stiffening_energy(
+        c, std::sqrt(rad), overlap, -v[i][2], dt_history, zeta[0] * zeta[0] + zeta[1] * zeta[1]);
     double ft[3];
-    powderpack::tangential_force(c, rad, overlap, fn, vt, dt_history, zeta, ft);
+    double slide_loss = 0.0;
+    powderpack::tangential_force(c, rad, overlap, fn, vt, dt_history, zeta, ft, &slide_loss);
+    if (dt_history > 0.0) slide_loss_j_ += slide_loss;
+    spring_energy_j_ += 0.5 * c.tangential_prefactor * std::sqrt(rad * overlap) *
+                        (zeta[0] * zeta[0] + zeta[1] * zeta[1]);
     f[i][0] += ft[0];
     f[i][1] += ft[1];
     f[i][2] += fn;
@@ -109,6 +119,14 @@ void FixPowderFloor::post_force(int)
 double FixPowderFloor::compute_scalar()
 {
   double local = ncontact_, all = 0.0;
+  MPI_Allreduce(&local, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+  return all;
+}
+
+double FixPowderFloor::compute_vector(int k)
+{
+  double local = (k == 0) ? stiffening_energy_j_ : (k == 1) ? spring_energy_j_ : slide_loss_j_;
+  double all = 0.0;
   MPI_Allreduce(&local, &all, 1, MPI_DOUBLE, MPI_SUM, world);
   return all;
 }

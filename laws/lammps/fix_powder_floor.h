@@ -37,11 +37,15 @@ class FixPowderFloor : public Fix {
   int maxsize_restart() override;
   double memory_usage() override;
   double compute_scalar() override;    // number of atoms touching the floor
+  double compute_vector(int) override;    // spring energies (J), see the constructor
 
  private:
   double zplane_ = 0.0;
   double **zeta_ = nullptr;    // tangential displacement per atom (m)
   int ncontact_ = 0;
+  double stiffening_energy_j_ = 0.0;    // this rank's floor contacts, since creation
+  double spring_energy_j_ = 0.0;        // held by them at the last force computation
+  double slide_loss_j_ = 0.0;           // removed by sliding, since creation
   int nmax_ = 0;
   class PairPowder *pair_ = nullptr;
 };

@@ -34,6 +34,13 @@ FixPowderHistory::FixPowderHistory(LAMMPS *lmp, int narg, char **arg) : Fix(lmp,
   create_attribute = 1;
   scalar_flag = 1;    // sum of |zeta| over the per-atom records (m), for checks
   extscalar = 0;
+  // the pair's tangential springs, all ranks (J; a diagnostic): [1] energy gained from
+  // stiffness changes at fixed zeta, [2] elastic energy held now (sum of k_t |zeta|^2 / 2),
+  // [3] energy removed by truncation when sliding; [1] - [2] - [3] is the net work the
+  // springs have done on the particles, which cannot be positive for a conservative spring
+  vector_flag = 1;
+  size_vector = 3;
+  extvector = 0;
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
@@ -139,6 +146,16 @@ double FixPowderHistory::compute_scalar()
       sum += std::sqrt(r.zeta[0] * r.zeta[0] + r.zeta[1] * r.zeta[1] + r.zeta[2] * r.zeta[2]);
   double all = 0.0;
   MPI_Allreduce(&sum, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+  return all;
+}
+
+double FixPowderHistory::compute_vector(int k)
+{
+  double local = 0.0, all = 0.0;
+  if (pair_)
+    local = (k == 0) ? pair_->stiffening_energy_local()
+          : (k == 1) ? pair_->spring_energy_local() : pair_->slide_loss_local();
+  MPI_Allreduce(&local, &all, 1, MPI_DOUBLE, MPI_SUM, world);
   return all;
 }
 

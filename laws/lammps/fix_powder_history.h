@@ -51,6 +51,7 @@ class FixPowderHistory : public Fix {
   int maxsize_restart() override;
   double memory_usage() override;
   double compute_scalar() override;
+  double compute_vector(int) override;
 
   void set_pair(PairPowder *p) { pair_ = p; }
   // zeta storage of the neighbour entries of local atom i (3 doubles per entry)

@@ -199,6 +199,7 @@ void PairPowder::compute(int eflag, int vflag)
   const bool with_vdw = (c.model == Model::JkrVdw);
 
   if (!update->setupflag) history_->mark_dirty();
+  spring_energy_j_ = 0.0;
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
@@ -284,11 +285,20 @@ void PairPowder::compute(int eflag, int vflag)
         zeta = zeta_setup;
       }
       powderpack::project_to_tangent_plane(n, zeta);
+      // a pair computed from both sides (a ghost owned elsewhere) counts half each time
+      const double share = (j < nlocal || owner != j) ? 1.0 : 0.5;
+      stiffening_energy_j_ += share * powderpack::spring_stiffening_energy(
+          c, sqrt_r_eff, overlap, -vnn, dt_history,
+          zeta[0] * zeta[0] + zeta[1] * zeta[1] + zeta[2] * zeta[2]);
       const double cap =
           (c.friction_normal == FrictionNormal::Viscoelastic) ? fn.viscoelastic : fn.total;
       double ft[3];
+      double slide_loss = 0.0;
       powderpack::tangential_force_sqrt(c, sqrt_r_eff * fn.sqrt_overlap, cap, vt, dt_history,
-                                        zeta, ft);
+                                        zeta, ft, &slide_loss);
+      if (dt_history > 0.0) slide_loss_j_ += share * slide_loss;
+      spring_energy_j_ += share * 0.5 * c.tangential_prefactor * sqrt_r_eff * fn.sqrt_overlap *
+                          (zeta[0] * zeta[0] + zeta[1] * zeta[1] + zeta[2] * zeta[2]);
 
       fx = fn.total * n[0] + ft[0];
       fy = fn.total * n[1] + ft[1];

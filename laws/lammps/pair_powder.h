@@ -56,6 +56,14 @@ class PairPowder : public Pair {
     return (k >= 0 && k < atom->nlocal && k != i) ? k : j;
   }
   NeighList *neighbor_list() const { return list; }
+  // energy the tangential springs of this rank's contacts gained from stiffness changes
+  // at fixed zeta since the pair style was created (J; powder_law.h
+  // spring_stiffening_energy); FixPowderHistory sums it over ranks
+  double stiffening_energy_local() const { return stiffening_energy_j_; }
+  // elastic energy now held by those springs, sum of k_t |zeta|^2 / 2 (J)
+  double spring_energy_local() const { return spring_energy_j_; }
+  // and the spring energy removed by truncation when contacts slide, since creation (J)
+  double slide_loss_local() const { return slide_loss_j_; }
 
  protected:
   powderpack::Material material_;
@@ -63,6 +71,9 @@ class PairPowder : public Pair {
   FixPowderHistory *history_ = nullptr;
   double max_radius_ = 0.0;
   bool ghost_pairs_once_ = true;
+  double stiffening_energy_j_ = 0.0;
+  double spring_energy_j_ = 0.0;    // of the last force computation
+  double slide_loss_j_ = 0.0;
   void allocate();
 };
 
