@@ -17,7 +17,7 @@ OUT ?= results/quick
 RESULTS ?= $(OUT)/results.csv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost quick-cost psd-shape yade
+.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost quick-cost psd-shape tangential-form yade
 
 all: test
 
@@ -87,6 +87,11 @@ quick-cost: $(PLUGIN)
 psd-shape: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/psd_shape.csv $(BATCH_OPTS) --out results/psd_shape
 	$(VENV)/bin/powderpack table results/psd_shape/results.csv
+
+# does the displacement form of Eq. 5 (energy from stiffness changes) change Phi? (resumable)
+tangential-form: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/tangential_form.csv $(BATCH_OPTS) --out results/tangential_form
+	$(VENV)/bin/powderpack table results/tangential_form/results.csv
 
 # stiffness/box convergence of the quick preset (long: hours; resumable)
 convergence: $(PLUGIN)

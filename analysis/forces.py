@@ -62,6 +62,8 @@ __all__ = [
     "tangential_damping_coefficient",
     "tangential_damping",
     "spring_stiffening_energy",
+    "tangential_step",
+    "TANGENTIAL_FORMS",
     "collision_time",
     "COLLISION_TIME_PREFACTOR",
 ]
@@ -70,6 +72,8 @@ __all__ = [
 MODELS = ("none", "jkr", "jkr+vdw")
 #: Treatment of the damping term of Eq. 2 in tension (see module docstring).
 TENSION_DAMPING_MODES = ("allow", "clip")
+#: What the tangential history of Eq. 5 holds (see :func:`tangential_step`).
+TANGENTIAL_FORMS = ("displacement", "incremental")
 
 #: Prefactor of Eq. 13 (collision time); the exact Hertz integral gives 3.218.
 COLLISION_TIME_PREFACTOR = 3.21
@@ -598,6 +602,86 @@ def tangential_damping(overlap_m, r_eff_m, mat: Material, damping_time_s):
     xi = np.asarray(overlap_m, dtype=float)
     a_t = np.asarray(tangential_damping_coefficient(damping_time_s, mat))
     return _out(a_t * np.sqrt(r * np.maximum(xi, 0.0)))
+
+
+def tangential_step(form, overlap_m, overlap_rate_m_s, r_eff_m, fn_cap_n, vt_m_s, dt_s,
+                    history, mat: Material, damping_time_s=0.0):
+    """One time step of the tangential law (Eq. 5) for n touching contacts, with the
+    springs' energy ledger.  The NumPy twin of ``powder_law.h`` ``tangential_step``.
+
+    Parameters
+    ----------
+    form : {'displacement', 'incremental'}
+        What the history holds. ``displacement`` (Eq. 5 as the paper writes it): the
+        tangential displacement zeta (m), force ``-k_t zeta``. ``incremental``: the elastic
+        force F_s (N) itself, ``F_s += -k_t v_t dt``, scaled by ``k_t(xi)/k_t(xi_before)``
+        while the contact unloads (Thornton et al. 2013; LAMMPS ``mindlin_rescale/force``),
+        so that no stiffness change adds energy.
+    overlap_m, overlap_rate_m_s, r_eff_m, fn_cap_n : array_like, shape (n,)
+        Overlap xi > 0 (m), its rate (m/s; the overlap one step earlier is
+        ``xi - rate dt``), effective radius (m) and the |F_n| of the Coulomb cap (N).
+    vt_m_s : array_like, shape (n, 3)
+        Relative tangential velocity at the contact point (m/s).
+    dt_s : float
+        Time step (s); 0 leaves the history unchanged (setup).
+    history : array_like, shape (n, 3)
+        Previous history, already rotated into the tangent plane.
+    damping_time_s : float
+        A_n (s), for the damping term ``-A_t sqrt(R_eff xi) v_t``.
+
+    Returns
+    -------
+    history, ft : ndarray, shape (n, 3)
+        New history and the tangential force on particle 1 (N), capped at
+        ``mu |F_n|``; a sliding contact's spring carries the capped force.
+    ledger : dict of ndarray, shape (n,)
+        ``gained`` (J, from stiffness changes at fixed history), ``slide_loss`` (J,
+        removed by the truncation), ``held`` (J, held after the step), and ``sliding``
+        (bool).
+    """
+    if form not in TANGENTIAL_FORMS:
+        raise ParameterError(f"tangential form {form!r} is not one of {', '.join(TANGENTIAL_FORMS)}")
+    xi = np.atleast_1d(np.asarray(overlap_m, dtype=float))
+    rate = np.broadcast_to(np.asarray(overlap_rate_m_s, dtype=float), xi.shape)
+    r = np.broadcast_to(np.asarray(r_eff_m, dtype=float), xi.shape)
+    vt = np.asarray(vt_m_s, dtype=float).reshape(-1, 3)
+    h = np.array(history, dtype=float).reshape(-1, 3)
+    kt = np.asarray(tangential_stiffness(xi, r, mat)).reshape(xi.shape)
+    ct = np.asarray(tangential_damping(xi, r, mat, damping_time_s)).reshape(xi.shape)
+    before = xi - rate * dt_s
+    kb = np.asarray(tangential_stiffness(before, r, mat)).reshape(xi.shape)
+    h2 = np.sum(h * h, axis=1)
+    gained = np.zeros_like(xi)
+    if form == "displacement":
+        if dt_s > 0:
+            gained = np.asarray(spring_stiffening_energy(xi, before, h, r, mat)).reshape(xi.shape)
+        h = h + vt * dt_s
+        ft = -(kt[:, None] * h + ct[:, None] * vt)
+    else:
+        if dt_s > 0:
+            act = (h2 > 0) & (kt > 0) & (kb > 0)
+            unload = act & (kt < kb)
+            ratio = np.where(unload, kt / np.where(kb > 0, kb, 1.0), 1.0)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                gained = np.where(unload, 0.5 * h2 / kb * (ratio - 1.0),
+                                  np.where(act, 0.5 * h2 * (1.0 / kt - 1.0 / kb), 0.0))
+            h = h * ratio[:, None]
+        h = h - kt[:, None] * vt * dt_s
+        ft = h - ct[:, None] * vt
+    limit = mat.friction * np.abs(np.broadcast_to(np.asarray(fn_cap_n, dtype=float), xi.shape))
+    fmag = np.sqrt(np.sum(ft * ft, axis=1))
+    sliding = fmag > limit
+    scale = np.where(sliding, limit / np.where(fmag > 0, fmag, 1.0), 1.0)
+    ft = ft * scale[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv_kt = np.where(kt > 0, 1.0 / kt, 0.0)
+    spring_before = (0.5 * kt * np.sum(h * h, axis=1) if form == "displacement"
+                     else 0.5 * inv_kt * np.sum(h * h, axis=1))
+    h = np.where(sliding[:, None], -ft * inv_kt[:, None] if form == "displacement" else ft, h)
+    held = (0.5 * kt * np.sum(h * h, axis=1) if form == "displacement"
+            else 0.5 * inv_kt * np.sum(h * h, axis=1))
+    slide_loss = np.where(sliding, spring_before - held, 0.0)
+    return h, ft, {"gained": gained, "slide_loss": slide_loss, "held": held, "sliding": sliding}
 
 
 def spring_stiffening_energy(overlap_m, overlap_before_m, zeta_m, r_eff_m, mat: Material):

@@ -23,6 +23,9 @@ constexpr double kPi = 3.14159265358979323846;
 enum class Model : int { None = 0, Jkr = 1, JkrVdw = 2 };          // sets I, II, III
 enum class TensionDamping : int { Allow = 0, Clip = 1 };            // Eq. 2 as written / F_ve >= 0
 enum class FrictionNormal : int { Viscoelastic = 0, Total = 1 };    // which F_n caps Eq. 5
+// what the tangential history holds: zeta, F = -k_t zeta (Eq. 5, the paper's), or the
+// elastic force itself, built up by -k_t v_t dt and scaled with k_t on unloading
+enum class TangentialForm : int { Displacement = 0, Incremental = 1 };
 
 /* Material and interaction constants plus the choices STUDY.md leaves open. */
 struct Material {
@@ -37,6 +40,7 @@ struct Material {
   Model model = Model::JkrVdw;
   TensionDamping tension_damping = TensionDamping::Allow;
   FrictionNormal friction_normal = FrictionNormal::Viscoelastic;
+  TangentialForm tangential_form = TangentialForm::Displacement;
 };
 
 /* Constants derived once from a Material, so the pair loop does no divisions by
@@ -55,6 +59,7 @@ struct LawConstants {
   Model model;
   TensionDamping tension_damping;
   FrictionNormal friction_normal;
+  TangentialForm tangential_form;
 };
 
 inline LawConstants make_constants(const Material &m) {
@@ -76,6 +81,7 @@ inline LawConstants make_constants(const Material &m) {
   c.model = m.model;
   c.tension_damping = m.tension_damping;
   c.friction_normal = m.friction_normal;
+  c.tangential_form = m.tangential_form;
   return c;
 }
 
@@ -264,6 +270,86 @@ inline double spring_stiffening_energy(const LawConstants &c, double sqrt_r_eff,
   const double before = overlap_m - overlap_rate_m_s * dt_s;
   const double dsqrt = std::sqrt(overlap_m) - (before > 0.0 ? std::sqrt(before) : 0.0);
   return 0.5 * zeta2_m2 * c.tangential_prefactor * sqrt_r_eff * dsqrt;
+}
+
+/* Energy bookkeeping of tangential springs (J; diagnostics, no force depends on it). */
+struct SpringLedger {
+  double gained = 0.0;        // from stiffness changes at a fixed history
+  double slide_loss = 0.0;    // removed by the truncation when the contact slides
+  double held = 0.0;          // held by the spring after the step
+};
+
+/* One step of Eq. 5 in the chosen form, for a touching pair, with its energy ledger.
+ *  hist[3] : Displacement: zeta (m); Incremental: the elastic tangential force F_s on
+ *            particle 1 (N); in: previous value rotated into the tangent plane, out: new;
+ *  sqrt_r_eff, sqrt_rxi, overlap_m, overlap_rate_m_s: sqrt(R_eff), sqrt(R_eff xi) and the
+ *            contact now (the overlap one step earlier is xi - xidot dt);
+ *  fn_cap, vt, dt_s, ft : as for tangential_force_sqrt; ledger may be nullptr.
+ * Incremental (Thornton et al. 2013; LAMMPS "mindlin_rescale/force"): F_s += -k_t v_t dt,
+ * and F_s is scaled by k_t(xi)/k_t(xi_before) while the contact unloads, so that no
+ * stiffness change adds energy (at fixed F_s the energy |F_s|^2/(2 k_t) falls as k_t
+ * rises).  Sliding: the spring carries the capped force in both forms.
+ * Returns 1 if the contact slides, 0 if it sticks. */
+inline int tangential_step(const LawConstants &c, double sqrt_r_eff, double sqrt_rxi,
+                           double overlap_m, double overlap_rate_m_s, double fn_cap,
+                           const double vt[3], double dt_s, double hist[3], double ft[3],
+                           SpringLedger *ledger) {
+  const double kt = c.tangential_prefactor * sqrt_rxi;
+  if (c.tangential_form == TangentialForm::Displacement) {
+    double gained = spring_stiffening_energy(c, sqrt_r_eff, overlap_m, overlap_rate_m_s, dt_s,
+                                             hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2]);
+    double loss = 0.0;
+    const int slid = tangential_force_sqrt(c, sqrt_rxi, fn_cap, vt, dt_s, hist, ft, &loss);
+    if (ledger) {
+      ledger->gained += gained;
+      ledger->slide_loss += loss;
+      ledger->held += 0.5 * kt * (hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2]);
+    }
+    return slid;
+  }
+  double f2 = hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2];
+  if (dt_s > 0.0 && f2 > 0.0 && kt > 0.0) {
+    const double before = overlap_m - overlap_rate_m_s * dt_s;
+    const double kb = (before > 0.0) ? c.tangential_prefactor * sqrt_r_eff * std::sqrt(before) : 0.0;
+    if (kb > 0.0) {
+      if (kt < kb) {    // unloading: F_s -> F_s k_t/k_before, energy falls by the same ratio
+        const double ratio = kt / kb;
+        if (ledger) ledger->gained += 0.5 * f2 / kb * (ratio - 1.0);
+        hist[0] *= ratio;
+        hist[1] *= ratio;
+        hist[2] *= ratio;
+        f2 *= ratio * ratio;
+      } else if (ledger) {    // loading at fixed F_s: |F_s|^2/(2k) falls as k rises
+        ledger->gained += 0.5 * f2 * (1.0 / kt - 1.0 / kb);
+      }
+    }
+  }
+  hist[0] -= kt * vt[0] * dt_s;
+  hist[1] -= kt * vt[1] * dt_s;
+  hist[2] -= kt * vt[2] * dt_s;
+  const double ct = c.tangential_damping * sqrt_rxi;
+  ft[0] = hist[0] - ct * vt[0];
+  ft[1] = hist[1] - ct * vt[1];
+  ft[2] = hist[2] - ct * vt[2];
+  const double ft2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
+  const double limit = c.friction * std::fabs(fn_cap);
+  const double inv_2kt = (kt > 0.0) ? 0.5 / kt : 0.0;
+  int slid = 0;
+  if (ft2 > limit * limit) {
+    const double scale = limit / std::sqrt(ft2);
+    ft[0] *= scale;
+    ft[1] *= scale;
+    ft[2] *= scale;
+    if (ledger)
+      ledger->slide_loss += inv_2kt * (hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2]
+                                       - limit * limit);
+    hist[0] = ft[0];
+    hist[1] = ft[1];
+    hist[2] = ft[2];
+    slid = 1;
+  }
+  if (ledger) ledger->held += inv_2kt * (hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2]);
+  return slid;
 }
 
 /* Rotate a stored tangential displacement into the tangent plane of normal n

@@ -34,7 +34,7 @@ def positive_float(name):
 
 def add_law_options(p: argparse.ArgumentParser, default_model: str | None = "jkr+vdw"):
     """Options shared by every command that runs the force law."""
-    from powderpack.lammps_input import FRICTION_NORMAL, MODELS, TENSION_DAMPING
+    from powderpack.lammps_input import FRICTION_NORMAL, MODELS, TANGENTIAL_FORM, TENSION_DAMPING
 
     if default_model is not None:
         p.add_argument("--model", default=default_model, choices=MODELS,
@@ -48,6 +48,9 @@ def add_law_options(p: argparse.ArgumentParser, default_model: str | None = "jkr
                    help="allow: Eq. 2 as written; clip: viscoelastic force never attractive")
     p.add_argument("--friction-normal", default="ve", choices=FRICTION_NORMAL,
                    help="F_n capping friction (Eq. 5): ve = Eq. 2 force, total = with adhesion")
+    p.add_argument("--tangential-form", default="displacement", choices=TANGENTIAL_FORM,
+                   help="history of Eq. 5: displacement (zeta, as written) or incremental "
+                        "(the elastic force, scaled with k_t on unloading)")
 
 
 def law_from_args(args, mat: Material):
@@ -62,7 +65,8 @@ def law_from_args(args, mat: Material):
         e, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S, mat,
         args.tension_damping)
     law = LawSettings(model=getattr(args, "model", "none"), damping_time_s=float(damping),
-                      tension_damping=args.tension_damping, friction_normal=args.friction_normal)
+                      tension_damping=args.tension_damping, friction_normal=args.friction_normal,
+                      tangential_form=args.tangential_form)
     return law, e
 
 

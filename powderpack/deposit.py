@@ -101,6 +101,7 @@ class RunConfig:
     restitution: float = collision.DEFAULT_RESTITUTION
     tension_damping: str = "allow"
     friction_normal: str = "ve"
+    tangential_form: str = "displacement"    # Eq. 5 as the paper writes it; or incremental
     d_cut_um: float | None = None
     psd_shape: str = "exact"    # analysis.psd.PSD_SHAPES: exact | unimodal (samples only)
     time_limit_s: float | None = None
@@ -130,7 +131,7 @@ class RunConfig:
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
             raise ParameterError(f"seed={self.seed!r} must be a non-negative integer")
         LawSettings(model=self.model, tension_damping=self.tension_damping,
-                    friction_normal=self.friction_normal)
+                    friction_normal=self.friction_normal, tangential_form=self.tangential_form)
 
     def resolved_preset(self) -> Preset:
         p = PRESETS[self.preset]
@@ -233,7 +234,7 @@ def prepare(cfg: RunConfig, log=print) -> Setup:
         cfg.restitution, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S,
         mat, cfg.tension_damping))
     law = LawSettings(model=cfg.model, damping_time_s=damping, tension_damping=cfg.tension_damping,
-                      friction_normal=cfg.friction_normal)
+                      friction_normal=cfg.friction_normal, tangential_form=cfg.tangential_form)
 
     from powderpack.two_body import REFERENCE_IMPACT_M_S, pair_collision_time
 
@@ -722,7 +723,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "d_min_m": mat.d_min_m, "d_max_m": mat.d_max_m, "density_kg_m3": mat.density_kg_m3,
         "gravity_m_s2": mat.gravity_m_s2, "damping_time_s": law.damping_time_s,
         "restitution": cfg.restitution, "tension_damping": law.tension_damping,
-        "friction_normal": law.friction_normal, "d_small_um": float(s.diameters_m.min() / UM),
+        "friction_normal": law.friction_normal, "tangential_form": law.tangential_form,
+        "d_small_um": float(s.diameters_m.min() / UM),
         "d_large_um": float(s.diameters_m.max() / UM), "d_cut_um": summary.get("d_cut_um"),
         "lost_mass_fraction": summary.get("lost_mass_fraction"),
         "code_version": code_version(), "code_versions": "+".join(state["code_versions"]),

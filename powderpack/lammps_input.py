@@ -9,17 +9,19 @@ from analysis.material import Material, ParameterError
 MODELS = ("none", "jkr", "jkr+vdw")
 TENSION_DAMPING = ("allow", "clip")
 FRICTION_NORMAL = ("ve", "total")
+TANGENTIAL_FORM = ("displacement", "incremental")
 
 
 @dataclasses.dataclass(frozen=True)
 class LawSettings:
     """Everything the pair style needs besides the material: the model set (I, II, III
-    of STUDY.md), the damping time A_n (s) and the two open modelling choices."""
+    of STUDY.md), the damping time A_n (s) and the open modelling choices."""
 
     model: str = "jkr+vdw"
     damping_time_s: float = 0.0
     tension_damping: str = "allow"
     friction_normal: str = "ve"
+    tangential_form: str = "displacement"
 
     def __post_init__(self):
         if self.model not in MODELS:
@@ -28,6 +30,9 @@ class LawSettings:
             raise ParameterError(f"tension_damping={self.tension_damping!r} is not allow or clip")
         if self.friction_normal not in FRICTION_NORMAL:
             raise ParameterError(f"friction_normal={self.friction_normal!r} is not ve or total")
+        if self.tangential_form not in TANGENTIAL_FORM:
+            raise ParameterError(f"tangential_form={self.tangential_form!r} is not displacement "
+                                 "or incremental")
         if not self.damping_time_s >= 0:
             raise ParameterError(f"damping_time_s={self.damping_time_s!r} must be >= 0")
 
@@ -37,11 +42,12 @@ def pair_style_command(mat: Material, law: LawSettings) -> str:
     return (
         "pair_style powder model {model} youngs {Y:.17g} poisson {nu:.17g} friction {mu:.17g} "
         "surface_energy {g:.17g} hamaker {A:.17g} dmin {dmin:.17g} dmax {dmax:.17g} "
-        "damping_time {An:.17g} tension_damping {td} friction_normal {fnc}"
+        "damping_time {An:.17g} tension_damping {td} friction_normal {fnc} tangential_form {tf}"
     ).format(
         model=law.model, Y=mat.youngs_pa, nu=mat.poisson, mu=mat.friction,
         g=mat.surface_energy_j_m2, A=mat.hamaker_j, dmin=mat.d_min_m, dmax=mat.d_max_m,
         An=law.damping_time_s, td=law.tension_damping, fnc=law.friction_normal,
+        tf=law.tangential_form,
     )
 
 

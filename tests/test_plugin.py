@@ -60,7 +60,7 @@ def _capi():
 def _params(model=2, **over):
     m = GLASS.replace(**over) if over else GLASS
     return np.array([m.youngs_pa, m.poisson, m.friction, m.surface_energy_j_m2, m.hamaker_j,
-                     m.d_min_m, m.d_max_m, 0.0, model, 0, 0], dtype=float)
+                     m.d_min_m, m.d_max_m, 0.0, model, 0, 0, 0], dtype=float)
 
 
 def test_header_jkr_root_is_largest_numpy_root():
@@ -215,11 +215,11 @@ timestep {dt:.17g}
     return lmp
 
 
-def _stick_slip(ratio: float, chunks: int, chunk_steps: int):
+def _stick_slip(ratio: float, chunks: int, chunk_steps: int, form: str = "displacement"):
     """Particle 2 pressed on a fixed particle 1 by F_N along -x and pulled along +y by
     F_T = ratio * mu * F_N (no rotation: nve, not nve/sphere).  Returns (y(t), v_y(t), t)."""
     d = 10 * UM
-    law = LawSettings(model="none", damping_time_s=A_N)
+    law = LawSettings(model="none", damping_time_s=A_N, tangential_form=form)
     fn_load, dt = 1e-7, tb.eq13_time_step(d, GLASS)
     r_eff = d / 4
     overlap0 = (fn_load / float(F.hertz_coefficient(r_eff, GLASS))) ** (2 / 3)
@@ -245,27 +245,31 @@ fix load mover addforce {-fn_load:.17g} {ft_load:.17g} 0.0
     return np.array(ys), np.array(vs), np.array(ts), np.array(zs), mass, ft_load, fn_load, overlap0
 
 
-def test_contact_sticks_below_coulomb_limit():
+@pytest.mark.parametrize("form", ["displacement", "incremental"])
+def test_contact_sticks_below_coulomb_limit(form):
     """F_T = 0.8 mu F_N: after the loading transient (which may slip a little) the contact
     sticks: the particle stops (|v| < 1e-5 m/s, a decaying oscillation of < 1e-13 m;
     no drift over the last 5 us) and the spring
-    carries the load, |zeta| = F_T / k_t with k_t = 4G/(2-nu) sqrt(R xi) (Eq. 5), 2 %."""
-    y, v, t, z, mass, ft, fn, ov = _stick_slip(0.8, chunks=40, chunk_steps=800)
+    carries the load, |zeta| = F_T / k_t with k_t = 4G/(2-nu) sqrt(R xi) (Eq. 5), 2 %
+    (incremental form: the history is the force itself, |F_s| = F_T)."""
+    y, v, t, z, mass, ft, fn, ov = _stick_slip(0.8, chunks=40, chunk_steps=800, form=form)
     assert np.abs(v[-8:]).max() < 1e-5
     assert abs(y[-1] - y[-8]) < 5e-3 * abs(y[-1])    # sliding would move ~um
-    kt = float(F.tangential_stiffness(ov, 10 * UM / 4, GLASS))
+    kt = float(F.tangential_stiffness(ov, 10 * UM / 4, GLASS)) if form == "displacement" else 1.0
     assert z[-1] == pytest.approx(ft / kt, rel=2e-2)
 
 
-def test_contact_slides_at_coulomb_limit():
+@pytest.mark.parametrize("form", ["displacement", "incremental"])
+def test_contact_slides_at_coulomb_limit(form):
     """F_T = 1.2 mu F_N: the contact slides; the particle accelerates at
     (F_T - mu F_N) / m (within 2 %): friction is capped at mu |F_n| and the spring is
     truncated to the Coulomb force, |zeta| = mu F_N / k_t."""
-    y, v, t, z, mass, ft, fn, ov = _stick_slip(1.2, chunks=40, chunk_steps=50)
+    y, v, t, z, mass, ft, fn, ov = _stick_slip(1.2, chunks=40, chunk_steps=50, form=form)
     accel = np.polyfit(t[10:], v[10:], 1)[0]
     assert accel == pytest.approx((ft - GLASS.friction * fn) / mass, rel=2e-2)
     kt = float(F.tangential_stiffness(ov, 10 * UM / 4, GLASS))
-    assert z[-1] == pytest.approx(GLASS.friction * fn / kt, rel=2e-2)
+    z_kt = 1.0 if form == "displacement" else kt    # incremental: |F_s| = mu F_N
+    assert z[-1] == pytest.approx(GLASS.friction * fn / kt * z_kt, rel=2e-2)
     assert y[-1] > 10 * ft / kt
     # each truncation removes k_t zeta . v_t dt = mu F_N v_t dt from the spring: the
     # plugin's sliding loss is the Coulomb work mu F_N times the distance slid (2 %)
@@ -410,26 +414,21 @@ def test_header_spring_stiffening_energy_equals_numpy():
     assert lib.pp_spring_stiffening_energy(_params(), r_eff, 1e-8, 0.02, 0.0, zeta**2) == 0.0
 
 
-def test_mindlin_displacement_form_gains_energy_over_a_closed_cycle():
-    """Eq. 5 with k_t ~ sqrt(xi) and a stored displacement zeta is not conservative. Two
-    10 um spheres (model none, no damping), one held, the other driven round a closed
-    cycle with fix move: shear to zeta at xi0, load to xi1, shear back to 0, unload to
-    xi0. The springs gain |zeta|^2 K sqrt(R_eff) (sqrt(xi1) - sqrt(xi0)) / 2 on loading
-    (K = 4G/(2-nu)) and lose nothing on unloading (zeta = 0 then): the plugin's
-    accumulator (fix POWDER_HISTORY vector) gives that closed form to 1e-3 (the tilt of
-    the contact normal while shearing, zeta/d ~ 1e-5, changes xi to second order), and
-    the NumPy twin on the recorded (xi, zeta) gives the same. No sliding: k_t zeta stays
-    below 0.3 mu F_n, and the springs hold ~0 at the end."""
-    d = 10 * UM
-    r_eff = d / 4
-    law = LawSettings(model="none", damping_time_s=0.0)
-    xi0, xi1 = 10e-9, 30e-9
-    k_coef = 4 * GLASS.shear_modulus_pa / (2 - GLASS.poisson)
-    fn0 = float(F.hertz_coefficient(r_eff, GLASS)) * xi0**1.5
-    zeta = 0.3 * GLASS.friction * fn0 / float(F.tangential_stiffness(xi0, r_eff, GLASS))
-    dt, steps = 1e-10, 2000
-    v_shear, v_load = zeta / (steps * dt), (xi1 - xi0) / (steps * dt)
-    lmp = _pressed_pair(d, xi0, law, dt)
+_CYCLE = dict(d=10 * UM, xi0=10e-9, xi1=30e-9, dt=1e-10, steps=2000)
+
+
+def _driven_cycle(form):
+    """Two 10 um spheres (model none, no damping), one held, the other driven round a
+    closed cycle with fix move: shear to zeta at xi0, load to xi1, shear back by zeta,
+    unload to xi0. Returns per leg (overlap, |history|, ledger [gained, held, slid]),
+    with zeta = 0.3 mu F_n(xi0) / k_t(xi0) (no sliding)."""
+    c = _CYCLE
+    d, r_eff, steps, dt = c["d"], c["d"] / 4, c["steps"], c["dt"]
+    law = LawSettings(model="none", damping_time_s=0.0, tangential_form=form)
+    fn0 = float(F.hertz_coefficient(r_eff, GLASS)) * c["xi0"]**1.5
+    zeta = 0.3 * GLASS.friction * fn0 / float(F.tangential_stiffness(c["xi0"], r_eff, GLASS))
+    v_shear, v_load = zeta / (steps * dt), (c["xi1"] - c["xi0"]) / (steps * dt)
+    lmp = _pressed_pair(d, c["xi0"], law, dt)
 
     def leg(vx, vy):
         lmp.command(f"fix drive mover move linear {vx:.17g} {vy:.17g} 0.0")
@@ -437,23 +436,98 @@ def test_mindlin_displacement_form_gains_energy_over_a_closed_cycle():
         lmp.command("unfix drive")
         x = lmp.numpy.extract_atom("x")
         overlap = d - float(np.linalg.norm(x[1] - x[0]))
-        held = float(lmp.extract_fix("POWDER_HISTORY", 0, 0)) / 2    # both atoms hold it
-        return overlap, held, float(lmp.extract_fix("POWDER_HISTORY", 0, 1, 0))
+        hist = float(lmp.extract_fix("POWDER_HISTORY", 0, 0)) / 2    # both atoms hold it
+        return overlap, hist, [float(lmp.extract_fix("POWDER_HISTORY", 0, 1, k)) for k in range(3)]
 
-    xi_a, zeta_a, e_shear = leg(0.0, v_shear)
-    xi_b, zeta_b, e_load = leg(-v_load, 0.0)
-    xi_c, zeta_c, e_unshear = leg(0.0, -v_shear)
-    xi_d, zeta_d, e_cycle = leg(v_load, 0.0)
-    held, slid = (float(lmp.extract_fix("POWDER_HISTORY", 0, 1, k)) for k in (1, 2))
+    legs = [leg(0.0, v_shear), leg(-v_load, 0.0), leg(0.0, -v_shear), leg(v_load, 0.0)]
     lmp.close()
+    return zeta, r_eff, legs
+
+
+def test_mindlin_displacement_form_gains_energy_over_a_closed_cycle():
+    """Eq. 5 with k_t ~ sqrt(xi) and a stored displacement zeta is not conservative. Round
+    the driven cycle (_driven_cycle) the springs gain |zeta|^2 K sqrt(R_eff) (sqrt(xi1) -
+    sqrt(xi0)) / 2 on loading (K = 4G/(2-nu)) and lose nothing on unloading (zeta = 0
+    then): the plugin's accumulator (fix POWDER_HISTORY vector) gives that closed form to
+    1e-3 (the tilt of the contact normal while shearing, zeta/d ~ 1e-5, changes xi to
+    second order), and the NumPy twin on the recorded (xi, zeta) gives the same. Nothing
+    slides, and the springs hold ~0 at the end."""
+    zeta, r_eff, legs = _driven_cycle("displacement")
+    (xi_a, zeta_a, e_a), (xi_b, _, e_b), (_, zeta_c, _), (xi_d, _, e_d) = legs
+    xi0, xi1 = _CYCLE["xi0"], _CYCLE["xi1"]
     assert zeta_a == pytest.approx(zeta, rel=1e-6) and zeta_c < 1e-2 * zeta
     assert xi_b == pytest.approx(xi1, rel=1e-3) and xi_d == pytest.approx(xi0, rel=1e-3)
+    k_coef = 4 * GLASS.shear_modulus_pa / (2 - GLASS.poisson)
     closed_form = 0.5 * zeta**2 * k_coef * math.sqrt(r_eff) * (math.sqrt(xi1) - math.sqrt(xi0))
     twin = float(F.spring_stiffening_energy(xi_b, xi_a, zeta_a, r_eff, GLASS))
-    assert abs(e_shear) < 1e-3 * closed_form
-    assert e_load - e_shear == pytest.approx(closed_form, rel=1e-3)
-    assert e_load - e_shear == pytest.approx(twin, rel=1e-3)
-    assert e_cycle == pytest.approx(closed_form, rel=1e-3)
+    assert abs(e_a[0]) < 1e-3 * closed_form
+    assert e_b[0] - e_a[0] == pytest.approx(closed_form, rel=1e-3)
+    assert e_b[0] - e_a[0] == pytest.approx(twin, rel=1e-3)
+    assert e_d[0] == pytest.approx(closed_form, rel=1e-3)
     # nothing slid, so the springs' net work on the particles (gained - held - slid) is
     # the gain itself: a conservative spring, starting and ending unloaded, would give 0
-    assert slid == 0.0 and held < 1e-3 * closed_form
+    assert e_d[2] == 0.0 and e_d[1] < 1e-3 * closed_form
+
+
+def test_incremental_form_gains_nothing_over_the_same_cycle():
+    """The incremental form (history = elastic force F_s, F_s += -k_t v_t dt, scaled by
+    k_t(xi)/k_t(xi_before) on unloading) round the same cycle: F_s = k0 zeta after the
+    shear; loading at fixed F_s changes its energy |F_s|^2/(2k) by |F_s|^2 (1/k1 -
+    1/k0)/2 < 0; shearing back at k1 leaves (k1 - k0) zeta; unloading scales it by k0/k1,
+    its energy by the same ratio. Each ledger entry matches to 1e-3, and the total is
+    negative: in this form a stiffness change never adds energy."""
+    zeta, r_eff, legs = _driven_cycle("incremental")
+    (_, f_a, e_a), (_, f_b, e_b), (_, f_c, e_c), (_, f_d, e_d) = legs
+    k0, k1 = (float(F.tangential_stiffness(x, r_eff, GLASS)) for x in (_CYCLE["xi0"], _CYCLE["xi1"]))
+    assert f_a == pytest.approx(k0 * zeta, rel=1e-5)    # xi dips by ~zeta^2/d while shearing
+    assert f_b == pytest.approx(f_a, rel=1e-2)    # the normal's tilt shears it a little
+    assert f_c == pytest.approx((k1 - k0) * zeta, rel=1e-2)
+    assert f_d == pytest.approx(f_c * k0 / k1, rel=1e-3)
+    load = 0.5 * f_b**2 * (1 / k1 - 1 / k0)
+    unload = 0.5 * f_c**2 / k1 * (k0 / k1 - 1)
+    assert e_b[0] - e_a[0] == pytest.approx(load, rel=1e-2)
+    assert e_d[0] - e_c[0] == pytest.approx(unload, rel=1e-3)
+    assert e_d[0] < 0 and e_d[2] == 0.0
+    assert e_d[1] == pytest.approx(f_d**2 / (2 * k0), rel=1e-3)
+
+
+@pytest.mark.parametrize("form", ["displacement", "incremental"])
+def test_header_tangential_step_equals_numpy(form):
+    """tangential_step of the header (C ABI) against analysis.forces.tangential_step, for
+    200 random contacts (loading and unloading, sticking and sliding, damped), to 1e-10
+    in history, force and each ledger term; the same contacts slide."""
+    rng = np.random.default_rng(11)
+    n, dt, a_n = 200, 1e-9, 6e-10
+    r_eff = rng.uniform(1, 10, n) * UM
+    xi = rng.uniform(1, 50, n) * 1e-9
+    rate = rng.uniform(-2, 2, n) * 1e-2 * rng.choice([1, 0], n, p=[0.9, 0.1])
+    fn = rng.uniform(0.1, 2, n) * 1e-6
+    vt = np.zeros((n, 3))
+    vt[:, 1:] = rng.normal(0, 1e-2, (n, 2))
+    kt = np.asarray(F.tangential_stiffness(xi, r_eff, GLASS))
+    # spring loads from 0 to 2x the Coulomb force: about half the contacts slide
+    zeta = np.zeros((n, 3))
+    zeta[:, 1:] = rng.normal(0, 1, (n, 2))
+    zeta *= (rng.uniform(0, 2, n) * GLASS.friction * fn / kt / np.linalg.norm(zeta, axis=1))[:, None]
+    hist = zeta if form == "displacement" else -kt[:, None] * zeta
+    want_h, want_f, want = F.tangential_step(form, xi, rate, r_eff, fn, vt, dt, hist, GLASS, a_n)
+    lib = ctypes.CDLL(str(LAW_CAPI_PATH))
+    dp = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
+    lib.pp_tangential_step.argtypes = [dp, ctypes.c_int, dp, dp, dp, dp, dp, ctypes.c_double,
+                                       dp, dp, dp, np.ctypeslib.ndpointer(dtype=np.int32)]
+    params = _params()
+    params[7], params[11] = a_n, {"displacement": 0, "incremental": 1}[form]
+    got_h, got_f = np.ascontiguousarray(hist, dtype=float), np.zeros((n, 3))
+    ledger, sliding = np.zeros((n, 3)), np.zeros(n, dtype=np.int32)
+    lib.pp_tangential_step(params, n, r_eff, xi, rate, fn, np.ascontiguousarray(vt), dt,
+                           got_h, got_f, ledger, sliding)
+    assert 40 < sliding.sum() < 160
+    np.testing.assert_array_equal(sliding.astype(bool), want["sliding"])
+    scale_h = np.abs(want_h).max()
+    np.testing.assert_allclose(got_h, want_h, rtol=1e-10, atol=1e-10 * scale_h)
+    np.testing.assert_allclose(got_f, want_f, rtol=1e-10, atol=1e-10 * np.abs(want_f).max())
+    for k, key in enumerate(("gained", "slide_loss", "held")):
+        scale = np.abs(want[key]).max()
+        np.testing.assert_allclose(ledger[:, k], want[key], rtol=1e-9, atol=1e-10 * scale, err_msg=key)
+    if form == "incremental":    # nothing is gained from stiffness changes in this form
+        assert np.all(ledger[:, 0] <= 0)

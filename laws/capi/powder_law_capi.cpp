@@ -1,7 +1,7 @@
 /* C ABI over powder_law.h, so that tests can call the engine-free C++ law from
  * Python (ctypes) without LAMMPS.  params[] = {Y, nu, mu, gamma, A_H, D_min, D_max,
  * A_n, model (0 none, 1 jkr, 2 jkr+vdw), tension_damping (0 allow, 1 clip),
- * friction_normal (0 ve, 1 total)}. */
+ * friction_normal (0 ve, 1 total), tangential_form (0 displacement, 1 incremental)}. */
 #include "powder_law.h"
 
 using namespace powderpack;
@@ -20,6 +20,7 @@ static LawConstants constants_from(const double *p)
   m.model = static_cast<Model>(static_cast<int>(p[8]));
   m.tension_damping = static_cast<TensionDamping>(static_cast<int>(p[9]));
   m.friction_normal = static_cast<FrictionNormal>(static_cast<int>(p[10]));
+  m.tangential_form = static_cast<TangentialForm>(static_cast<int>(p[11]));
   return make_constants(m);
 }
 
@@ -51,12 +52,23 @@ void pp_hamaker_force(const double *params, int n, const double *r1, const doubl
   for (int k = 0; k < n; k++) out[k] = hamaker_force(c, r1[k], r2[k], h[k]);
 }
 
-/* one tangential step; zeta (in/out), ft (out): 3 doubles; returns 1 if sliding */
-int pp_tangential_step(const double *params, double r_eff, double overlap, double fn_cap,
-                       const double *vt, double dt, double *zeta, double *ft)
+/* one tangential step (tangential_step) for each of n contacts: vt, hist (in/out), ft
+ * (out): 3n doubles; ledger (out): 3n doubles, gained, slide_loss, held per contact;
+ * sliding (out): 1 if the contact slides */
+void pp_tangential_step(const double *params, int n, const double *r_eff, const double *overlap,
+                        const double *overlap_rate, const double *fn_cap, const double *vt,
+                        double dt, double *hist, double *ft, double *ledger, int *sliding)
 {
   const LawConstants c = constants_from(params);
-  return tangential_force(c, r_eff, overlap, fn_cap, vt, dt, zeta, ft);
+  for (int k = 0; k < n; k++) {
+    SpringLedger l;
+    sliding[k] = tangential_step(c, std::sqrt(r_eff[k]), std::sqrt(r_eff[k] * overlap[k]), overlap[k],
+                                 overlap_rate[k], fn_cap[k], vt + 3 * k, dt, hist + 3 * k,
+                                 ft + 3 * k, &l);
+    ledger[3 * k] = l.gained;
+    ledger[3 * k + 1] = l.slide_loss;
+    ledger[3 * k + 2] = l.held;
+  }
 }
 
 /* the spring stiffening energy of one step (J), see powder_law.h */

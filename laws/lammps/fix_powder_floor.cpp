@@ -99,14 +99,16 @@ void FixPowderFloor::post_force(int)
     // contact point at -R e_z: v_c = v + w x (-R e_z) = (vx - R wy, vy + R wx, vz)
     double vt[3] = {v[i][0] - rad * omega[i][1], v[i][1] + rad * omega[i][0], 0.0};
     zeta[2] = 0.0;    // the floor's tangent plane never turns
-    stiffening_energy_j_ += powderpack::spring_stiffening_energy(
-        c, std::sqrt(rad), overlap, -v[i][2], dt_history, zeta[0] * zeta[0] + zeta[1] * zeta[1]);
     double ft[3];
-    double slide_loss = 0.0;
-    powderpack::tangential_force(c, rad, overlap, fn, vt, dt_history, zeta, ft, &slide_loss);
-    if (dt_history > 0.0) slide_loss_j_ += slide_loss;
-    spring_energy_j_ += 0.5 * c.tangential_prefactor * std::sqrt(rad * overlap) *
-                        (zeta[0] * zeta[0] + zeta[1] * zeta[1]);
+    powderpack::SpringLedger step;
+    // sqrt(R xi) in one root, as before the ledger (the same bits as committed runs)
+    powderpack::tangential_step(c, std::sqrt(rad), std::sqrt(rad * overlap), overlap, -v[i][2], fn, vt,
+                                dt_history, zeta, ft, &step);
+    if (dt_history > 0.0) {
+      stiffening_energy_j_ += step.gained;
+      slide_loss_j_ += step.slide_loss;
+    }
+    spring_energy_j_ += step.held;
     f[i][0] += ft[0];
     f[i][1] += ft[1];
     f[i][2] += fn;

@@ -79,6 +79,12 @@ void PairPowder::settings(int narg, char **arg)
       if (v == "once") ghost_pairs_once_ = true;
       else if (v == "twice") ghost_pairs_once_ = false;
       else error->all(FLERR, "pair_style powder: ghost_pairs '{}' is not once or twice", v);
+    } else if (key == "tangential_form") {
+      const std::string v = val;
+      if (v == "displacement") m.tangential_form = powderpack::TangentialForm::Displacement;
+      else if (v == "incremental") m.tangential_form = powderpack::TangentialForm::Incremental;
+      else error->all(FLERR, "pair_style powder: tangential_form '{}' is not displacement or "
+                      "incremental", v);
     } else if (key == "friction_normal") {
       const std::string v = val;
       if (v == "ve") m.friction_normal = FrictionNormal::Viscoelastic;
@@ -285,20 +291,19 @@ void PairPowder::compute(int eflag, int vflag)
         zeta = zeta_setup;
       }
       powderpack::project_to_tangent_plane(n, zeta);
-      // a pair computed from both sides (a ghost owned elsewhere) counts half each time
-      const double share = (j < nlocal || owner != j) ? 1.0 : 0.5;
-      stiffening_energy_j_ += share * powderpack::spring_stiffening_energy(
-          c, sqrt_r_eff, overlap, -vnn, dt_history,
-          zeta[0] * zeta[0] + zeta[1] * zeta[1] + zeta[2] * zeta[2]);
       const double cap =
           (c.friction_normal == FrictionNormal::Viscoelastic) ? fn.viscoelastic : fn.total;
       double ft[3];
-      double slide_loss = 0.0;
-      powderpack::tangential_force_sqrt(c, sqrt_r_eff * fn.sqrt_overlap, cap, vt, dt_history,
-                                        zeta, ft, &slide_loss);
-      if (dt_history > 0.0) slide_loss_j_ += share * slide_loss;
-      spring_energy_j_ += share * 0.5 * c.tangential_prefactor * sqrt_r_eff * fn.sqrt_overlap *
-                          (zeta[0] * zeta[0] + zeta[1] * zeta[1] + zeta[2] * zeta[2]);
+      powderpack::SpringLedger step;
+      powderpack::tangential_step(c, sqrt_r_eff, sqrt_r_eff * fn.sqrt_overlap, overlap, -vnn, cap, vt,
+                                  dt_history, zeta, ft, &step);
+      // a pair computed from both sides (a ghost owned elsewhere) counts half each time
+      const double share = (j < nlocal || owner != j) ? 1.0 : 0.5;
+      if (dt_history > 0.0) {
+        stiffening_energy_j_ += share * step.gained;
+        slide_loss_j_ += share * step.slide_loss;
+      }
+      spring_energy_j_ += share * step.held;
 
       fx = fn.total * n[0] + ft[0];
       fy = fn.total * n[1] + ft[1];

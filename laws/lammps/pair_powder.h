@@ -6,7 +6,8 @@
  *   pair_style powder [model none|jkr|jkr+vdw] [youngs Pa] [poisson nu] [friction mu]
  *                     [surface_energy J/m^2] [hamaker J] [dmin m] [dmax m]
  *                     [damping_time s] [tension_damping allow|clip]
- *                     [friction_normal ve|total] [ghost_pairs once|twice]
+ *                     [friction_normal ve|total] [tangential_form displacement|incremental]
+ *                     [ghost_pairs once|twice]
  *   pair_coeff * *
  *
  * One material for all atom types.  Uses a half, size-based, newton-off neighbour

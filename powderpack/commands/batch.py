@@ -26,6 +26,7 @@ from powderpack.commands.run import RUN_OPTIONS, SAMPLES
 
 CHOICES = {"model": ("none", "jkr", "jkr+vdw"), "preset": ("paper", "quick"),
            "tension-damping": ("allow", "clip"), "friction-normal": ("ve", "total"),
+           "tangential-form": ("displacement", "incremental"),
            "sample": SAMPLES, "psd-shape": tuple(PSD_SHAPES)}
 
 

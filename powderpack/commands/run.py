@@ -21,6 +21,7 @@ RUN_OPTIONS = {
     "restitution": (float, "e at the reference impact (1 m/s, 10 um), sets A_n"),
     "tension-damping": (str, "allow | clip"),
     "friction-normal": (str, "ve | total"),
+    "tangential-form": (str, "displacement (Eq. 5 as written) | incremental (energy-consistent)"),
     "d-cut-um": (float, "lower truncation of the PSD (um); default d1"),
     "psd-shape": (str, "exact (the four published numbers, may be U-shaped) | unimodal "
                        "(single-peaked, misses <d> by 0.5-3.3 %%)"),
@@ -34,7 +35,7 @@ RUN_OPTIONS = {
 
 def add_run_options(p, required_sample=False):
     from analysis.psd import PSD_SHAPES
-    from powderpack.lammps_input import FRICTION_NORMAL, MODELS, TENSION_DAMPING
+    from powderpack.lammps_input import FRICTION_NORMAL, MODELS, TANGENTIAL_FORM, TENSION_DAMPING
 
     src = p.add_mutually_exclusive_group(required=required_sample)
     src.add_argument("--sample", choices=SAMPLES, help=RUN_OPTIONS["sample"][1])
@@ -44,6 +45,8 @@ def add_run_options(p, required_sample=False):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--tension-damping", choices=TENSION_DAMPING, default="allow")
     p.add_argument("--friction-normal", choices=FRICTION_NORMAL, default="ve")
+    p.add_argument("--tangential-form", choices=TANGENTIAL_FORM, default="displacement",
+                   help=RUN_OPTIONS["tangential-form"][1])
     p.add_argument("--psd-shape", choices=tuple(PSD_SHAPES), default="exact",
                    help=RUN_OPTIONS["psd-shape"][1])
     p.add_argument("--force-dt", action="store_true",
@@ -65,6 +68,7 @@ def config_from_args(args):
         bed_depth_factor=args.bed_depth_factor,
         restitution=collision.DEFAULT_RESTITUTION if args.restitution is None else args.restitution,
         tension_damping=args.tension_damping, friction_normal=args.friction_normal,
+        tangential_form=args.tangential_form,
         d_cut_um=args.d_cut_um, psd_shape=args.psd_shape, time_limit_s=args.time_limit_s,
         time_limit_falls=args.time_limit_falls,
         ke_relative=args.ke_relative,
