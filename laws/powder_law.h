@@ -318,7 +318,6 @@ inline int tangential_step(const LawConstants &c, double sqrt_r_eff, double sqrt
         hist[0] *= ratio;
         hist[1] *= ratio;
         hist[2] *= ratio;
-        f2 *= ratio * ratio;
       } else if (ledger) {    // loading at fixed F_s: |F_s|^2/(2k) falls as k rises
         ledger->gained += 0.5 * f2 * (1.0 / kt - 1.0 / kb);
       }

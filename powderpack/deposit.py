@@ -418,10 +418,11 @@ timestep {s.dt_s:.17g}
 def _spring_energy_j(lmp) -> tuple[list[float], float]:
     """The tangential springs' energy ledger (J) of this LAMMPS instance, pair and floor
     contacts together: ([gained by pair contacts, gained by floor contacts, removed by
-    sliding], held now). "Gained" is the energy from stiffness changes at fixed zeta (the
-    displacement form of Eq. 5 is not conservative: laws/powder_law.h
-    spring_stiffening_energy); held is the sum of k_t |zeta|^2 / 2. The first three count
-    from this instance's start. A diagnostic; collective under MPI."""
+    sliding], held now). "Gained" is the energy from stiffness changes at a fixed history
+    (positive only in the displacement form of Eq. 5, which is not conservative:
+    laws/powder_law.h tangential_step); held is the sum of k_t |zeta|^2 / 2 (incremental
+    form: |F_s|^2 / (2 k_t)). The first three count from this instance's start. A
+    diagnostic; collective under MPI."""
     pair = [float(lmp.extract_fix("POWDER_HISTORY", 0, 1, k)) for k in range(3)]
     floor = [float(lmp.extract_fix("floor", 0, 1, k)) for k in range(3)]
     return [pair[0], floor[0], pair[2] + floor[2]], pair[1] + floor[1]
@@ -657,9 +658,13 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     except Interrupted:
         raise
     except Exception:
-        # keep the state that failed (velocities and spins too), for a post-mortem
+        # keep the state that failed (velocities and spins too), for a post-mortem; an
+        # earlier failure's dump (before a resume) is kept too
+        failed = out_dir / "failure.dump"
+        if failed.exists():
+            failed = out_dir / f"failure_step{steps}.dump"
         try:
-            lmp.command(f"write_dump all custom {out_dir / 'failure.dump'} id type radius x y z "
+            lmp.command(f"write_dump all custom {failed} id type radius x y z "
                         "vx vy vz omegax omegay omegaz modify format float %.17g")
         except Exception:    # pragma: no cover - LAMMPS may be past writing anything
             pass
@@ -698,8 +703,9 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "n_contacts": bed["n_contacts"],
         "contact_history": json.dumps(state.get("contact_history", [])),
         "ke_final_j": ke, "ke_bulk_final_j": ke_bulk,
-        # the Mindlin springs' ledger (README "Tangential springs"); history rows [t, gained
-        # by pair contacts, gained by floor contacts, held now, removed by sliding] (J)
+        # the tangential springs' ledger (README "The tangential springs' energy ledger");
+        # history rows [t, gained by pair contacts, gained by floor contacts, held now,
+        # removed by sliding] (J)
         **dict(zip(("spring_stiffening_energy_j", "spring_stiffening_energy_floor_j",
                     "spring_slide_loss_j"), state.get("spring_energy_j", [0.0] * 3))),
         "spring_energy_held_j": spring_held,

@@ -108,6 +108,12 @@ def test_blow_up_stops_and_keeps_the_failed_state(tmp_path):
     dump = (tmp_path / "boom" / "failure.dump").read_text().splitlines()
     assert dump[8].split()[2:] == ["id", "type", "radius", "x", "y", "z", "vx", "vy", "vz",
                                    "omegax", "omegay", "omegaz"]
+    # a second failure in the same folder (a resumed run) keeps the first dump
+    first = (tmp_path / "boom" / "failure.dump").read_bytes()
+    with pytest.raises(Exception, match="(?i)kinetic energy|lost atoms|nan"):
+        deposit.run(cfg, tmp_path / "boom", progress=False)
+    assert (tmp_path / "boom" / "failure.dump").read_bytes() == first
+    assert len(list((tmp_path / "boom").glob("failure_step*.dump"))) == 1
 
 
 def test_frozen_packing_compares_rows_measured_in_the_bed_frame():
