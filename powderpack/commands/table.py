@@ -31,12 +31,13 @@ def format_table(results_csv: Path) -> str:
             sel = res[(res["sample"] == s) & (res["model"] == m)] if "sample" in res else res.iloc[0:0]
             if len(sel):
                 r = sel.iloc[0]
-                flag = "" if bool(r.get("relaxed", True)) else "*"
+                flag = ("" if bool(r.get("relaxed", True)) else "*") + ("+" if len(sel) > 1 else "")
                 cells.append(f"{r['phi_mean']:.3f} +- {r['phi_std']:.3f}{flag:1}")
             else:
                 cells.append(f"{'-':>17}")
         lines.append(f"{s:>6} {row['mean_d_um']:7.2f} {row['phi_exp']:6.2f} " + " ".join(f"{c:>17}" for c in cells))
-    lines.append("Phi = mean +- std over the 4 sub-boxes (Eq. 11); * = time limit hit before relaxation")
+    lines.append("Phi = mean +- std over the 4 sub-boxes (Eq. 11); * = time limit hit before relaxation; "
+                 "+ = the first of several runs, all listed below")
     if "sample" in res and res.duplicated(["sample", "model"]).any():
         # several runs per sample and model (a convergence study): list them all
         lines.append("")
