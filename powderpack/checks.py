@@ -68,7 +68,9 @@ timestep {DT_S:.17g}
 
 
 def _state(lmp) -> dict:
-    out = {"zeta_sum_m": float(lmp.extract_fix("POWDER_HISTORY", 0, 0))}
+    out = {"zeta_sum_m": float(lmp.extract_fix("POWDER_HISTORY", 0, 0)),
+           # the springs' ledger [gained, held, removed by sliding] (J), summed over ranks
+           "springs_j": [float(lmp.extract_fix("POWDER_HISTORY", 0, 1, k)) for k in range(3)]}
     for name in ("x", "v", "omega"):
         data = lmp.gather_atoms(name, 1, 3)
         out[name] = [float(data[k]) for k in range(6)]

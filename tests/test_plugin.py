@@ -291,7 +291,8 @@ def _oblique(tmp_path, name, *extra, nprocs=1):
 def test_history_independent_of_reneighbouring_and_ranks(tmp_path):
     """An adhesive oblique impact whose contact drifts through the rank boundary: the same
     trajectory (to 1e-12 relative) and the same tangential history with re-neighbouring
-    every step, every 10 steps, and on 2 MPI ranks (atoms migrate while in contact)."""
+    every step, every 10 steps, and on 2 MPI ranks (atoms migrate while in contact). The
+    springs' ledger agrees too (1e-9): a pair computed on both ranks counts half on each."""
     ref = _oblique(tmp_path, "every1")
     ten = _oblique(tmp_path, "every10", "--neigh-every", "10")
     mpi = _oblique(tmp_path, "mpi2", nprocs=2)
@@ -301,10 +302,12 @@ def test_history_independent_of_reneighbouring_and_ranks(tmp_path):
     x1 = np.array(ref["x1_series_m"])
     crossing = np.argmax(x1 > 0)
     assert zeta[crossing] > 1e-13    # ... while atom 1 crosses x = 0
+    assert ref["springs_j"][1] > 0 and ref["springs_j"][0] != 0
     for other in (ten, mpi):
         np.testing.assert_allclose(other["zeta_series_m"], zeta, rtol=1e-9, atol=1e-22)
         for key in ("x", "v", "omega"):
             np.testing.assert_allclose(other[key], ref[key], rtol=1e-12, atol=1e-18)
+        np.testing.assert_allclose(other["springs_j"], ref["springs_j"], rtol=1e-9, atol=1e-30)
 
 
 def test_history_across_a_periodic_boundary_computed_once(tmp_path):
@@ -325,6 +328,8 @@ def test_history_across_a_periodic_boundary_computed_once(tmp_path):
         np.testing.assert_allclose(other["zeta_series_m"], zeta, rtol=1e-9, atol=1e-22)
         for key in ("x", "v", "omega"):
             np.testing.assert_allclose(other[key], twice[key], rtol=1e-12, atol=1e-18)
+        # computed from both sides (twice, half each) or once: the same ledger
+        np.testing.assert_allclose(other["springs_j"], twice["springs_j"], rtol=1e-9, atol=1e-30)
     for key in ("v", "omega"):
         np.testing.assert_allclose(once[key], centre[key], rtol=1e-7, atol=1e-12)
     np.testing.assert_allclose(once["zeta_series_m"], centre["zeta_series_m"], rtol=1e-7, atol=1e-20)
