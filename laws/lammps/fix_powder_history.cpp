@@ -35,7 +35,8 @@ FixPowderHistory::FixPowderHistory(LAMMPS *lmp, int narg, char **arg) : Fix(lmp,
   scalar_flag = 1;    // sum of |zeta| over the per-atom records (m), for checks
   extscalar = 0;
   // the pair's tangential springs, all ranks (J; a diagnostic): [1] energy gained from
-  // stiffness changes at fixed zeta, [2] elastic energy held now (sum of k_t |zeta|^2 / 2),
+  // stiffness changes at a fixed history, [2] elastic energy held now (k_t |zeta|^2 / 2, or
+  // |F_s|^2 / (2 k_t) in the incremental form, summed),
   // [3] energy removed by truncation when sliding; [1] - [2] - [3] is the net work the
   // springs have done on the particles, which cannot be positive for a conservative spring
   vector_flag = 1;
