@@ -700,8 +700,8 @@ def spring_stiffening_energy(overlap_m, overlap_before_m, zeta_m, r_eff_m, mat: 
     overlap_m, overlap_before_m : array_like
         Overlap after and before the step (m); a negative value counts as 0 (k_t = 0).
     zeta_m : array_like, shape (..., 3) or (...)
-        Tangential displacement held over the step (m): a vector (last axis) or its
-        length.
+        Tangential displacement held over the step (m): vectors (last axis of length
+        3; a 1-D array of length 3 is one vector) or lengths.
     r_eff_m : float or array_like
         Effective radius (m).
 
