@@ -21,7 +21,8 @@ RUN_OPTIONS = {
     "restitution": (float, "e at the reference impact (1 m/s, 10 um), sets A_n"),
     "tension-damping": (str, "allow | clip"),
     "friction-normal": (str, "ve | total"),
-    "tangential-form": (str, "displacement (Eq. 5 as written) | incremental (energy-consistent)"),
+    "tangential-form": (str, "displacement (Eq. 5 as written) | incremental (the elastic force "
+                              "itself: k_t changes never add energy)"),
     "d-cut-um": (float, "lower truncation of the PSD (um); default d1"),
     "psd-shape": (str, "exact (the four published numbers, may be U-shaped) | unimodal "
                        "(single-peaked, misses <d> by 0.5-3.3 %%)"),
