@@ -203,7 +203,8 @@ inline NormalForce normal_force(const LawConstants &c, double r1_m, double r2_m,
 
 /* ---- tangential, modified Cundall-Strack (Eq. 5) --------------------------- */
 
-/* One step of the tangential law for a touching pair.
+/* One step of the tangential law for a touching pair, with sqrt(R_eff xi) given (the
+ * pair loop has sqrt(R_eff) and sqrt(xi) already).
  *  zeta[3]   : tangential displacement (m), in: previous value (already rotated into
  *              the current tangent plane), out: updated (and truncated when sliding);
  *  vt[3]     : relative tangential velocity at the contact point (m/s);
@@ -215,19 +216,7 @@ inline NormalForce normal_force(const LawConstants &c, double r1_m, double r2_m,
  * Returns 1 if the contact slides, 0 if it sticks. */
 inline int tangential_force_sqrt(const LawConstants &c, double sqrt_rxi, double fn_cap,
                                  const double vt[3], double dt_s, double zeta[3], double ft[3],
-                                 double *slide_loss_j = nullptr);
-
-inline int tangential_force(const LawConstants &c, double r_eff_m, double overlap_m,
-                            double fn_cap, const double vt[3], double dt_s, double zeta[3],
-                            double ft[3], double *slide_loss_j = nullptr) {
-  return tangential_force_sqrt(c, std::sqrt(r_eff_m * overlap_m), fn_cap, vt, dt_s, zeta, ft,
-                               slide_loss_j);
-}
-
-/* The same with sqrt(R_eff xi) given (the pair loop has sqrt(R_eff) and sqrt(xi) already). */
-inline int tangential_force_sqrt(const LawConstants &c, double sqrt_rxi, double fn_cap,
-                                 const double vt[3], double dt_s, double zeta[3], double ft[3],
-                                 double *slide_loss_j) {
+                                 double *slide_loss_j = nullptr) {
   zeta[0] += vt[0] * dt_s;
   zeta[1] += vt[1] * dt_s;
   zeta[2] += vt[2] * dt_s;
@@ -254,6 +243,15 @@ inline int tangential_force_sqrt(const LawConstants &c, double sqrt_rxi, double 
   return 1;
 }
 
+/* k_t = 4G/(2-nu) sqrt(R_eff xi) one step earlier, at xi - xidot dt (0 before first
+ * touch): the spring's gain and the incremental form's rescaling both need it. */
+inline double tangential_stiffness_before(const LawConstants &c, double sqrt_r_eff,
+                                          double overlap_m, double overlap_rate_m_s,
+                                          double dt_s) {
+  const double before = overlap_m - overlap_rate_m_s * dt_s;
+  return (before > 0.0) ? c.tangential_prefactor * sqrt_r_eff * std::sqrt(before) : 0.0;
+}
+
 /* Energy (J) the Mindlin spring of Eq. 5 gains in one step without any work being done
  * on it: its stiffness k_t = 4G/(2-nu) sqrt(R_eff xi) changes with the overlap while the
  * stored displacement zeta is held, so U = k_t |zeta|^2 / 2 changes by
@@ -267,9 +265,9 @@ inline double spring_stiffening_energy(const LawConstants &c, double sqrt_r_eff,
                                        double overlap_m, double overlap_rate_m_s,
                                        double dt_s, double zeta2_m2) {
   if (zeta2_m2 == 0.0 || dt_s == 0.0 || overlap_m <= 0.0) return 0.0;
-  const double before = overlap_m - overlap_rate_m_s * dt_s;
-  const double dsqrt = std::sqrt(overlap_m) - (before > 0.0 ? std::sqrt(before) : 0.0);
-  return 0.5 * zeta2_m2 * c.tangential_prefactor * sqrt_r_eff * dsqrt;
+  const double kt = c.tangential_prefactor * sqrt_r_eff * std::sqrt(overlap_m);
+  return 0.5 * zeta2_m2 *
+         (kt - tangential_stiffness_before(c, sqrt_r_eff, overlap_m, overlap_rate_m_s, dt_s));
 }
 
 /* Energy bookkeeping of tangential springs (J; diagnostics, no force depends on it). */
@@ -295,32 +293,31 @@ inline int tangential_step(const LawConstants &c, double sqrt_r_eff, double sqrt
                            const double vt[3], double dt_s, double hist[3], double ft[3],
                            SpringLedger *ledger) {
   const double kt = c.tangential_prefactor * sqrt_rxi;
-  if (c.tangential_form == TangentialForm::Displacement) {
-    double gained = spring_stiffening_energy(c, sqrt_r_eff, overlap_m, overlap_rate_m_s, dt_s,
-                                             hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2]);
+  const bool incremental = (c.tangential_form == TangentialForm::Incremental);
+  double h2 = hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2];
+  // k_t one step earlier (one sqrt): for the ledger's gain and the incremental rescaling
+  const double kb = (dt_s > 0.0 && h2 > 0.0 && (ledger || incremental))
+                        ? tangential_stiffness_before(c, sqrt_r_eff, overlap_m, overlap_rate_m_s, dt_s)
+                        : kt;
+  if (!incremental) {
     double loss = 0.0;
     const int slid = tangential_force_sqrt(c, sqrt_rxi, fn_cap, vt, dt_s, hist, ft, &loss);
     if (ledger) {
-      ledger->gained += gained;
+      ledger->gained += 0.5 * h2 * (kt - kb);    // |zeta|^2 dk_t / 2 at the held zeta
       ledger->slide_loss += loss;
       ledger->held += 0.5 * kt * (hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2]);
     }
     return slid;
   }
-  double f2 = hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2];
-  if (dt_s > 0.0 && f2 > 0.0 && kt > 0.0) {
-    const double before = overlap_m - overlap_rate_m_s * dt_s;
-    const double kb = (before > 0.0) ? c.tangential_prefactor * sqrt_r_eff * std::sqrt(before) : 0.0;
-    if (kb > 0.0) {
-      if (kt < kb) {    // unloading: F_s -> F_s k_t/k_before, energy falls by the same ratio
-        const double ratio = kt / kb;
-        if (ledger) ledger->gained += 0.5 * f2 / kb * (ratio - 1.0);
-        hist[0] *= ratio;
-        hist[1] *= ratio;
-        hist[2] *= ratio;
-      } else if (ledger) {    // loading at fixed F_s: |F_s|^2/(2k) falls as k rises
-        ledger->gained += 0.5 * f2 * (1.0 / kt - 1.0 / kb);
-      }
+  if (dt_s > 0.0 && h2 > 0.0 && kt > 0.0 && kb > 0.0) {
+    if (kt < kb) {    // unloading: F_s -> F_s k_t/k_before, energy falls by the same ratio
+      const double ratio = kt / kb;
+      if (ledger) ledger->gained += 0.5 * h2 / kb * (ratio - 1.0);
+      hist[0] *= ratio;
+      hist[1] *= ratio;
+      hist[2] *= ratio;
+    } else if (ledger) {    // loading at fixed F_s: |F_s|^2/(2k) falls as k rises
+      ledger->gained += 0.5 * h2 * (1.0 / kt - 1.0 / kb);
     }
   }
   hist[0] -= kt * vt[0] * dt_s;

@@ -74,7 +74,7 @@ void FixPowderFloor::post_force(int)
   const double dt_history = update->setupflag ? 0.0 : update->dt;
   const powderpack::LawConstants &c = pair_->constants();
   ncontact_ = 0;
-  spring_energy_j_ = 0.0;
+  powderpack::SpringLedger sums;    // in locals, as in the pair style
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -105,10 +105,10 @@ void FixPowderFloor::post_force(int)
     powderpack::tangential_step(c, std::sqrt(rad), std::sqrt(rad * overlap), overlap, -v[i][2], fn, vt,
                                 dt_history, zeta, ft, &step);
     if (dt_history > 0.0) {
-      stiffening_energy_j_ += step.gained;
-      slide_loss_j_ += step.slide_loss;
+      sums.gained += step.gained;
+      sums.slide_loss += step.slide_loss;
     }
-    spring_energy_j_ += step.held;
+    sums.held += step.held;
     f[i][0] += ft[0];
     f[i][1] += ft[1];
     f[i][2] += fn;
@@ -116,6 +116,9 @@ void FixPowderFloor::post_force(int)
     torque[i][0] += rad * ft[1];
     torque[i][1] -= rad * ft[0];
   }
+  stiffening_energy_j_ += sums.gained;
+  slide_loss_j_ += sums.slide_loss;
+  spring_energy_j_ = sums.held;
 }
 
 double FixPowderFloor::compute_scalar()

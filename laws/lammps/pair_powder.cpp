@@ -205,7 +205,9 @@ void PairPowder::compute(int eflag, int vflag)
   const bool with_vdw = (c.model == Model::JkrVdw);
 
   if (!update->setupflag) history_->mark_dirty();
-  spring_energy_j_ = 0.0;
+  // the springs' ledger of this computation, in locals: members written per contact
+  // would be re-stored on every force update (they may alias the force arrays)
+  powderpack::SpringLedger sums;
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
@@ -300,10 +302,10 @@ void PairPowder::compute(int eflag, int vflag)
       // a pair computed from both sides (a ghost owned elsewhere) counts half each time
       const double share = (j < nlocal || owner != j) ? 1.0 : 0.5;
       if (dt_history > 0.0) {
-        stiffening_energy_j_ += share * step.gained;
-        slide_loss_j_ += share * step.slide_loss;
+        sums.gained += share * step.gained;
+        sums.slide_loss += share * step.slide_loss;
       }
-      spring_energy_j_ += share * step.held;
+      sums.held += share * step.held;
 
       fx = fn.total * n[0] + ft[0];
       fy = fn.total * n[1] + ft[1];
@@ -328,4 +330,7 @@ void PairPowder::compute(int eflag, int vflag)
       if (evflag) ev_tally_xyz(i, owner, nlocal, 0, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
     }
   }
+  stiffening_energy_j_ += sums.gained;
+  slide_loss_j_ += sums.slide_loss;
+  spring_energy_j_ = sums.held;
 }
