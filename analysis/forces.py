@@ -675,11 +675,11 @@ def tangential_step(form, overlap_m, overlap_rate_m_s, r_eff_m, fn_cap_n, vt_m_s
     ft = ft * scale[:, None]
     with np.errstate(divide="ignore", invalid="ignore"):
         inv_kt = np.where(kt > 0, 1.0 / kt, 0.0)
-    spring_before = (0.5 * kt * np.sum(h * h, axis=1) if form == "displacement"
-                     else 0.5 * inv_kt * np.sum(h * h, axis=1))
+    # energy a spring holds: k_t |zeta|^2 / 2, or |F_s|^2 / (2 k_t)
+    stiffness = kt if form == "displacement" else inv_kt
+    spring_before = 0.5 * stiffness * np.sum(h * h, axis=1)
     h = np.where(sliding[:, None], -ft * inv_kt[:, None] if form == "displacement" else ft, h)
-    held = (0.5 * kt * np.sum(h * h, axis=1) if form == "displacement"
-            else 0.5 * inv_kt * np.sum(h * h, axis=1))
+    held = 0.5 * stiffness * np.sum(h * h, axis=1)
     slide_loss = np.where(sliding, spring_before - held, 0.0)
     return h, ft, {"gained": gained, "slide_loss": slide_loss, "held": held, "sliding": sliding}
 

@@ -688,6 +688,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     if not root:
         return {}
     write_vtk(out_dir / "final.vtk", pos, rad)
+    springs = state.get("spring_energy_j", [0.0] * 3)    # gained pair, gained floor, slid
     summary = psdmod.psd_summary(s.psd)
     result = {
         "sample": cfg.sample, "psd_file": cfg.psd_file, "psd_shape": cfg.psd_shape, "model": cfg.model, "preset": cfg.preset,
@@ -707,10 +708,9 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         # history rows [t, gained by pair contacts, gained by floor contacts, held now,
         # removed by sliding] (J)
         **dict(zip(("spring_stiffening_energy_j", "spring_stiffening_energy_floor_j",
-                    "spring_slide_loss_j"), state.get("spring_energy_j", [0.0] * 3))),
+                    "spring_slide_loss_j"), springs)),
         "spring_energy_held_j": spring_held,
-        "spring_net_work_j": spring_net_work_j(*state.get("spring_energy_j", [0.0] * 3),
-                                               spring_held),
+        "spring_net_work_j": spring_net_work_j(*springs, spring_held),
         "spring_energy_history": json.dumps(state.get("spring_energy_history", [])),
         "spring_ledger_from_s": state.get("spring_ledger_from_s", 0.0),
         "max_drift_velocity_m_s": state.get("max_drift_m_s"),
