@@ -536,3 +536,67 @@ def test_header_tangential_step_equals_numpy(form):
         np.testing.assert_allclose(ledger[:, k], want[key], rtol=1e-9, atol=1e-10 * scale, err_msg=key)
     if form == "incremental":    # nothing is gained from stiffness changes in this form
         assert np.all(ledger[:, 0] <= 0)
+
+
+def _fine_lattice_spin_energy(step_factor: float, steps: int = 3000) -> tuple[float, float]:
+    """Rotational energy (J) at the start and after ``steps`` of a periodic FCC lattice of
+    sample a's smallest fines (r = 0.525 um, quick stiffness Y 0.05, jkr+vdw), every sphere
+    held by 12 equal neighbours at the equilibrium overlap, spun at random (~100 rad/s);
+    the step is ``step_factor`` times the damping bound (analysis.collision.damping_limited_dt)."""
+    r = 1.0500539e-6 / 2
+    mat = GLASS.replace(youngs_pa=GLASS.youngs_pa * 0.05)
+    damping = float(collision.damping_time_from_restitution(
+        0.9, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S, mat, "allow"))
+    law = LawSettings(model="jkr+vdw", damping_time_s=damping)
+    spacing = 2 * r - float(collision.equilibrium_overlap(r, r, "jkr+vdw", mat))
+    a = spacing * math.sqrt(2)
+    side = 3 * a
+    lmp = new_lammps()
+    try:
+        lmp.commands_string(f"""
+units si
+atom_style sphere
+atom_modify map array
+newton off
+boundary p p p
+region box block 0 {side!r} 0 {side!r} 0 {side!r}
+create_box 1 box
+lattice custom {a!r} a1 1 0 0 a2 0 1 0 a3 0 0 1 basis 0 0 0 basis 0.5 0.5 0 basis 0.5 0 0.5 basis 0 0.5 0.5
+create_atoms 1 box
+set type 1 diameter {2 * r!r}
+set type 1 density {mat.density_kg_m3!r}
+{pair_style_command(mat, law)}
+pair_coeff * *
+neighbor 1.5e-6 bin
+comm_modify vel yes
+fix integrate all nve/sphere
+compute rot all erotate/sphere
+timestep {step_factor * collision.damping_limited_dt(r, damping, mat)!r}
+""")
+        spins = np.random.default_rng(1).normal(size=(lmp.get_natoms(), 3)) * 100.0
+        for k, (wx, wy, wz) in enumerate(spins.tolist()):
+            lmp.command(f"set atom {k + 1} omega {wx!r} {wy!r} {wz!r}")
+        lmp.command("run 0")
+        start = float(lmp.extract_compute("rot", 0, 0))
+        lmp.command(f"run {steps} pre no post no")
+        return start, float(lmp.extract_compute("rot", 0, 0))
+    finally:
+        lmp.close()
+
+
+@pytest.mark.parametrize("step_factor,stable", [(1.0, True), (2.0, True), (3.0, False)])
+def test_damping_bound_keeps_a_lattice_of_fines_stable(step_factor, stable):
+    """The damping bound takes 12 contacts and c dt/m = 1, half of Verlet's limit 2, with
+    the tangential-rotational mass 2m/7 of one sphere on fixed neighbours.  In a lattice of
+    equal fines both partners of every contact move, so the margin is checked here on the
+    worst case of a deposition: 12 contacts of the smallest fines at the equilibrium overlap.
+    Measured (session 10): from 2.3e-22 J the spins decay to round-off (by 1e-23) at the
+    bound and at twice it; at 2.25x, 2.5x and 3x they grow by 2e6-7e6 within 3000 steps,
+    to 4e-16..1.6e-15 J, where sliding caps them.  The bound's factor 2 holds, with
+    nothing to spare."""
+    start, end = _fine_lattice_spin_energy(step_factor)
+    assert start > 1e-23
+    if stable:
+        assert end < 1e-6 * start
+    else:
+        assert end > 1e6 * start
