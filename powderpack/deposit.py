@@ -474,7 +474,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     final.vtk (ParaView) and result.json (written last, atomically)."""
     import signal
 
-    from powderpack.engine import LAMMPS_VERSION, new_lammps
+    from powderpack.engine import LAMMPS_VERSION, ChunkRunner, new_lammps
 
     out_dir = Path(out_dir)
     if (out_dir / "result.json").exists():
@@ -534,8 +534,10 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     if resume:
         lmp.command(f"reset_timestep {state['steps']}")
 
+    runner = ChunkRunner(lmp)    # the chunk after a restart is written does its setup
+
     def checkpoint():
-        lmp.command(f"write_restart {out_dir / 'checkpoint.restart.tmp'}")    # collective
+        runner.write_restart(out_dir / 'checkpoint.restart.tmp')    # collective
         if not root:
             return
         os.replace(out_dir / "checkpoint.restart.tmp", out_dir / "checkpoint.restart")
@@ -569,7 +571,6 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     chunk = max(200, int(s.fall_time_s / 200 / s.dt_s))
     snap_every_s = s.fall_time_s * 2 / max(1, cfg.snapshots - 1)
     relaxed, relaxed_by, ke, ke_bulk, drift = False, None, 0.0, 0.0, 0.0
-    first = True
     tick = last_ck = time.time()
     nranks = int(lmp.extract_setting("world_size"))
     request = out_dir / ".checkpoint_request.json"
@@ -583,8 +584,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
                             "id type radius x y z")
                 state["snap_k"] += 1
                 state["next_snap"] += snap_every_s
-            lmp.command(f"run {chunk}" + ("" if first else " pre no post no"))
-            first = False
+            runner.run(chunk)
             steps += chunk
             state["steps"] = steps
             t = steps * s.dt_s

@@ -96,3 +96,30 @@ def engine_version() -> str:
     finally:
         lmp.close()
     return str(v)
+
+
+class ChunkRunner:
+    """Advance a LAMMPS instance in chunks, skipping the setup between chunks (``run N pre no
+    post no``) where that is safe.
+
+    ``write_restart`` is not a passive command: before writing, LAMMPS wraps atoms back into
+    the box and rebuilds the ghost atoms (``domain->pbc``, ``comm->exchange``,
+    ``comm->borders``), but not the neighbour lists.  A ``run pre no`` after it computes pairs
+    from the old list, whose ghost indices may now name other atoms: contacts vanish or
+    appear for the steps until the next rebuild, and energy comes from nowhere (the bursts
+    of sliding of README "Sample a").  The LAMMPS manual for ``run`` lists writing a restart
+    file among the changes after which the setup must be done, so the chunk after a
+    :meth:`write_restart` (and the first chunk) runs with it.
+    """
+
+    def __init__(self, lmp):
+        self.lmp = lmp
+        self.setup_due = True
+
+    def run(self, steps: int) -> None:
+        self.lmp.command(f"run {int(steps)}" + ("" if self.setup_due else " pre no post no"))
+        self.setup_due = False
+
+    def write_restart(self, path) -> None:
+        self.lmp.command(f"write_restart {path}")
+        self.setup_due = True
