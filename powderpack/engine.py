@@ -107,9 +107,9 @@ class ChunkRunner:
     ``comm->borders``), but not the neighbour lists.  A ``run pre no`` after it computes pairs
     from the old list, whose ghost indices may now name other atoms: contacts vanish or
     appear for the steps until the next rebuild, and energy comes from nowhere (the bursts
-    of sliding of README "Sample a").  The LAMMPS manual for ``run`` lists writing a restart
-    file among the changes after which the setup must be done, so the chunk after a
-    :meth:`write_restart` (and the first chunk) runs with it.
+    of sliding of README "Sample a").  The LAMMPS manual for ``run`` asks for the setup
+    whenever commands between runs change the system, and this one does; so the chunk
+    after a :meth:`write_restart` (and the first chunk) runs with it.
     """
 
     def __init__(self, lmp):

@@ -604,7 +604,7 @@ def test_damping_bound_keeps_a_lattice_of_fines_stable(step_factor, stable):
 
 # ------------------------------------------------- checkpoints between runs ----
 
-def _pair_across_the_boundary(tmp_path):
+def _pair_across_the_boundary():
     """Two spheres (r = 1 um, model none) pressed together through the periodic x boundary,
     at rest, and a third sphere flying at -x towards the low-x ghost slab.  The skin
     (4 um) is wide enough that no rebuild happens while the flyer moves 1.5 um: it enters
@@ -642,8 +642,7 @@ set atom 3 vx -1.5e3
 def test_the_run_after_a_checkpoint_rebuilds_the_neighbour_list(tmp_path):
     """Newton's third law across a checkpoint: the pressed pair's forces are equal and
     opposite (to 1e-9 of their Hertz force, Eq. 2, about 0.1 mN) in the chunk right after
-    write_restart, when the chunk runs through ChunkRunner (the
-    setup rebuilds the list).  The trap it avoids is real: the same sequence with
+    write_restart, when the chunk runs through ChunkRunner (its setup rebuilds the list).  The trap it avoids is real: the same sequence with
     ``run pre no`` reads the pair from atom 1's stale entry, which now names the flyer's
     image, and the overlapping pair feels no force at all (found in session 11 in
     a_S0.02's log: its two bursts of sliding each came within one check after a
@@ -651,7 +650,7 @@ def test_the_run_after_a_checkpoint_rebuilds_the_neighbour_list(tmp_path):
     from powderpack.engine import ChunkRunner
 
     def forces_after_checkpoint(fresh_setup: bool):
-        lmp = _pair_across_the_boundary(tmp_path)
+        lmp = _pair_across_the_boundary()
         try:
             runner = ChunkRunner(lmp)
             runner.run(1000)                    # the flyer moves 1.5 um: no rebuild
