@@ -27,7 +27,7 @@ import numpy as np
 
 from analysis import packing
 from powderpack import deposit
-from powderpack.engine import new_lammps
+from powderpack.engine import ChunkRunner, new_lammps
 from powderpack.lammps_input import neighbor_skin_m
 
 
@@ -49,10 +49,9 @@ def _gather(lmp, name, k):
 
 def replay(run_dir: Path, until: int, every: int, log: str):
     lmp, s, steps = _lammps_from_checkpoint(run_dir, log)
-    first = True
+    runner = ChunkRunner(lmp)    # setup on the first chunk only, as in deposit.run
     while steps < until:
-        lmp.command(f"run {every}" + ("" if first else " pre no post no"))
-        first = False
+        runner.run(every)
         steps += every
         v, w, r = _gather(lmp, "v", 3), _gather(lmp, "omega", 3), _gather(lmp, "radius", 1)
         speed, spin = np.linalg.norm(v, axis=1), np.linalg.norm(w, axis=1) * r

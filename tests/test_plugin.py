@@ -604,13 +604,21 @@ def test_damping_bound_keeps_a_lattice_of_fines_stable(step_factor, stable):
 
 # ------------------------------------------------- checkpoints between runs ----
 
+_BOX_SIDE_M, _RADIUS_M = 20e-6, 1e-6
+
+
+def _gap_across_the_boundary_m(x):
+    """Surface gap (m, < 0: overlap) of spheres 1 and 2 through the periodic x boundary."""
+    return (x[0, 0] + _BOX_SIDE_M - x[1, 0]) - 2 * _RADIUS_M
+
+
 def _pair_across_the_boundary():
     """Two spheres (r = 1 um, model none) pressed together through the periodic x boundary,
     at rest, and a third sphere flying at -x towards the low-x ghost slab.  The skin
     (4 um) is wide enough that no rebuild happens while the flyer moves 1.5 um: it enters
     the slab since the last neighbour build, so write_restart's borders() makes it a ghost
     ahead of the pressed partner's image and shifts that image's ghost index."""
-    side = 20e-6
+    side = _BOX_SIDE_M
     law = LawSettings(model="none")
     lmp = new_lammps()
     lmp.commands_string(f"""
@@ -624,7 +632,7 @@ create_box 1 box
 create_atoms 1 single 0.5e-6 10e-6 10e-6 units box
 create_atoms 1 single {side - 1.45e-6!r} 10e-6 10e-6 units box
 create_atoms 1 single 7.2e-6 4e-6 15e-6 units box
-set type 1 diameter 2e-6
+set type 1 diameter {2 * _RADIUS_M!r}
 set type 1 density 2500
 {pair_style_command(GLASS, law)}
 pair_coeff * *
@@ -642,8 +650,8 @@ set atom 3 vx -1.5e3
 def test_the_run_after_a_checkpoint_rebuilds_the_neighbour_list(tmp_path):
     """Newton's third law across a checkpoint: the pressed pair's forces are equal and
     opposite (to 1e-9 of their Hertz force, Eq. 2, about 0.1 mN) in the chunk right after
-    write_restart, when the chunk runs through ChunkRunner (its setup rebuilds the list).  The trap it avoids is real: the same sequence with
-    ``run pre no`` reads the pair from atom 1's stale entry, which now names the flyer's
+    write_restart, when the chunk runs through ChunkRunner (its setup rebuilds the list).
+    The trap it avoids is real: the same sequence with ``run pre no`` reads the pair from atom 1's stale entry, which now names the flyer's
     image, and the overlapping pair feels no force at all (found in session 11 in
     a_S0.02's log: its two bursts of sliding each came within one check after a
     checkpoint)."""
@@ -670,14 +678,14 @@ def test_the_run_after_a_checkpoint_rebuilds_the_neighbour_list(tmp_path):
     assert 5.5e-6 < x[2, 0] < 6.0e-6                      # the flyer is in the slab
     # atom 2 is pushed to -x by atom 1's image, with the Hertz force of Eq. 2 at their
     # overlap now (no damping: A_n = 0)
-    gap_m = (x[0, 0] + 20e-6 - x[1, 0]) - 2e-6
+    gap_m = _gap_across_the_boundary_m(x)
     assert -5e-8 < gap_m < 0
-    hertz_n = abs(float(F.normal_force(np.array([gap_m]), 1e-6, 1e-6, "none", GLASS)[0]))
+    hertz_n = abs(float(F.normal_force(np.array([gap_m]), _RADIUS_M, _RADIUS_M, "none", GLASS)[0]))
     assert f[1, 0] < 0 and abs(f[1, 0]) == pytest.approx(hertz_n, rel=1e-9)
     np.testing.assert_allclose(f[0], -f[1], rtol=0, atol=1e-9 * hertz_n)
     # the trap: the pair still overlaps, but its entry in atom 1's list now names the
     # flyer's image, and the pair (an image pair, computed once, from the smaller tag's
     # side) is lost: no force on either sphere
     stale, x_stale = forces_after_checkpoint(fresh_setup=False)
-    assert (x_stale[0, 0] + 20e-6 - x_stale[1, 0]) - 2e-6 < 0
+    assert _gap_across_the_boundary_m(x_stale) < 0
     assert np.abs(stale[:2]).max() < 1e-6 * hertz_n
