@@ -45,14 +45,18 @@ study: $(PLUGIN)
 	  $(VENV)/bin/powderpack table $(OUT)/results.csv; exit $$status
 
 CONVERGENCE ?= results/convergence/results.csv
+# the quick preset's Y_used/Y for samples whose quick-study row has not run yet: sample a's
+# quick scale (the rule of powderpack.deposit.auto_stiffness_scale) was run in the
+# convergence study only (studies/convergence.csv, a_S0.05_box5.5)
+QUICK_SCALES ?= a=0.05
 
 figures: $(VENV)/.installed
 	$(PY) -m analysis.figures --results $(RESULTS) --out figures \
-	  $(if $(wildcard $(CONVERGENCE)),--convergence $(CONVERGENCE))
+	  $(if $(wildcard $(CONVERGENCE)),--convergence $(CONVERGENCE)) --quick-scales '$(QUICK_SCALES)'
 
 report: figures
 	$(PY) -m analysis.report --results $(RESULTS) --out reports/study.md --figures figures \
-	  --convergence $(CONVERGENCE)
+	  --convergence $(CONVERGENCE) --quick-scales '$(QUICK_SCALES)'
 
 # the time-step capture check of STUDY.md for the two pairs of issue 2
 capture-check: $(PLUGIN)

@@ -270,12 +270,40 @@ def paired_differences(results, quick_scales: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def quick_scales_from(results) -> dict:
-    """``{sample: stiffness_scale}`` of a quick results table (first row per sample)."""
-    df = read_results(results)
-    if "stiffness_scale" not in df.columns:
-        return {}
-    return {str(s): float(g["stiffness_scale"].iloc[0]) for s, g in df.groupby("sample")}
+def parse_quick_scales(text: str | None) -> dict:
+    """``"a=0.05,b=0.02"`` -> ``{"a": 0.05, "b": 0.02}`` (stiffness_scale = Y used / Y).
+
+    For samples whose quick run is not in the quick results table yet (sample a: its quick
+    scale was run in the convergence study only).  Empty or None gives ``{}``."""
+    out = {}
+    for item in filter(None, (t.strip() for t in (text or "").split(","))):
+        sample, sep, value = item.partition("=")
+        try:
+            scale = float(value) if sep and sample.strip() else np.nan
+        except ValueError:
+            scale = np.nan
+        if not (np.isfinite(scale) and 0.0 < scale <= 1.0):
+            raise ParameterError(f"quick scale {item!r}: use SAMPLE=S with 0 < S <= 1, "
+                                 "e.g. a=0.05")
+        out[sample.strip()] = scale
+    return out
+
+
+def quick_scales_from(results, extra: dict | None = None) -> dict:
+    """``{sample: stiffness_scale}`` of a quick results table (first row per sample), plus
+    ``extra`` for samples the table lacks.  An ``extra`` scale that contradicts the table is
+    an error: the table holds what the quick preset actually ran."""
+    out = {}
+    if results is not None:
+        df = read_results(results)
+        if "stiffness_scale" in df.columns:
+            out = {str(s): float(g["stiffness_scale"].iloc[0]) for s, g in df.groupby("sample")}
+    for sample, scale in (extra or {}).items():
+        if sample in out and not np.isclose(out[sample], scale):
+            raise ParameterError(f"quick scale {sample}={scale:g} contradicts the quick "
+                                 f"results table, which ran {sample} at {out[sample]:g}")
+        out.setdefault(sample, float(scale))
+    return out
 
 
 def figure_convergence(results, path_stem, quick_scales: dict | None = None):

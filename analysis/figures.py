@@ -475,6 +475,9 @@ def main(argv=None) -> int:
     p.add_argument("--out", default="figures", help="output folder (default figures/)")
     p.add_argument("--convergence", default=None,
                    help="results.csv of studies/convergence.csv: Fig. 4 (Phi versus stiffness)")
+    p.add_argument("--quick-scales", default="", metavar="SAMPLE=S,...",
+                   help="quick preset's Y_used/Y for samples whose quick run is not in "
+                        "--results yet (Fig. 4's dotted line), e.g. a=0.05")
     p.add_argument("--free-phi-inf", action="store_true",
                    help="fit Phi_inf too in the Eq. 12 fits of Fig. 3")
     args = p.parse_args(argv)
@@ -496,9 +499,10 @@ def main(argv=None) -> int:
                                free_phi_inf=args.free_phi_inf):
             print(f"wrote {path}")
         if args.convergence:
-            from analysis.convergence import figure_convergence, quick_scales_from
+            from analysis.convergence import (figure_convergence, parse_quick_scales,
+                                              quick_scales_from)
 
-            quick = quick_scales_from(args.results) if args.results else None
+            quick = quick_scales_from(args.results, parse_quick_scales(args.quick_scales))
             for path in figure_convergence(args.convergence, out / FIGURE_STEMS["convergence"], quick):
                 print(f"wrote {path}")
     except ParameterError as exc:

@@ -443,13 +443,13 @@ def _flatten(d, prefix=""):
     return out
 
 
-def _convergence_section(path, res):
+def _convergence_section(path, res, extra_quick_scales=None):
     if path is None or not Path(path).is_file():
         return []
     from analysis.convergence import (TOLERANCE, convergence_summary, convergence_table,
                                       paired_differences, quick_scales_from, stiffness_trend)
 
-    quick = quick_scales_from(res) if res is not None else {}
+    quick = quick_scales_from(res, extra_quick_scales)
     tab = convergence_table(path)
     runs = pd.DataFrame({
         "sample": tab["sample"], "Y_used/Y": tab["stiffness_scale"].map(lambda v: f"{v:g}"),
@@ -529,7 +529,7 @@ def _cost_section(path):
 # public API
 # ---------------------------------------------------------------------------
 def build_report(results, figures_dir="figures", report_dir="reports", paper_cost=None,
-                 samples=None, phi_inf=PHI_INF_DEFAULT, convergence=None):
+                 samples=None, phi_inf=PHI_INF_DEFAULT, convergence=None, quick_scales=None):
     """The report as a list of blocks (see :func:`render_markdown`, :func:`render_html`).
 
     Parameters
@@ -548,6 +548,9 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
         Fixed ``Phi_inf`` of the Eq. 12 fits.
     convergence : str, Path or None
         Results table of ``studies/convergence.csv``; section skipped if None or absent.
+    quick_scales : dict, optional
+        ``{sample: stiffness_scale}`` of the quick preset for samples whose quick run is not
+        in ``results`` (see :func:`analysis.convergence.quick_scales_from`).
 
     Returns
     -------
@@ -570,13 +573,14 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
     blocks += _figure_section(figures_dir, report_dir)
     blocks += _settings_section(res)
     blocks += _provenance_section(res)
-    blocks += _convergence_section(convergence, res)
+    blocks += _convergence_section(convergence, res, quick_scales)
     blocks += _cost_section(paper_cost)
     return blocks
 
 
 def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPER_COST,
-                 samples=None, phi_inf=PHI_INF_DEFAULT, convergence=DEFAULT_CONVERGENCE):
+                 samples=None, phi_inf=PHI_INF_DEFAULT, convergence=DEFAULT_CONVERGENCE,
+                 quick_scales=None):
     """Write the Markdown report ``out_md`` and the HTML page beside it.
 
     Parameters
@@ -585,7 +589,7 @@ def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPE
         Results table (see :func:`build_report`).
     out_md : str or Path
         Markdown output path; the HTML goes to the same path with suffix ``.html``.
-    figures_dir, paper_cost, samples, phi_inf, convergence
+    figures_dir, paper_cost, samples, phi_inf, convergence, quick_scales
         See :func:`build_report`.
 
     Returns
@@ -597,7 +601,7 @@ def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPE
     out_md.parent.mkdir(parents=True, exist_ok=True)
     blocks = build_report(results, figures_dir=figures_dir, report_dir=out_md.parent,
                           paper_cost=paper_cost, samples=samples, phi_inf=phi_inf,
-                          convergence=convergence)
+                          convergence=convergence, quick_scales=quick_scales)
     out_html = out_md.with_suffix(".html")
     for path, text in ((out_md, render_markdown(blocks)),
                        (out_html, render_html(blocks, blocks[0][2]))):
@@ -622,12 +626,18 @@ def main(argv=None) -> int:
     p.add_argument("--convergence", default=str(DEFAULT_CONVERGENCE),
                    help="results.csv of studies/convergence.csv (default "
                         "results/convergence/results.csv; skipped if absent)")
+    p.add_argument("--quick-scales", default="", metavar="SAMPLE=S,...",
+                   help="quick preset's Y_used/Y for samples whose quick run is not in "
+                        "--results yet, e.g. a=0.05")
     p.add_argument("--make-figures", action="store_true",
                    help="make the figures first (python -m analysis.figures)")
     p.add_argument("--run-dir", default=None, help="run folder for Fig. 2 (--make-figures)")
     args = p.parse_args(argv)
     prog = "analysis.report"
     try:
+        from analysis.convergence import parse_quick_scales
+
+        extra_quick = parse_quick_scales(args.quick_scales)
         if args.make_figures:
             from analysis import figures
             argv_f = ["--out", args.figures]
@@ -637,11 +647,14 @@ def main(argv=None) -> int:
                 argv_f += ["--run-dir", args.run_dir]
             if args.convergence and Path(args.convergence).is_file():
                 argv_f += ["--convergence", args.convergence]
+            if args.quick_scales:
+                argv_f += ["--quick-scales", args.quick_scales]
             rc = figures.main(argv_f)
             if rc:
                 return rc
         md, page = write_report(args.results, args.out, figures_dir=args.figures,
-                                paper_cost=args.paper_cost, convergence=args.convergence)
+                                paper_cost=args.paper_cost, convergence=args.convergence,
+                                quick_scales=extra_quick)
     except ParameterError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2

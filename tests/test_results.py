@@ -420,6 +420,45 @@ def test_stiffness_trend_recovers_a_known_line(tmp_path):
         stiffness_trend(df, measure="phi_max")
 
 
+def test_quick_scales_given_for_samples_the_quick_table_lacks(tmp_path):
+    """Sample a's quick scale was run in the convergence study only.  ``--quick-scales``
+    adds it: parsed as SAMPLE=S, merged under the quick table (which wins), refused with
+    the bad item named when S is not in (0, 1] or contradicts the table.  The Makefile's
+    value is the quick rule's (powderpack.deposit.auto_stiffness_scale) for a's committed
+    convergence particles, whose smallest is 1.05 um: there Y/20 is the stiffest scale
+    at which the smallest pair's adhesive overlap stays within 1 % of d."""
+    import re
+
+    from analysis.convergence import parse_quick_scales, quick_scales_from
+    from analysis.material import GLASS
+    from analysis.packing import read_lammps_dump
+    from powderpack.deposit import auto_stiffness_scale
+
+    assert parse_quick_scales("a=0.05, b=0.02") == {"a": 0.05, "b": 0.02}
+    assert parse_quick_scales("") == {} and parse_quick_scales(None) == {}
+    for bad in ("a=0", "a=1.5", "a", "a=x", "=0.05"):
+        with pytest.raises(ParameterError, match=re.escape(repr(bad))):
+            parse_quick_scales(bad)
+    quick = pd.DataFrame({"sample": ["e", "e"], "stiffness_scale": [0.01, 0.01],
+                          "model": ["none", "jkr"], "mean_d_um": 19.87, "phi_mean": [0.67, 0.44]})
+    assert quick_scales_from(quick, {"a": 0.05}) == {"e": 0.01, "a": 0.05}
+    assert quick_scales_from(None, {"a": 0.05}) == {"a": 0.05}
+    with pytest.raises(ParameterError, match="e=0.02 contradicts"):
+        quick_scales_from(quick, {"e": 0.02})
+    make = (REPO_ROOT / "Makefile").read_text()
+    given = parse_quick_scales(re.search(r"^QUICK_SCALES \?= (.*)$", make, re.M).group(1))
+    assert given == {"a": 0.05}
+    radii = read_lammps_dump(REPO_ROOT / "results/convergence/a_S0.05_box5.5/final.dump")["radii"]
+    assert 2 * radii.min() == pytest.approx(1.05e-6, rel=0.01)
+    assert auto_stiffness_scale(2 * float(radii.min()), GLASS) == pytest.approx(given["a"])
+    # and the report then states quick - Phi(Y) for a
+    md, _ = report.write_report(None, tmp_path / "r.md", figures_dir=tmp_path,
+                                convergence=REPO_ROOT / "results/convergence/results.csv",
+                                quick_scales=given)
+    row = next(line for line in md.read_text().splitlines() if line.startswith("| a | Eq. 11 |"))
+    assert re.search(r"\| [+-]0\.\d{3} ± 0\.\d{3} \|", row), row
+
+
 def test_tolerance_verdict_at_one_standard_error():
     """Against the issue's 0.02: +0.009 +- 0.016 straddles it (open), +0.028 +- 0.007
     exceeds it by more than one s.e. (no), -0.005 +- 0.010 is inside (yes; the sign does
