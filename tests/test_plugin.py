@@ -651,10 +651,10 @@ def test_the_run_after_a_checkpoint_rebuilds_the_neighbour_list(tmp_path):
     """Newton's third law across a checkpoint: the pressed pair's forces are equal and
     opposite (to 1e-9 of their Hertz force, Eq. 2, about 0.1 mN) in the chunk right after
     write_restart, when the chunk runs through ChunkRunner (its setup rebuilds the list).
-    The trap it avoids is real: the same sequence with ``run pre no`` reads the pair from atom 1's stale entry, which now names the flyer's
-    image, and the overlapping pair feels no force at all (found in session 11 in
-    a_S0.02's log: its two bursts of sliding each came within one check after a
-    checkpoint)."""
+    The trap it avoids is real: the same sequence with ``run pre no`` reads the pair from
+    atom 1's stale entry, which now names the flyer's image, and the overlapping pair
+    feels no force at all (found in session 11 in a_S0.02's log: its two bursts of
+    sliding each came within one check after a checkpoint)."""
     from powderpack.engine import ChunkRunner
 
     def forces_after_checkpoint(fresh_setup: bool):
