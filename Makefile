@@ -17,7 +17,7 @@ OUT ?= results/quick
 RESULTS ?= $(OUT)/results.csv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost quick-cost psd-shape tangential-form yade
+.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost quick-cost psd-shape tangential-form yade sensitivity
 
 all: test
 
@@ -96,6 +96,13 @@ psd-shape: $(PLUGIN)
 tangential-form: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/tangential_form.csv $(BATCH_OPTS) --out results/tangential_form
 	$(VENV)/bin/powderpack table results/tangential_form/results.csv
+
+# which open choice of the model sets the adhesive plateau: one choice changed at a time,
+# 3 seeds, samples i, e, d in the small box (resumable; the cost is printed first)
+sensitivity: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/sensitivity.csv $(BATCH_OPTS) --out results/sensitivity
+	$(PY) -m analysis.sensitivity --results results/sensitivity/results.csv \
+	  --out results/sensitivity/summary.csv --figure figures/fig_sensitivity.png
 
 # stiffness/box convergence of the quick preset (long: hours; resumable)
 convergence: $(PLUGIN)

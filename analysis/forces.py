@@ -38,6 +38,7 @@ from analysis.material import Material, ParameterError
 __all__ = [
     "MODELS",
     "TENSION_DAMPING_MODES",
+    "VDW_CONTACT_MODES",
     "validate_radius",
     "validate_model",
     "validate_tension_damping",
@@ -72,6 +73,8 @@ __all__ = [
 MODELS = ("none", "jkr", "jkr+vdw")
 #: Treatment of the damping term of Eq. 2 in tension (see module docstring).
 TENSION_DAMPING_MODES = ("allow", "clip")
+#: does the Hamaker force act between touching particles (on) or across a gap only (off)
+VDW_CONTACT_MODES = ("on", "off")
 #: What the tangential history of Eq. 5 holds (see :func:`tangential_step`).
 TANGENTIAL_FORMS = ("displacement", "incremental")
 
@@ -527,7 +530,7 @@ def hamaker_force(h_m, r1_m, r2_m, mat: Material):
 # total normal force of the model sets I, II, III
 # ---------------------------------------------------------------------------
 def normal_force(h_m, r1_m, r2_m, model, mat: Material, overlap_rate_m_s=0.0,
-                 damping_time_s=0.0, tension_damping="allow"):
+                 damping_time_s=0.0, tension_damping="allow", vdw_contact="on"):
     """Total normal pair force of model set I, II or III.
 
     Parameters
@@ -547,6 +550,10 @@ def normal_force(h_m, r1_m, r2_m, model, mat: Material, overlap_rate_m_s=0.0,
         A_n of Eq. 2, s (default 0).
     tension_damping : {"allow", "clip"}
         See :func:`viscoelastic_normal_force`.
+    vdw_contact : {"on", "off"}
+        "on": the Hamaker force also acts while touching (xi > 0), clamped at D_min, as
+        STUDY.md item 4 reads; "off": only across a gap (xi <= 0), so that at touch the
+        force jumps by JKR's Eq. 6 alone.
 
     Returns
     -------
@@ -560,6 +567,9 @@ def normal_force(h_m, r1_m, r2_m, model, mat: Material, overlap_rate_m_s=0.0,
         that is not finite and > 0; the message names the parameter.
     """
     validate_model(model)
+    if vdw_contact not in VDW_CONTACT_MODES:
+        raise ParameterError(f"parameter vdw_contact={vdw_contact!r} is unknown; "
+                             f"expected one of {VDW_CONTACT_MODES}")
     r1 = validate_radius("r1_m", r1_m)
     r2 = validate_radius("r2_m", r2_m)
     r_eff = r1 * r2 / (r1 + r2)
@@ -569,7 +579,8 @@ def normal_force(h_m, r1_m, r2_m, model, mat: Material, overlap_rate_m_s=0.0,
     if model in ("jkr", "jkr+vdw"):
         force = force + np.asarray(jkr_normal_force(xi, r_eff, mat))                # Eq. 6, 8
     if model == "jkr+vdw":
-        force = force + np.asarray(hamaker_force(-xi, r1, r2, mat))                 # item 4
+        vdw = np.asarray(hamaker_force(-xi, r1, r2, mat))                           # item 4
+        force = force + (vdw if vdw_contact == "on" else np.where(xi > 0, 0.0, vdw))
     return _out(force)
 
 

@@ -26,6 +26,10 @@ enum class FrictionNormal : int { Viscoelastic = 0, Total = 1 };    // which F_n
 // what the tangential history holds: zeta, F = -k_t zeta (Eq. 5, the paper's), or the
 // elastic force itself, built up by -k_t v_t dt and scaled with k_t on unloading
 enum class TangentialForm : int { Displacement = 0, Incremental = 1 };
+// whether the Hamaker force (item 4) also acts between touching particles, clamped at
+// D_min (On, STUDY.md as written), or only across a gap, h > 0 (Off: at touch the jump
+// is then JKR's alone, the "non-bonded" reading of van der Waals)
+enum class VdwContact : int { On = 0, Off = 1 };
 
 /* Material and interaction constants plus the choices STUDY.md leaves open. */
 struct Material {
@@ -41,6 +45,7 @@ struct Material {
   TensionDamping tension_damping = TensionDamping::Allow;
   FrictionNormal friction_normal = FrictionNormal::Viscoelastic;
   TangentialForm tangential_form = TangentialForm::Displacement;
+  VdwContact vdw_contact = VdwContact::On;
 };
 
 /* Constants derived once from a Material, so the pair loop does no divisions by
@@ -60,6 +65,7 @@ struct LawConstants {
   TensionDamping tension_damping;
   FrictionNormal friction_normal;
   TangentialForm tangential_form;
+  VdwContact vdw_contact;
 };
 
 inline LawConstants make_constants(const Material &m) {
@@ -82,6 +88,7 @@ inline LawConstants make_constants(const Material &m) {
   c.tension_damping = m.tension_damping;
   c.friction_normal = m.friction_normal;
   c.tangential_form = m.tangential_form;
+  c.vdw_contact = m.vdw_contact;
   return c;
 }
 
@@ -197,7 +204,8 @@ inline NormalForce normal_force(const LawConstants &c, double r1_m, double r2_m,
       out.total += jkr_force(c, a);
     }
   }
-  if (c.model == Model::JkrVdw) out.total += hamaker_force(c, r1_m, r2_m, -overlap_m);
+  if (c.model == Model::JkrVdw && (overlap_m <= 0.0 || c.vdw_contact == VdwContact::On))
+    out.total += hamaker_force(c, r1_m, r2_m, -overlap_m);
   return out;
 }
 

@@ -34,7 +34,8 @@ def positive_float(name):
 
 def add_law_options(p: argparse.ArgumentParser, default_model: str | None = "jkr+vdw"):
     """Options shared by every command that runs the force law."""
-    from powderpack.lammps_input import FRICTION_NORMAL, MODELS, TANGENTIAL_FORM, TENSION_DAMPING
+    from powderpack.lammps_input import (FRICTION_NORMAL, MODELS, TANGENTIAL_FORM, TENSION_DAMPING,
+                                         VDW_CONTACT)
 
     if default_model is not None:
         p.add_argument("--model", default=default_model, choices=MODELS,
@@ -48,6 +49,9 @@ def add_law_options(p: argparse.ArgumentParser, default_model: str | None = "jkr
                    help="allow: Eq. 2 as written; clip: viscoelastic force never attractive")
     p.add_argument("--friction-normal", default="ve", choices=FRICTION_NORMAL,
                    help="F_n capping friction (Eq. 5): ve = Eq. 2 force, total = with adhesion")
+    p.add_argument("--vdw-contact", default="on", choices=VDW_CONTACT,
+                   help="on: Hamaker force also between touching particles (clamped at D_min); "
+                        "off: across a gap only")
     p.add_argument("--tangential-form", default="displacement", choices=TANGENTIAL_FORM,
                    help="history of Eq. 5: displacement (zeta, as written) or incremental "
                         "(the elastic force, scaled with k_t on unloading)")
@@ -66,7 +70,7 @@ def law_from_args(args, mat: Material):
         args.tension_damping)
     law = LawSettings(model=getattr(args, "model", "none"), damping_time_s=float(damping),
                       tension_damping=args.tension_damping, friction_normal=args.friction_normal,
-                      tangential_form=args.tangential_form)
+                      tangential_form=args.tangential_form, vdw_contact=args.vdw_contact)
     return law, e
 
 
@@ -116,7 +120,8 @@ def _forces_run(args) -> int:
     else:
         # the same realised separations as the LAMMPS placement (x2 - (R1 + R2))
         h = (0.5 * (d1 + d2) + h) - 0.5 * (d1 + d2)
-        fn = npforces.normal_force(h, 0.5 * d1, 0.5 * d2, law.model, mat)
+        fn = npforces.normal_force(h, 0.5 * d1, 0.5 * d2, law.model, mat,
+                                   vdw_contact=law.vdw_contact)
     fn = fn + 0.0    # no negative zeros in the table
     tmp = out.with_name(out.name + ".tmp")
     np.savetxt(tmp, np.column_stack([h, fn]), delimiter=",", header="h_m,fn_N", comments="",

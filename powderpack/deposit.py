@@ -102,6 +102,7 @@ class RunConfig:
     tension_damping: str = "allow"
     friction_normal: str = "ve"
     tangential_form: str = "displacement"    # Eq. 5 as the paper writes it; or incremental
+    vdw_contact: str = "on"                  # Hamaker force between touching particles too
     d_cut_um: float | None = None
     psd_shape: str = "exact"    # analysis.psd.PSD_SHAPES: exact | unimodal (samples only)
     time_limit_s: float | None = None
@@ -112,6 +113,7 @@ class RunConfig:
     force_dt: bool = False      # accept a time step above T_col/20 (numerically unsafe)
     snapshots: int = 12
     material: Material = GLASS
+    material_file: str | None = None         # where `material` was read from (None: data/glass.csv)
 
     def validate(self):
         if self.preset not in PRESETS:
@@ -131,7 +133,8 @@ class RunConfig:
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
             raise ParameterError(f"seed={self.seed!r} must be a non-negative integer")
         LawSettings(model=self.model, tension_damping=self.tension_damping,
-                    friction_normal=self.friction_normal, tangential_form=self.tangential_form)
+                    friction_normal=self.friction_normal, tangential_form=self.tangential_form,
+                    vdw_contact=self.vdw_contact)
 
     def resolved_preset(self) -> Preset:
         p = PRESETS[self.preset]
@@ -234,7 +237,8 @@ def prepare(cfg: RunConfig, log=print) -> Setup:
         cfg.restitution, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S,
         mat, cfg.tension_damping))
     law = LawSettings(model=cfg.model, damping_time_s=damping, tension_damping=cfg.tension_damping,
-                      friction_normal=cfg.friction_normal, tangential_form=cfg.tangential_form)
+                      friction_normal=cfg.friction_normal, tangential_form=cfg.tangential_form,
+                      vdw_contact=cfg.vdw_contact)
 
     from powderpack.two_body import REFERENCE_IMPACT_M_S, pair_collision_time
 
@@ -730,6 +734,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "gravity_m_s2": mat.gravity_m_s2, "damping_time_s": law.damping_time_s,
         "restitution": cfg.restitution, "tension_damping": law.tension_damping,
         "friction_normal": law.friction_normal, "tangential_form": law.tangential_form,
+        "vdw_contact": law.vdw_contact, "material_file": cfg.material_file or "data/glass.csv",
         "d_small_um": float(s.diameters_m.min() / UM),
         "d_large_um": float(s.diameters_m.max() / UM), "d_cut_um": summary.get("d_cut_um"),
         "lost_mass_fraction": summary.get("lost_mass_fraction"),

@@ -10,6 +10,7 @@ MODELS = ("none", "jkr", "jkr+vdw")
 TENSION_DAMPING = ("allow", "clip")
 FRICTION_NORMAL = ("ve", "total")
 TANGENTIAL_FORM = ("displacement", "incremental")
+VDW_CONTACT = ("on", "off")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -22,6 +23,7 @@ class LawSettings:
     tension_damping: str = "allow"
     friction_normal: str = "ve"
     tangential_form: str = "displacement"
+    vdw_contact: str = "on"
 
     def __post_init__(self):
         if self.model not in MODELS:
@@ -33,6 +35,8 @@ class LawSettings:
         if self.tangential_form not in TANGENTIAL_FORM:
             raise ParameterError(f"tangential_form={self.tangential_form!r} is not displacement "
                                  "or incremental")
+        if self.vdw_contact not in VDW_CONTACT:
+            raise ParameterError(f"vdw_contact={self.vdw_contact!r} is not on or off")
         if not self.damping_time_s >= 0:
             raise ParameterError(f"damping_time_s={self.damping_time_s!r} must be >= 0")
 
@@ -42,12 +46,13 @@ def pair_style_command(mat: Material, law: LawSettings) -> str:
     return (
         "pair_style powder model {model} youngs {Y:.17g} poisson {nu:.17g} friction {mu:.17g} "
         "surface_energy {g:.17g} hamaker {A:.17g} dmin {dmin:.17g} dmax {dmax:.17g} "
-        "damping_time {An:.17g} tension_damping {td} friction_normal {fnc} tangential_form {tf}"
+        "damping_time {An:.17g} tension_damping {td} friction_normal {fnc} tangential_form {tf} "
+        "vdw_contact {vc}"
     ).format(
         model=law.model, Y=mat.youngs_pa, nu=mat.poisson, mu=mat.friction,
         g=mat.surface_energy_j_m2, A=mat.hamaker_j, dmin=mat.d_min_m, dmax=mat.d_max_m,
         An=law.damping_time_s, td=law.tension_damping, fnc=law.friction_normal,
-        tf=law.tangential_form,
+        tf=law.tangential_form, vc=law.vdw_contact,
     )
 
 

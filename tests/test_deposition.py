@@ -339,3 +339,36 @@ def test_batch_skips_finished_rows(tmp_path):
     res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(table), "--out", str(out)],
                          capture_output=True, text=True, timeout=120)
     assert "2 already finished, 1 to run" in res.stdout
+
+
+def test_batch_dry_run_prints_the_cost_and_runs_nothing(tmp_path):
+    """--dry-run prints, per row, the particles, time step, steps and core-hours, and the
+    total; it starts no run and writes nothing. The steps are the expected relaxation time
+    over dt, and the core-hours the measured cost per particle-step times N x steps."""
+    table = tmp_path / "t.csv"
+    table.write_text("name,sample,model,box_factor,bed_depth_factor\n"
+                     "small,i,jkr+vdw,3.5,5\nbad,i,jkr+vdw,1.0,5\n")
+    out = tmp_path / "out"
+    res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(table), "--dry-run",
+                          "--jobs", "2", "--out", str(out)], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 2, res.stdout + res.stderr    # the bad row is named, exit 2
+    assert not out.exists()
+    small = next(line for line in res.stdout.splitlines() if line.startswith("small"))
+    n, scale, dt, falls, steps, particle_steps, core_h = (float(x) for x in small.split()[1:8])
+    assert 100 < n < 1000 and scale == 0.005
+    assert steps == pytest.approx(falls * 0.5 * 0.0184 / dt, rel=0.5)    # fall time of i's bed
+    assert particle_steps == pytest.approx(n * steps, rel=1e-2)
+    assert 0 < core_h < 1
+    assert "bad" in res.stdout and "box_factor=1" in res.stdout
+    assert "core-hours expected" in res.stdout
+
+
+def test_cost_of_a_table_in_table_order():
+    """Rows start on the first free slot in table order: 4 rows of 1 h on 2 jobs take 2 h,
+    on 2 jobs of 2 ranks 1 h; an empty table takes nothing."""
+    from powderpack import cost
+
+    assert cost.makespan_hours([1, 1, 1, 1], jobs=2, ranks=1) == 2
+    assert cost.makespan_hours([1, 1, 1, 1], jobs=2, ranks=2) == 1
+    assert cost.makespan_hours([3, 1, 1, 1], jobs=2, ranks=1) == 3
+    assert cost.makespan_hours([], jobs=2, ranks=1) == 0

@@ -188,6 +188,13 @@ def test_normal_force_composition():
     assert np.all(forces.normal_force(h, r1, r2, "jkr", MAT) == 0.0)
     np.testing.assert_array_equal(forces.normal_force(h, r1, r2, "jkr+vdw", MAT),
                                   forces.hamaker_force(h, r1, r2, MAT))
+    # vdw_contact off: the Hamaker term only across a gap, so in contact set III = set II
+    np.testing.assert_allclose(forces.normal_force(-xi, r1, r2, "jkr+vdw", MAT, vdw_contact="off",
+                                                   **kw), ve + jkr, rtol=1e-14)
+    np.testing.assert_array_equal(forces.normal_force(h, r1, r2, "jkr+vdw", MAT, vdw_contact="off"),
+                                  forces.hamaker_force(h, r1, r2, MAT))
+    with pytest.raises(ValueError, match="vdw_contact"):
+        forces.normal_force(h, r1, r2, "jkr+vdw", MAT, vdw_contact="maybe")
 
 
 def test_wall_is_infinite_partner_without_attraction():

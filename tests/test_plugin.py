@@ -57,10 +57,11 @@ def _capi():
     return lib
 
 
-def _params(model=2, **over):
+def _params(model=2, vdw_contact_off=0, **over):
+    """The C ABI's parameter vector (laws/capi/powder_law_capi.cpp): 13 numbers."""
     m = GLASS.replace(**over) if over else GLASS
     return np.array([m.youngs_pa, m.poisson, m.friction, m.surface_energy_j_m2, m.hamaker_j,
-                     m.d_min_m, m.d_max_m, 0.0, model, 0, 0, 0], dtype=float)
+                     m.d_min_m, m.d_max_m, 0.0, model, 0, 0, 0, vdw_contact_off], dtype=float)
 
 
 def test_header_jkr_root_is_largest_numpy_root():
@@ -97,6 +98,44 @@ def test_header_normal_force_equals_numpy():
         r1, r2 = np.full_like(h, d1 / 2), np.full_like(h, d2 / 2)
         lib.pp_normal_force(_params(), len(h), r1, r2, h, np.zeros_like(h), out)
         np.testing.assert_allclose(out, F.normal_force(h, d1 / 2, d2 / 2, "jkr+vdw", GLASS), rtol=1e-9)
+
+
+@pytest.mark.parametrize("d1,d2", PAIRS)
+def test_vdw_contact_off_header_and_lammps_equal_numpy(d1, d2):
+    """vdw_contact off: the C ABI, the LAMMPS pair style and NumPy agree to 1e-9 over the
+    whole curve, and differ from on only where the particles touch (h < 0)."""
+    lib = _capi()
+    h = np.ascontiguousarray(tb.force_grid(d1, d2, GLASS))
+    out = np.empty_like(h)
+    lib.pp_normal_force(_params(vdw_contact_off=1), len(h), np.full_like(h, d1 / 2),
+                        np.full_like(h, d2 / 2), h, np.zeros_like(h), out)
+    off = F.normal_force(h, d1 / 2, d2 / 2, "jkr+vdw", GLASS, vdw_contact="off")
+    np.testing.assert_allclose(out, off, rtol=1e-9)
+    h_real, fn_lmp = tb.lammps_normal_force_curve(d1, d2, h, GLASS,
+                                                  LawSettings(model="jkr+vdw", vdw_contact="off"))
+    np.testing.assert_allclose(
+        fn_lmp, F.normal_force(h_real, d1 / 2, d2 / 2, "jkr+vdw", GLASS, vdw_contact="off"), rtol=1e-9)
+    on = F.normal_force(h, d1 / 2, d2 / 2, "jkr+vdw", GLASS)
+    gap = h >= 0
+    np.testing.assert_array_equal(off[gap], on[gap])
+    np.testing.assert_allclose(off[~gap], F.normal_force(h[~gap], d1 / 2, d2 / 2, "jkr", GLASS),
+                               rtol=1e-14)
+
+
+def test_vdw_contact_off_pulloff_is_the_larger_of_jkr_and_the_clamp():
+    """With the Hamaker force across a gap only, pulling an adhered pair apart meets two
+    separate maxima: JKR's on the contact branch (set II's pull-off) and the Hamaker
+    force at D_min just outside touch; LAMMPS's largest tension is the larger, within 1 %."""
+    law = LawSettings(model="jkr+vdw", vdw_contact="off")
+    for d1, d2 in PAIRS:
+        eq = float(collision.equilibrium_overlap(d1 / 2, d2 / 2, "jkr", GLASS))
+        path = np.concatenate([-np.linspace(eq, 0, 3000, endpoint=False),
+                               -np.geomspace(eq / 3000, 1e-16, 200),
+                               np.geomspace(1e-14, 1.2 * GLASS.d_max_m, 400)])
+        _, fn = tb.lammps_normal_force_curve(d1, d2, path, GLASS, law)
+        jkr = float(collision.pulloff_force(d1 / 2, d2 / 2, "jkr", GLASS))
+        clamp = -float(F.hamaker_force(GLASS.d_min_m, d1 / 2, d2 / 2, GLASS))
+        assert -fn.min() == pytest.approx(max(jkr, clamp), rel=1e-2), (d1, d2)
 
 
 def _two_atoms(d1, d2, x2, half, diameters):
@@ -351,7 +390,7 @@ def test_history_survives_restart(tmp_path):
 
 @pytest.mark.parametrize("keyword,value,name", [
     ("poisson", "0.6", "poisson"), ("poisson", "0", "poisson"), ("dmin", "2e-6", "dmax"),
-    ("youngs", "-1", "youngs"), ("model", "hertz", "hertz"),
+    ("youngs", "-1", "youngs"), ("model", "hertz", "hertz"), ("vdw_contact", "maybe", "vdw_contact"),
 ])
 def test_pair_style_rejects_bad_parameters(keyword, value, name):
     lmp = new_lammps()
@@ -368,6 +407,9 @@ def test_pair_style_rejects_bad_parameters(keyword, value, name):
     (["restitution", "--d", "4", "--v", "1", "--restitution", "1.5"], "restitution"),
     (["restitution", "--d", "4", "--v", "1", "--restitution", "0"], "restitution"),
     (["capture", "--d1", "4", "--d2", "4", "--material", "nonexistent.csv"], "nonexistent"),
+    (["forces", "--vdw-contact", "maybe", "--d1", "4", "--d2", "4", "--csv", "x.csv"], "vdw-contact"),
+    (["run", "--sample", "i", "--vdw-contact", "sometimes"], "vdw-contact"),
+    (["run", "--sample", "i", "--material", "nonexistent.csv"], "nonexistent.csv"),
 ])
 def test_cli_rejects_bad_input(tmp_path, argv, name):
     res = subprocess.run([sys.executable, "-m", "powderpack.cli", *argv], cwd=tmp_path,

@@ -1,7 +1,8 @@
 /* C ABI over powder_law.h, so that tests can call the engine-free C++ law from
  * Python (ctypes) without LAMMPS.  params[] = {Y, nu, mu, gamma, A_H, D_min, D_max,
  * A_n, model (0 none, 1 jkr, 2 jkr+vdw), tension_damping (0 allow, 1 clip),
- * friction_normal (0 ve, 1 total), tangential_form (0 displacement, 1 incremental)}. */
+ * friction_normal (0 ve, 1 total), tangential_form (0 displacement, 1 incremental),
+ * vdw_contact (0 on, 1 off)}. */
 #include "powder_law.h"
 
 using namespace powderpack;
@@ -21,6 +22,7 @@ static LawConstants constants_from(const double *p)
   m.tension_damping = static_cast<TensionDamping>(static_cast<int>(p[9]));
   m.friction_normal = static_cast<FrictionNormal>(static_cast<int>(p[10]));
   m.tangential_form = static_cast<TangentialForm>(static_cast<int>(p[11]));
+  m.vdw_contact = static_cast<VdwContact>(static_cast<int>(p[12]));
   return make_constants(m);
 }
 

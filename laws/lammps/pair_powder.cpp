@@ -85,6 +85,11 @@ void PairPowder::settings(int narg, char **arg)
       else if (v == "incremental") m.tangential_form = powderpack::TangentialForm::Incremental;
       else error->all(FLERR, "pair_style powder: tangential_form '{}' is not displacement or "
                       "incremental", v);
+    } else if (key == "vdw_contact") {
+      const std::string v = val;
+      if (v == "on") m.vdw_contact = powderpack::VdwContact::On;
+      else if (v == "off") m.vdw_contact = powderpack::VdwContact::Off;
+      else error->all(FLERR, "pair_style powder: vdw_contact '{}' is not on or off", v);
     } else if (key == "friction_normal") {
       const std::string v = val;
       if (v == "ve") m.friction_normal = FrictionNormal::Viscoelastic;

@@ -26,7 +26,7 @@ from powderpack.commands.run import RUN_OPTIONS, SAMPLES
 
 CHOICES = {"model": ("none", "jkr", "jkr+vdw"), "preset": ("paper", "quick"),
            "tension-damping": ("allow", "clip"), "friction-normal": ("ve", "total"),
-           "tangential-form": ("displacement", "incremental"),
+           "tangential-form": ("displacement", "incremental"), "vdw-contact": ("on", "off"),
            "sample": SAMPLES, "psd-shape": tuple(PSD_SHAPES)}
 
 
@@ -156,7 +156,69 @@ def add_parser(sub):
                    help="run only the rows whose name matches one of these comma-separated "
                         "glob patterns (e.g. 'd_*,h_*'); results.csv still collects every "
                         "finished row of the table")
+    p.add_argument("--dry-run", action="store_true",
+                   help="print each row's particles, stiffness scale, time step, expected steps "
+                        "and core-hours (from the measured cost of finished runs), and the total "
+                        "and wall time for --jobs x --ranks; run nothing")
     p.set_defaults(func=run)
+
+
+def row_config(row: dict):
+    """The RunConfig a row runs with, parsed by the `run` options themselves."""
+    import argparse
+
+    from powderpack.commands.run import add_run_options, config_from_args
+
+    parser = argparse.ArgumentParser(prog=f"row {row['name']}")
+    add_run_options(parser)
+    tokens = [t for key, value in row.items() if key != "name" for t in (f"--{key}", str(value))]
+    return config_from_args(parser.parse_args(tokens))
+
+
+def estimate_rows(rows: list[dict], out: Path) -> dict:
+    """{row name: powderpack.cost.RowCost} from each row's set-up (no LAMMPS run but the
+    capture check's two-particle one); the rates come from the committed results and
+    from the finished rows in ``out``."""
+    from powderpack import cost
+    from powderpack.deposit import prepare
+
+    rates = cost.measured_rates(("results/**/result.json", str(out.resolve() / "*" / "result.json")))
+    costs = {}
+    for row in rows:
+        try:
+            costs[row["name"]] = cost.row_cost(prepare(row_config(row), log=lambda *a: None), rates)
+        except (ParameterError, SystemExit) as exc:    # SystemExit: argparse refused a value
+            costs[row["name"]] = str(exc) or "invalid row"
+    return costs
+
+
+def print_cost_table(rows: list[dict], costs: dict, out: Path, jobs: int, ranks: int) -> float:
+    """The dry-run table; returns the expected wall time (h) of the rows still to run."""
+    from powderpack import cost
+
+    print(f"{'row':<28} {'N':>6} {'S':>7} {'dt (s)':>9} {'falls':>5} {'steps':>9} "
+          f"{'particle-steps':>14} {'core-h':>7} {'(limit)':>8}  state")
+    todo_hours = []
+    for row in rows:
+        c = costs[row["name"]]
+        if isinstance(c, str):
+            print(f"{row['name']:<28} cannot run: {c}")
+            continue
+        done = (out / row["name"] / "result.json").exists()
+        state = ("done" if done else
+                 "checkpointed" if (out / row["name"] / "checkpoint.json").exists() else "to run")
+        if not done:
+            todo_hours.append(c.core_hours)
+        print(f"{row['name']:<28} {c.n_particles:>6} {c.stiffness_scale:>7.3g} {c.dt_s:>9.3g} "
+              f"{c.expected_falls:>5.2f} {c.steps:>9.3g} {c.particle_steps:>14.3g} "
+              f"{c.core_hours:>7.2f} {c.core_hours_limit:>8.2f}  {state}")
+    wall = cost.makespan_hours(todo_hours, jobs, ranks)
+    print(f"to run: {len(todo_hours)} of {len(rows)} rows, {sum(todo_hours):.1f} core-hours expected "
+          f"(at most {sum(c.core_hours_limit for c in costs.values() if not isinstance(c, str)):.1f} "
+          f"for the whole table "
+          f"at its time limits); wall time about {cost.format_hours(wall)} with {jobs} jobs x "
+          f"{ranks} ranks", flush=True)
+    return wall
 
 
 def select_rows(rows: list[dict], patterns: str | None) -> list[dict]:
@@ -186,6 +248,10 @@ def run(args) -> int:
     mpi_launcher(args.ranks)    # refused here, before any row starts, if mpiexec is missing
     out = Path(args.out) if args.out else Path("results") / table.stem
     selected = select_rows(rows, args.rows)
+    costs = estimate_rows(selected, out)
+    expected_wall_h = print_cost_table(selected, costs, out, args.jobs, args.ranks)
+    if args.dry_run:
+        return 2 if any(isinstance(c, str) for c in costs.values()) else 0
     out.mkdir(parents=True, exist_ok=True)
     todo = [r for r in selected if not (out / r["name"] / "result.json").exists()]
     done_before = len(selected) - len(todo)
@@ -237,11 +303,13 @@ def run(args) -> int:
                                         "error": tail[0], "log": str(run_dir / "run.log")})
             finished = state["done"] + len(state["failed"])
             elapsed = time.time() - t0
-            eta = elapsed / finished * (len(todo) - finished) if finished else math.inf
+            eta = (elapsed / finished * (len(todo) - finished) if finished
+                   else max(0.0, expected_wall_h * 3600 - elapsed))
             outcome = ("ok" if proc.returncode == 0 else
                        "interrupted (checkpoint kept)" if row["name"] in state.get("interrupted", []) else "FAILED")
+            left = len(todo) - finished - state["running"]
             print(f"[{done_before + state['done']}/{len(selected)} done, {len(state['failed'])} failed, "
-                  f"{state['running']} running] {row['name']}: "
+                  f"{state['running']} running, {left} left] {row['name']}: "
                   f"{outcome}  elapsed {elapsed / 60:.1f} min  "
                   f"ETA {eta / 60:.1f} min", flush=True)
             write_csv_atomic(out / "results.csv", collect(out, rows))

@@ -21,6 +21,9 @@ RUN_OPTIONS = {
     "restitution": (float, "e at the reference impact (1 m/s, 10 um), sets A_n"),
     "tension-damping": (str, "allow | clip"),
     "friction-normal": (str, "ve | total"),
+    "vdw-contact": (str, "on (Hamaker force also between touching particles, clamped at D_min) "
+                         "| off (across a gap only)"),
+    "material": (str, "material table (parameter,symbol,value,unit); default data/glass.csv"),
     "tangential-form": (str, "displacement (Eq. 5 as written) | incremental (the elastic force "
                               "itself: k_t changes never add energy)"),
     "d-cut-um": (float, "lower truncation of the PSD (um); default d1"),
@@ -36,7 +39,8 @@ RUN_OPTIONS = {
 
 def add_run_options(p, required_sample=False):
     from analysis.psd import PSD_SHAPES
-    from powderpack.lammps_input import FRICTION_NORMAL, MODELS, TANGENTIAL_FORM, TENSION_DAMPING
+    from powderpack.lammps_input import (FRICTION_NORMAL, MODELS, TANGENTIAL_FORM, TENSION_DAMPING,
+                                         VDW_CONTACT)
 
     src = p.add_mutually_exclusive_group(required=required_sample)
     src.add_argument("--sample", choices=SAMPLES, help=RUN_OPTIONS["sample"][1])
@@ -46,6 +50,8 @@ def add_run_options(p, required_sample=False):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--tension-damping", choices=TENSION_DAMPING, default="allow")
     p.add_argument("--friction-normal", choices=FRICTION_NORMAL, default="ve")
+    p.add_argument("--vdw-contact", choices=VDW_CONTACT, default="on", help=RUN_OPTIONS["vdw-contact"][1])
+    p.add_argument("--material", default=None, help=RUN_OPTIONS["material"][1])
     p.add_argument("--tangential-form", choices=TANGENTIAL_FORM, default="displacement",
                    help=RUN_OPTIONS["tangential-form"][1])
     p.add_argument("--psd-shape", choices=tuple(PSD_SHAPES), default="exact",
@@ -59,11 +65,15 @@ def add_run_options(p, required_sample=False):
 
 def config_from_args(args):
     from analysis import collision
+    from analysis.material import GLASS, load_material
     from powderpack.deposit import RunConfig
 
     if args.sample is None and args.psd_file is None:
         raise ParameterError("give --sample {a..i} or --psd-file FILE")
-    return RunConfig(
+    if args.material is not None and not Path(args.material).is_file():
+        raise ParameterError(f"material file {args.material} does not exist")
+    material = GLASS if args.material is None else load_material(args.material)
+    return RunConfig(material=material, material_file=args.material, vdw_contact=args.vdw_contact,
         sample=args.sample, psd_file=args.psd_file, model=args.model, preset=args.preset,
         seed=args.seed, stiffness_scale=args.stiffness_scale, box_factor=args.box_factor,
         bed_depth_factor=args.bed_depth_factor,

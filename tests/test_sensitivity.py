@@ -1,0 +1,52 @@
+"""The model-choice study's arithmetic: paired differences per seed (analysis.sensitivity)."""
+import math
+
+import pandas as pd
+import pytest
+
+from analysis import sensitivity
+
+
+def _results(tmp_path, rows):
+    path = tmp_path / "results.csv"
+    pd.DataFrame(rows, columns=["name", "phi_mean", "phi_exact_mean", "relaxed"]).to_csv(path, index=False)
+    return path
+
+
+def test_paired_difference_cancels_the_seed_scatter(tmp_path):
+    """Seeds whose packings differ by 0.04 but whose choice adds exactly +0.05 to each: the
+    paired dPhi is 0.05 with zero standard error, while the unpaired means differ by 0.05
+    with a standard error of ~0.012 each. jkr-fn-total is paired with jkr, jkr with default."""
+    base = {1: 0.45, 2: 0.49, 3: 0.47}
+    rows = []
+    for seed, phi in base.items():
+        rows += [(f"i_default_s{seed}", phi, phi + 0.01, True),
+                 (f"i_fn-total_s{seed}", phi + 0.05, phi + 0.06, True),
+                 (f"i_jkr_s{seed}", phi + 0.02, phi + 0.03, True),
+                 (f"i_jkr-fn-total_s{seed}", phi + 0.05, phi + 0.06, True)]
+    summary = sensitivity.paired_differences(sensitivity.read_runs(_results(tmp_path, rows)))
+    s = summary.set_index("choice")
+    assert s.loc["fn-total", "dphi_eq11"] == pytest.approx(0.05, abs=1e-12)
+    assert s.loc["fn-total", "dphi_eq11_se"] == pytest.approx(0.0, abs=1e-12)
+    assert s.loc["fn-total", "dphi_slab"] == pytest.approx(0.05, abs=1e-12)
+    assert s.loc["default", "phi_eq11_se"] == pytest.approx(0.02 / math.sqrt(3), rel=1e-9)
+    assert s.loc["jkr", "reference"] == "default" and s.loc["jkr", "dphi_eq11"] == pytest.approx(0.02)
+    assert s.loc["jkr-fn-total", "reference"] == "jkr"
+    assert s.loc["jkr-fn-total", "dphi_eq11"] == pytest.approx(0.03)
+    assert (s["n_pairs"] == 3).all()
+    assert "+0.050 ± 0.000" in sensitivity.markdown_table(summary)
+
+
+def test_a_choice_without_its_reference_seed_is_not_paired(tmp_path):
+    rows = [("e_default_s1", 0.44, 0.44, True), ("e_mu0.2_s1", 0.46, 0.47, True),
+            ("e_mu0.2_s2", 0.50, 0.50, True)]
+    s = sensitivity.paired_differences(sensitivity.read_runs(_results(tmp_path, rows))).set_index("choice")
+    assert s.loc["mu0.2", "n_pairs"] == 1 and s.loc["mu0.2", "dphi_eq11"] == pytest.approx(0.02)
+    assert math.isnan(s.loc["mu0.2", "dphi_eq11_se"])
+
+
+def test_bad_row_name_is_refused_with_exit_2(tmp_path, capsys):
+    path = _results(tmp_path, [("not-a-cell", 0.4, 0.4, True)])
+    assert sensitivity.main(["--results", str(path), "--out", str(tmp_path / "s.csv"),
+                             "--figure", str(tmp_path / "f.png")]) == 2
+    assert "not-a-cell" in capsys.readouterr().err
