@@ -17,7 +17,7 @@ OUT ?= results/quick
 RESULTS ?= $(OUT)/results.csv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost quick-cost psd-shape tangential-form yade sensitivity
+.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost quick-cost psd-shape tangential-form yade sensitivity validate-stiffness
 
 all: test
 
@@ -81,11 +81,11 @@ yade:
 paper-cost: $(PLUGIN)
 	$(PY) benchmarks/paper_cost.py --results $(OUT) --out results/paper_cost.json
 
-# the same extrapolation for the quick preset (results/quick_cost.json); the whole-run cost is
-# taken from finished runs of the current (faster) plugin
-QUICK_COST_RUNS ?= results/convergence,results/psd_shape
+# the quick table's stiffness scale, time step and expected cost per row under an adhesion
+# scaling rule (from the measured cost of finished runs; runs nothing)
+ADHESION_SCALING ?= similar
 quick-cost: $(PLUGIN)
-	$(PY) benchmarks/paper_cost.py --preset quick --results $(QUICK_COST_RUNS) --out results/quick_cost.json
+	$(VENV)/bin/powderpack batch $(STUDY) --dry-run --set adhesion-scaling=$(ADHESION_SCALING) --out $(OUT)
 
 # does the U-shaped exact PSD fit raise Phi? samples e and i with the single-peaked fit (resumable)
 psd-shape: $(PLUGIN)
@@ -103,6 +103,15 @@ sensitivity: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/sensitivity.csv $(BATCH_OPTS) --out results/sensitivity
 	$(PY) -m analysis.sensitivity --results results/sensitivity/results.csv \
 	  --out results/sensitivity/summary.csv --figure figures/fig_sensitivity.png
+
+# softening validated at the real Y: S = 1 against the quick S with the adhesion scaled and
+# (the sensitivity table's default cell) kept; paired per seed (resumable)
+validate-stiffness: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/stiffness_validation.csv $(BATCH_OPTS) --out results/stiffness_validation
+	$(PY) -m analysis.sensitivity --reference realY --choices realY,similar,default \
+	  --results results/stiffness_validation/results.csv \
+	  $(if $(wildcard results/sensitivity/results.csv),--results results/sensitivity/results.csv) \
+	  --out results/stiffness_validation/summary.csv --figure figures/fig_stiffness_validation.png
 
 # stiffness/box convergence of the quick preset (long: hours; resumable)
 convergence: $(PLUGIN)

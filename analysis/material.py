@@ -71,6 +71,48 @@ def validate_material(mat: Material) -> None:
             raise ParameterError(f"parameter {name}={value!r} {why}")
 
 
+# How the adhesion follows a softened Young's modulus Y' = S Y (docs/model.md, "Softening").
+# Hertz + Eq. 2 + JKR (Eqs. 6, 8) are self-similar under Y -> S Y, gamma -> S^(2/5) gamma,
+# A_n -> S^(-2/5) A_n: overlaps and times scale as S^(-2/5), forces as S^(2/5), energies and
+# velocities not at all (Haervig et al., Powder Technol. 319 (2017) 472).
+#   none:    gamma and A_H kept (an adhesive contact then holds S^(-2/3) times the energy)
+#   energy:  gamma and A_H times S^(2/5), D_min and D_max kept: the JKR part exact, the
+#            Hamaker force at contact scaled like every other force (Gu, Ozel, Sundaresan,
+#            Powder Technol. 296 (2016) 17), its work across the gap by S^(2/5) too
+#   similar: gamma times S^(2/5), D_min times S^(-2/5) and A_H = 24 pi D_min^2 gamma (Eq. 10,
+#            i.e. A_H times S^(-2/5)); D_max kept: the Hamaker force of the contact, its
+#            clamp and its work from D_min outwards scale as the rest of the law, up to the
+#            tail beyond S^(2/5) D_max, which holds D_min S^(-2/5) / D_max (< 0.3 %) of it
+ADHESION_SCALING = ("none", "energy", "similar")
+DEFAULT_ADHESION_SCALING = "none"
+
+
+def scaled_material(mat: "Material", stiffness_scale: float,
+                    adhesion_scaling: str = DEFAULT_ADHESION_SCALING) -> "Material":
+    """The material with Y' = S Y and the adhesion scaled by the rule ``adhesion_scaling``
+    (one of ADHESION_SCALING, see above).  S = 1 returns ``mat`` unchanged.
+
+    Raises ParameterError naming ``stiffness_scale`` (S must be finite and > 0) or
+    ``adhesion_scaling``."""
+    if adhesion_scaling not in ADHESION_SCALING:
+        raise ParameterError(f"adhesion_scaling={adhesion_scaling!r} is unknown "
+                             f"(choose from {', '.join(ADHESION_SCALING)})")
+    s = float(stiffness_scale)
+    if not (s > 0 and math.isfinite(s)):
+        raise ParameterError(f"stiffness_scale={s} must be a positive number")
+    if s == 1.0:
+        return mat
+    changes = {"youngs_pa": mat.youngs_pa * s}
+    force_scale = s ** 0.4          # S^(2/5): forces; lengths and times go as 1/force_scale
+    if adhesion_scaling == "energy":
+        changes.update(surface_energy_j_m2=mat.surface_energy_j_m2 * force_scale,
+                       hamaker_j=mat.hamaker_j * force_scale)
+    elif adhesion_scaling == "similar":
+        changes.update(surface_energy_j_m2=mat.surface_energy_j_m2 * force_scale,
+                       d_min_m=mat.d_min_m / force_scale, hamaker_j=mat.hamaker_j / force_scale)
+    return mat.replace(**changes)
+
+
 _SYMBOLS = {
     "rho_p": "density_kg_m3",
     "Y": "youngs_pa",

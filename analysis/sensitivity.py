@@ -13,7 +13,7 @@ sphere-slab Phi, ``phi_exact_mean``), and the mean Phi beside the experiment.
 
 Command line::
 
-    python -m analysis.sensitivity --results results/sensitivity/results.csv \
+    python -m analysis.sensitivity [--results results/sensitivity/results.csv ...] [--reference realY] \
         --out results/sensitivity/summary.csv --figure figures/fig_sensitivity.png
 """
 from __future__ import annotations
@@ -53,13 +53,17 @@ def read_runs(path) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["sample", "choice", "seed", "eq11", "slab", "relaxed"])
 
 
-def paired_differences(runs: pd.DataFrame) -> pd.DataFrame:
+def paired_differences(runs: pd.DataFrame, reference: dict | None = None,
+                       default_reference: str | None = "default") -> pd.DataFrame:
     """One row per sample and choice: n (seeds with both runs), mean Phi on both measures,
-    and mean +- standard error of the paired dPhi against the choice's reference."""
+    and mean +- standard error of the paired dPhi against the choice's reference
+    (``reference``: choice -> its reference, None for a reference itself; default
+    REFERENCE; choices not in it are paired with ``default_reference``)."""
+    reference = REFERENCE if reference is None else reference
     out = []
     by_key = {(r.sample, r.choice, r.seed): r for r in runs.itertuples()}
     for (sample, choice), group in runs.groupby(["sample", "choice"], sort=False):
-        ref = REFERENCE.get(choice, "default")
+        ref = reference.get(choice, default_reference)
         rec = {"sample": sample, "choice": choice, "reference": ref or "", "n_seeds": len(group)}
         for key in MEASURES:
             rec[f"phi_{key}"] = float(group[key].mean())
@@ -129,12 +133,24 @@ def figure(summary: pd.DataFrame, path, samples_csv=SAMPLES_CSV):
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--results", default="results/sensitivity/results.csv")
+    p.add_argument("--results", action="append", default=None,
+                   help="a results.csv (repeatable: the rows of all are paired together); "
+                        "default results/sensitivity/results.csv")
+    p.add_argument("--reference", default=None, metavar="CHOICE",
+                   help="pair every choice with this one (default: each with its own, "
+                        "jkr-fn-total with jkr, the others with default)")
+    p.add_argument("--choices", default=None,
+                   help="comma-separated choices to keep (default: every choice in the tables)")
     p.add_argument("--out", default="results/sensitivity/summary.csv")
     p.add_argument("--figure", default="figures/fig_sensitivity.png")
     args = p.parse_args(argv)
     try:
-        summary = paired_differences(read_runs(args.results))
+        runs = pd.concat([read_runs(f) for f in args.results or ["results/sensitivity/results.csv"]],
+                         ignore_index=True)
+        if args.choices:
+            runs = runs[runs["choice"].isin([c.strip() for c in args.choices.split(",")])]
+        summary = (paired_differences(runs) if args.reference is None else
+                   paired_differences(runs, {args.reference: None}, args.reference))
     except ParameterError as exc:
         print(f"analysis.sensitivity: {exc}", file=sys.stderr)
         return 2

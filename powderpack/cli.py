@@ -11,7 +11,8 @@ import math
 import sys
 from pathlib import Path
 
-from analysis.material import GLASS_CSV, Material, ParameterError, load_material
+from analysis.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, GLASS_CSV, Material,
+                               ParameterError, load_material, scaled_material)
 
 UM = 1e-6
 
@@ -42,6 +43,11 @@ def add_law_options(p: argparse.ArgumentParser, default_model: str | None = "jkr
                        help="force model set: none (I), jkr (II), jkr+vdw (III)")
     p.add_argument("--material", default=str(GLASS_CSV),
                    help="material table (parameter,symbol,value,unit), default data/glass.csv")
+    p.add_argument("--stiffness-scale", type=positive_float("stiffness-scale"), default=1.0,
+                   metavar="S", help="Y used = S Y (default 1: the material's Y)")
+    p.add_argument("--adhesion-scaling", default=DEFAULT_ADHESION_SCALING, choices=ADHESION_SCALING,
+                   help="how gamma, A_H and D_min follow S: none (kept), energy (gamma, A_H x S^(2/5)),"
+                        " similar (gamma x S^(2/5), D_min x S^(-2/5), A_H from Eq. 10)")
     p.add_argument("--restitution", type=float, default=None, metavar="E",
                    help="coefficient of normal restitution e in (0, 1] at the reference impact "
                         "(1 m/s, two 10 um spheres) from which A_n is derived (default 0.9)")
@@ -75,10 +81,11 @@ def law_from_args(args, mat: Material):
 
 
 def material_from_args(args) -> Material:
+    """The material file's constants with Y -> S Y and the adhesion scaled by the rule."""
     path = Path(args.material)
     if not path.exists():
         raise ParameterError(f"material file {path} does not exist")
-    return load_material(path)
+    return scaled_material(load_material(path), args.stiffness_scale, args.adhesion_scaling)
 
 
 def refuse_overwrite(path: Path, overwrite: bool):

@@ -22,7 +22,8 @@ import numpy as np
 
 from analysis import collision, packing, psd as psdmod
 from analysis import forces as npforces
-from analysis.material import GLASS, REPO_ROOT, Material, ParameterError
+from analysis.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, GLASS, REPO_ROOT, Material,
+                               ParameterError, scaled_material)
 from powderpack import placement
 from powderpack.lammps_input import (HEADER, LID, LawSettings, interaction_range_m, neighbor_commands,
                                      neighbor_skin_m, pair_style_command)
@@ -103,6 +104,7 @@ class RunConfig:
     friction_normal: str = "ve"
     tangential_form: str = "displacement"    # Eq. 5 as the paper writes it; or incremental
     vdw_contact: str = "on"                  # Hamaker force between touching particles too
+    adhesion_scaling: str = DEFAULT_ADHESION_SCALING    # how gamma, A_H, D_min follow Y' = S Y
     d_cut_um: float | None = None
     psd_shape: str = "exact"    # analysis.psd.PSD_SHAPES: exact | unimodal (samples only)
     time_limit_s: float | None = None
@@ -125,6 +127,9 @@ class RunConfig:
             _check_positive(name, getattr(self, name))
         _check_time_limits(self.time_limit_s, self.time_limit_falls)
         psdmod.shape_options(self.psd_shape)
+        if self.adhesion_scaling not in ADHESION_SCALING:
+            raise ParameterError(f"adhesion_scaling={self.adhesion_scaling!r} is unknown "
+                                 f"(choose from {', '.join(ADHESION_SCALING)})")
         if self.psd_file is not None and self.psd_shape != "exact":
             raise ParameterError(f"psd_shape={self.psd_shape!r} applies to --sample only: "
                                  "a PSD file is used as it is")
@@ -150,15 +155,17 @@ MAX_SOFTENING = 1000.0          # quick preset: Y is never reduced by more than 
 MAX_OVERLAP_FRACTION = 0.01     # ... nor so far that the smallest pair's adhesive overlap > 1 % of d
 
 
-def auto_stiffness_scale(d_small_m: float, mat: Material) -> float:
+def auto_stiffness_scale(d_small_m: float, mat: Material,
+                         adhesion_scaling: str = DEFAULT_ADHESION_SCALING) -> float:
     """Quick-preset rule: the smallest Y/S (S from the 1-2-5 series, S <= MAX_SOFTENING) at
     which two of the smallest particles, adhered at rest (jkr+vdw equilibrium), overlap by
-    at most MAX_OVERLAP_FRACTION of their diameter.  Softening raises the adhesive overlap
-    (roughly as S^(2/3)) and the energy released at capture; this bounds both.  The same S
-    is used for all three models of a sample, so they stay comparable."""
+    at most MAX_OVERLAP_FRACTION of their diameter, with the adhesion scaled by the rule
+    (analysis.material.scaled_material).  Softening raises the adhesive overlap, roughly
+    as S^(-2/3) with the adhesion kept and as S^(-2/5) with it scaled; this bounds the
+    overlap.  The same S is used for all three models of a sample, so they stay comparable."""
     series = [s * 10.0 ** k for k in range(4) for s in (1.0, 2.0, 5.0)]
     for softening in sorted((x for x in series if x <= MAX_SOFTENING), reverse=True):
-        trial = mat.replace(youngs_pa=mat.youngs_pa / softening)
+        trial = scaled_material(mat, 1.0 / softening, adhesion_scaling)
         xi = float(collision.equilibrium_overlap(d_small_m / 2, d_small_m / 2, "jkr+vdw", trial))
         if xi <= MAX_OVERLAP_FRACTION * d_small_m:
             return 1.0 / softening
@@ -228,11 +235,12 @@ def prepare(cfg: RunConfig, log=print) -> Setup:
             f"directly and through a periodic image; use box_factor >= {reach / mean_d:.2f}")
     positions, fill_height = placement.random_placement(diameters, lx, lx, phi0=preset.phi0, rng=rng)
 
-    # reduced stiffness: Y -> s Y; gamma and A_H unchanged (see README, quick preset)
+    # reduced stiffness: Y -> S Y, the adhesion scaled by cfg.adhesion_scaling (docs/model.md)
     if preset.stiffness_scale is None:
         preset = dataclasses.replace(
-            preset, stiffness_scale=auto_stiffness_scale(float(diameters.min()), cfg.material))
-    mat = cfg.material.replace(youngs_pa=cfg.material.youngs_pa * preset.stiffness_scale)
+            preset, stiffness_scale=auto_stiffness_scale(float(diameters.min()), cfg.material,
+                                                         cfg.adhesion_scaling))
+    mat = scaled_material(cfg.material, preset.stiffness_scale, cfg.adhesion_scaling)
     damping = float(collision.damping_time_from_restitution(
         cfg.restitution, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S,
         mat, cfg.tension_damping))
@@ -394,6 +402,9 @@ def _config_to_json(cfg: RunConfig) -> dict:
 def _config_from_json(d: dict) -> RunConfig:
     d = dict(d)
     d["material"] = Material(**d["material"])
+    # a checkpoint written before these choices existed ran with what they were then
+    d.setdefault("adhesion_scaling", "none")
+    d.setdefault("vdw_contact", "on")
     return RunConfig(**d)
 
 
@@ -735,6 +746,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "restitution": cfg.restitution, "tension_damping": law.tension_damping,
         "friction_normal": law.friction_normal, "tangential_form": law.tangential_form,
         "vdw_contact": law.vdw_contact, "material_file": cfg.material_file or "data/glass.csv",
+        "adhesion_scaling": cfg.adhesion_scaling,
         "d_small_um": float(s.diameters_m.min() / UM),
         "d_large_um": float(s.diameters_m.max() / UM), "d_cut_um": summary.get("d_cut_um"),
         "lost_mass_fraction": summary.get("lost_mass_fraction"),

@@ -268,3 +268,73 @@ def capture_time_step(d1_m: float, d2_m: float, mat: Material, law: LawSettings,
             return dt, tried
         dt, prev = 0.5 * dt, half
     raise RuntimeError(f"capture of d1={d1_m} m, d2={d2_m} m did not converge down to dt={dt} s")
+
+
+@dataclasses.dataclass
+class ObliqueResult:
+    """Outcome of a collision from beyond the interaction range to beyond it again.
+
+    e_normal = -v_n,out / v_n,in and e_tangential = v_t,out / v_t,in of the relative
+    velocity of the centres (0 and NaN if the pair stays together: stuck); spin_rad_s =
+    the y-component of particle 1's angular velocity afterwards (rad/s); steps, dt_s."""
+
+    stuck: bool
+    e_normal: float
+    e_tangential: float
+    spin_rad_s: float
+    steps: int
+    dt_s: float
+
+
+def oblique_collision(d_m: float, v_normal_m_s: float, v_tangential_m_s: float, mat: Material,
+                      law: LawSettings, dt_fraction: float = TIME_STEP_FRACTION,
+                      max_contact_times: float = 400.0) -> ObliqueResult:
+    """Two equal spheres approach along x at relative speed v_normal with a relative
+    sliding velocity v_tangential along z, from a surface gap just beyond the interaction
+    range (D_max for jkr+vdw, so the Hamaker pull of the approach and the separation is
+    in), and are followed until they have separated beyond that range again, or for
+    ``max_contact_times`` collision times of Eq. 13 (then: stuck).  dt = T_col /
+    dt_fraction with T_col of Eq. 13 at the impact speed (50: the study's Eq. 13 step; the
+    force jump at touch, JKR's 8 pi gamma R_eff, costs an energy error up to about
+    F_jump v dt / 2 at the step it falls in, so e near the sticking velocity converges
+    only as dt -> 0)."""
+    for name, value in (("v_normal", v_normal_m_s), ("v_tangential", v_tangential_m_s)):
+        if not (value >= 0 and math.isfinite(value)):
+            raise ParameterError(f"{name}={value!r}: a speed must be a number >= 0 m/s")
+    if not v_normal_m_s > 0:
+        raise ParameterError(f"v_normal={v_normal_m_s!r}: the approach speed must be > 0 m/s")
+    t_col = pair_collision_time(d_m, d_m, mat, v_normal_m_s)
+    if not (dt_fraction > 0 and math.isfinite(dt_fraction)):
+        raise ParameterError(f"dt_fraction={dt_fraction!r} must be a positive number")
+    dt_s = t_col / dt_fraction
+    reach = mat.d_max_m if law.model == "jkr+vdw" else 0.0
+    # the first touch 0.3 of a step into the run: away from a step boundary, where round-off
+    # would decide in which step the force jump at touch falls
+    gap = reach * (1.0 + 1e-6) + 0.3 * v_normal_m_s * dt_s
+    approach_steps = int(gap / v_normal_m_s / dt_s)
+    with TwoParticles(d_m, d_m, mat, law, separation_m=gap, dt_s=dt_s) as s:
+        s.set_velocity(1, 0.5 * v_normal_m_s, 0.0, 0.5 * v_tangential_m_s)
+        s.set_velocity(2, -0.5 * v_normal_m_s, 0.0, -0.5 * v_tangential_m_s)
+        s.lmp.command("run 0")
+        chunk = max(10, int(0.25 * t_col / dt_s))
+        steps, touched, separated = 0, False, False
+        max_steps = approach_steps * 4 + int(max_contact_times * t_col / dt_s)
+        while steps < max_steps:
+            s.run(chunk)
+            steps += chunk
+            x = s.positions()
+            h = float(np.linalg.norm(x[1] - x[0])) - d_m
+            touched = touched or h < 0
+            if touched and h > reach:
+                separated = True
+                break
+        x, v = s.positions(), s.velocities()
+        n = (x[1] - x[0]) / np.linalg.norm(x[1] - x[0])
+        dv = v[1] - v[0]
+        omega = s._by_tag("omega")
+    if not separated:
+        return ObliqueResult(True, 0.0, math.nan, float(omega[0, 1]), steps, dt_s)
+    v_n = float(dv @ n)
+    v_t = dv - v_n * n
+    e_t = float(-v_t[2] / v_tangential_m_s) if v_tangential_m_s > 0 else math.nan
+    return ObliqueResult(False, v_n / v_normal_m_s, e_t, float(omega[0, 1]), steps, dt_s)

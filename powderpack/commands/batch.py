@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import csv
+import io
 import json
 import math
 import os
@@ -20,24 +21,27 @@ import threading
 import time
 from pathlib import Path
 
-from analysis.material import ParameterError
+from analysis.material import ADHESION_SCALING, ParameterError
 from analysis.psd import PSD_SHAPES
 from powderpack.commands.run import RUN_OPTIONS, SAMPLES
 
 CHOICES = {"model": ("none", "jkr", "jkr+vdw"), "preset": ("paper", "quick"),
            "tension-damping": ("allow", "clip"), "friction-normal": ("ve", "total"),
            "tangential-form": ("displacement", "incremental"), "vdw-contact": ("on", "off"),
+           "adhesion-scaling": ADHESION_SCALING,
            "sample": SAMPLES, "psd-shape": tuple(PSD_SHAPES)}
 
 
-def read_table(path: Path) -> list[dict]:
+def read_table(path: Path, overrides: list[str] = ()) -> list[dict]:
     """Rows of a parameter table as {option: value}, validated; ParameterError names the
-    file, row (1 = first data row) and column of anything unknown or ill-typed."""
+    file, row (1 = first data row) and column of anything unknown or ill-typed.
+    ``overrides``: COLUMN=VALUE items that every row takes instead of the table's value."""
     path = Path(path)
     if not path.exists():
         raise ParameterError(f"parameter table {path} does not exist")
     with open(path, newline="") as fh:
         lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
+    lines = _apply_overrides(lines, overrides)
     reader = csv.DictReader(lines)
     if reader.fieldnames is None:
         raise ParameterError(f"{path}: empty table")
@@ -78,6 +82,33 @@ def read_table(path: Path) -> list[dict]:
     if not rows:
         raise ParameterError(f"{path}: no rows")
     return rows
+
+
+def _apply_overrides(lines: list[str], overrides) -> list[str]:
+    """The table's CSV lines with each COLUMN=VALUE of ``overrides`` set in every row."""
+    if not overrides or not lines:
+        return lines
+    rows = list(csv.reader(lines))
+    header = rows[0]
+    for item in overrides:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ParameterError(f"--set {item!r}: give COLUMN=VALUE")
+        key = key.strip()
+        col = next((k for k, h in enumerate(header) if h.strip().replace("_", "-") == key.replace("_", "-")),
+                   None)
+        if col is None:
+            header.append(key)
+            col = len(header) - 1
+        for row in rows[1:]:
+            row.extend([""] * (len(header) - len(row)))
+            row[col] = value.strip()
+    out = []
+    for row in rows:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow(row)
+        out.append(buf.getvalue())
+    return out
 
 
 def default_name(row: dict) -> str:
@@ -156,6 +187,9 @@ def add_parser(sub):
                    help="run only the rows whose name matches one of these comma-separated "
                         "glob patterns (e.g. 'd_*,h_*'); results.csv still collects every "
                         "finished row of the table")
+    p.add_argument("--set", action="append", default=[], metavar="COLUMN=VALUE",
+                   help="give every row this column value (a `run` option, e.g. "
+                        "adhesion-scaling=similar), replacing the table's; repeatable")
     p.add_argument("--dry-run", action="store_true",
                    help="print each row's particles, stiffness scale, time step, expected steps "
                         "and core-hours (from the measured cost of finished runs), and the total "
@@ -240,7 +274,7 @@ def select_rows(rows: list[dict], patterns: str | None) -> list[dict]:
 
 def run(args) -> int:
     table = Path(args.table)
-    rows = read_table(table)
+    rows = read_table(table, args.set)
     if args.jobs < 1:
         raise ParameterError(f"--jobs={args.jobs} must be >= 1")
     if args.ranks < 1:

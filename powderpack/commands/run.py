@@ -16,6 +16,9 @@ RUN_OPTIONS = {
     "preset": (str, "paper | quick"),
     "seed": (int, "random seed of sizes and placement"),
     "stiffness-scale": (float, "Y used = scale * Y (overrides the preset)"),
+    "adhesion-scaling": (str, "how gamma, A_H, D_min follow the stiffness scale S: none | energy "
+                              "(gamma, A_H x S^(2/5)) | similar (gamma x S^(2/5), D_min x "
+                              "S^(-2/5), A_H from Eq. 10)"),
     "box-factor": (float, "Lx = Ly = factor * <d> (overrides the preset)"),
     "bed-depth-factor": (float, "settled bed deeper than factor * <d> (overrides the preset)"),
     "restitution": (float, "e at the reference impact (1 m/s, 10 um), sets A_n"),
@@ -38,6 +41,7 @@ RUN_OPTIONS = {
 
 
 def add_run_options(p, required_sample=False):
+    from analysis.material import ADHESION_SCALING, DEFAULT_ADHESION_SCALING
     from analysis.psd import PSD_SHAPES
     from powderpack.lammps_input import (FRICTION_NORMAL, MODELS, TANGENTIAL_FORM, TENSION_DAMPING,
                                          VDW_CONTACT)
@@ -52,6 +56,8 @@ def add_run_options(p, required_sample=False):
     p.add_argument("--friction-normal", choices=FRICTION_NORMAL, default="ve")
     p.add_argument("--vdw-contact", choices=VDW_CONTACT, default="on", help=RUN_OPTIONS["vdw-contact"][1])
     p.add_argument("--material", default=None, help=RUN_OPTIONS["material"][1])
+    p.add_argument("--adhesion-scaling", choices=ADHESION_SCALING, default=DEFAULT_ADHESION_SCALING,
+                   help=RUN_OPTIONS["adhesion-scaling"][1])
     p.add_argument("--tangential-form", choices=TANGENTIAL_FORM, default="displacement",
                    help=RUN_OPTIONS["tangential-form"][1])
     p.add_argument("--psd-shape", choices=tuple(PSD_SHAPES), default="exact",
@@ -74,6 +80,7 @@ def config_from_args(args):
         raise ParameterError(f"material file {args.material} does not exist")
     material = GLASS if args.material is None else load_material(args.material)
     return RunConfig(material=material, material_file=args.material, vdw_contact=args.vdw_contact,
+        adhesion_scaling=args.adhesion_scaling,
         sample=args.sample, psd_file=args.psd_file, model=args.model, preset=args.preset,
         seed=args.seed, stiffness_scale=args.stiffness_scale, box_factor=args.box_factor,
         bed_depth_factor=args.bed_depth_factor,
