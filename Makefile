@@ -58,7 +58,7 @@ report: figures
 	$(PY) -m analysis.report --results $(RESULTS) --out reports/study.md --figures figures \
 	  --convergence $(CONVERGENCE) --quick-scales '$(QUICK_SCALES)'
 
-# the time-step capture check of STUDY.md for the two pairs of issue 2
+# the time-step capture check of STUDY.md for two pairs (equal fines; fine on coarse)
 capture-check: $(PLUGIN)
 	$(VENV)/bin/powderpack capture --d1 4 --d2 4
 	$(VENV)/bin/powderpack capture --d1 2 --d2 10

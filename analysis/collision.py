@@ -36,7 +36,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
-from analysis.material import GLASS, Material, ParameterError
+from analysis.material import GLASS, Material, ParameterError, plain
 from analysis import forces
 
 __all__ = [
@@ -105,7 +105,7 @@ def _pair(r1_m, r2_m, mat):
 def _check_velocity(v):
     v = float(v)
     if not (math.isfinite(v) and v > 0):
-        raise ParameterError(f"parameter impact_velocity_m_s={v!r} must be finite and > 0")
+        raise ParameterError(f"parameter impact_velocity_m_s={plain(v)!r} must be finite and > 0")
     return v
 
 
@@ -131,7 +131,7 @@ def damping_number(damping_time_s, m_eff_kg, r_eff_m, mat: Material, impact_velo
 def _collision(beta: float, clip: bool):
     """Return (e, contact time, max overlap) in units of v, xi0/v, xi0."""
     if beta < 0 or not math.isfinite(beta):
-        raise ParameterError(f"damping number beta={beta!r} must be finite and >= 0")
+        raise ParameterError(f"damping number beta={plain(beta)!r} must be finite and >= 0")
 
     def rhs(_t, y):
         x, w = y
@@ -279,7 +279,7 @@ def damping_time_from_restitution(e, r_ref_m=REFERENCE_DIAMETER_M / 2,
     forces.validate_tension_damping(tension_damping)
     e = float(e)
     if not (math.isfinite(e) and 0.0 < e <= 1.0):
-        raise ParameterError(f"parameter e={e!r} (coefficient of restitution) must lie in (0, 1]")
+        raise ParameterError(f"parameter e={plain(e)!r} (coefficient of restitution) must lie in (0, 1]")
     v = _check_velocity(impact_velocity_m_s)
     r_eff, m_eff = _pair(r_ref_m, r_ref_m, mat)
     xi0 = overlap_scale(m_eff, r_eff, mat, v)
@@ -293,7 +293,7 @@ def damping_time_from_restitution(e, r_ref_m=REFERENCE_DIAMETER_M / 2,
     while g(hi) > 0.0:
         if hi >= _BETA_MAX:
             raise ParameterError(
-                f"parameter e={e!r} is below the smallest restitution resolved "
+                f"parameter e={plain(e)!r} is below the smallest restitution resolved "
                 f"(e = {_restitution_of_beta(_BETA_MAX, tension_damping):.3g} at beta = {_BETA_MAX:g})")
         lo, hi = hi, min(4.0 * hi, _BETA_MAX)
     beta = brentq(g, lo, hi, xtol=1e-15, rtol=1e-15, maxiter=200)

@@ -1,4 +1,4 @@
-"""Stiffness (and box, seed) convergence of the quick preset (issue 3).
+"""Stiffness (and box, seed) convergence of the quick preset.
 
 The quick preset softens Y by a factor S per sample.  It stands for the paper preset only
 if Phi no longer depends on S there: ``studies/convergence.csv`` runs jkr+vdw depositions

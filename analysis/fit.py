@@ -40,7 +40,7 @@ import numpy as np
 import pandas as pd
 from scipy import optimize
 
-from analysis.material import SAMPLES_CSV, ParameterError
+from analysis.material import SAMPLES_CSV, ParameterError, plain
 
 __all__ = ["Eq12Fit", "eq12", "fit_eq12", "fit_experiment", "fit_results", "MODELS",
            "PHI_INF_DEFAULT"]
@@ -264,14 +264,14 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
                              f"got {d.size}{what}")
     if not np.all(np.isfinite(d) & (d > 0)):
         bad = d[~(np.isfinite(d) & (d > 0))][0]
-        raise ParameterError(f"mean size <d> = {bad!r} um must be a positive number{what}")
+        raise ParameterError(f"mean size <d> = {plain(bad)!r} um must be a positive number{what}")
     if not np.all(np.isfinite(y)):
         raise ParameterError(f"packing fractions must be finite numbers{what}")
     if np.unique(d).size < n_par:
         raise ParameterError(f"Eq. 12 fit needs at least {n_par} distinct sizes, got "
                              f"{np.unique(d).size}{what}")
     if not (isinstance(phi_inf, (int, float, np.floating)) and math.isfinite(phi_inf)):
-        raise ParameterError(f"phi_inf={phi_inf!r} must be a finite number")
+        raise ParameterError(f"phi_inf={plain(phi_inf)!r} must be a finite number")
     s = None
     if sigma is not None:
         s = np.asarray(sigma, dtype=float).ravel()

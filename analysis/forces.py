@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from analysis.material import Material, ParameterError
+from analysis.material import Material, ParameterError, plain
 
 __all__ = [
     "MODELS",
@@ -115,7 +115,7 @@ def validate_radius(name, value):
     if not np.all(np.isfinite(arr) & (arr > 0.0)):
         bad = arr[~(np.isfinite(arr) & (arr > 0.0))] if arr.ndim else arr
         raise ParameterError(
-            f"parameter {name}={np.ravel(bad)[0]!r} must be a finite radius > 0 (m)"
+            f"parameter {name}={plain(np.ravel(bad)[0])!r} must be a finite radius > 0 (m)"
         )
     return arr
 
@@ -132,7 +132,7 @@ def validate_nonnegative(name, value):
     ok = np.isfinite(arr) & (arr >= 0.0)
     if not np.all(ok):
         bad = arr[~ok] if arr.ndim else arr
-        raise ParameterError(f"parameter {name}={np.ravel(bad)[0]!r} must be finite and >= 0")
+        raise ParameterError(f"parameter {name}={plain(np.ravel(bad)[0])!r} must be finite and >= 0")
     return arr
 
 
@@ -198,7 +198,7 @@ def effective_mass(m1_kg, m2_kg):
     m2 = np.asarray(m2_kg, dtype=float)
     for name, m in (("m1_kg", m1), ("m2_kg", m2)):
         if not np.all(m > 0):                       # also rejects NaN
-            raise ParameterError(f"parameter {name}={np.ravel(m)[np.argmin(np.ravel(m) > 0)]!r} "
+            raise ParameterError(f"parameter {name}={plain(np.ravel(m)[np.argmin(np.ravel(m) > 0)])!r} "
                                  "must be > 0 (kg)")
     with np.errstate(invalid="ignore"):
         m = np.where(np.isinf(m1), m2, np.where(np.isinf(m2), m1, m1 * m2 / (m1 + m2)))
@@ -752,10 +752,10 @@ def collision_time(m_eff_kg, r_eff_m, mat: Material, impact_velocity_m_s=1.0):
     """
     m = np.asarray(m_eff_kg, dtype=float)
     if not np.all(np.isfinite(m) & (m > 0)):
-        raise ParameterError(f"parameter m_eff_kg={m_eff_kg!r} must be finite and > 0 (kg)")
+        raise ParameterError(f"parameter m_eff_kg={plain(m_eff_kg)!r} must be finite and > 0 (kg)")
     v = np.asarray(impact_velocity_m_s, dtype=float)
     if not np.all(np.isfinite(v) & (v > 0)):
         raise ParameterError(
-            f"parameter impact_velocity_m_s={impact_velocity_m_s!r} must be finite and > 0")
+            f"parameter impact_velocity_m_s={plain(impact_velocity_m_s)!r} must be finite and > 0")
     rho = np.asarray(hertz_coefficient(r_eff_m, mat))
     return _out(COLLISION_TIME_PREFACTOR * (m / rho) ** 0.4 * v**-0.2)   # Eq. 13

@@ -21,6 +21,12 @@ class ParameterError(ValueError):
     """A physical parameter is out of its allowed range; the message names it."""
 
 
+def plain(value):
+    """A number for a message, as Python prints it: a NumPy scalar becomes its Python value
+    (np.float64(-1.0) -> -1.0); anything else is returned as it is."""
+    return value.item() if type(value).__module__ == "numpy" and hasattr(value, "item") else value
+
+
 @dataclasses.dataclass(frozen=True)
 class Material:
     """Constants of one particle material and its interaction (STUDY.md, data/glass.csv).
@@ -68,7 +74,7 @@ def validate_material(mat: Material) -> None:
     for name, ok, why in checks:
         value = getattr(mat, name)
         if not (ok and math.isfinite(value)):
-            raise ParameterError(f"parameter {name}={value!r} {why}")
+            raise ParameterError(f"parameter {name}={plain(value)!r} {why}")
 
 
 # How the adhesion follows a softened Young's modulus Y' = S Y (docs/model.md, "Softening").

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.material import ParameterError
+from analysis.material import ParameterError, plain
 
 
 def _prepare(positions_m, radii_m, lx_m, ly_m, window, n_sub, z_floor_m):
@@ -47,7 +47,7 @@ def _prepare(positions_m, radii_m, lx_m, ly_m, window, n_sub, z_floor_m):
         raise ParameterError("positions_m must be finite and radii_m finite and > 0")
     for name, val in (("lx_m", lx_m), ("ly_m", ly_m)):
         if not (np.isfinite(val) and val > 0):
-            raise ParameterError(f"{name}={val!r} must be > 0")
+            raise ParameterError(f"{name}={plain(val)!r} must be > 0")
     w_lo, w_hi = (float(w) for w in window)
     if not 0.0 <= w_lo < w_hi <= 1.0:
         raise ParameterError(f"window={tuple(window)!r} must satisfy 0 <= lower < upper <= 1")
@@ -57,7 +57,7 @@ def _prepare(positions_m, radii_m, lx_m, ly_m, window, n_sub, z_floor_m):
     z_top = float(np.max(pos[:, 2] + rad))
     height = z_top - z_floor_m
     if not height > 0:
-        raise ParameterError(f"all particles lie below the floor z_floor_m={z_floor_m!r}")
+        raise ParameterError(f"all particles lie below the floor z_floor_m={plain(z_floor_m)!r}")
     h_lo = z_floor_m + w_lo * height
     h_hi = z_floor_m + w_hi * height
     # sub-box of each centre (periodic wrap into [0, L))

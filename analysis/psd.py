@@ -77,7 +77,7 @@ import numpy as np
 import pandas as pd
 from scipy import optimize, special
 
-from analysis.material import SAMPLES_CSV, ParameterError
+from analysis.material import SAMPLES_CSV, ParameterError, plain
 
 UM = 1e-6
 """One micrometre in metres."""
@@ -142,7 +142,7 @@ def load_samples(path: str | Path = SAMPLES_CSV) -> pd.DataFrame:
         if bad.any():
             s = df.index[np.argmax(bad)]
             raise ParameterError(
-                f"{path}: sample {s!r}: {col}={df.loc[s, col]!r} must be a positive number"
+                f"{path}: sample {plain(s)!r}: {col}={plain(df.loc[s, col])!r} must be a positive number"
             )
         df[col] = values.astype(float)
     return df
@@ -300,9 +300,9 @@ class PSD:
         self.published = None if published is None else dict(published)
         lo, hi = base.support
         if d_cut_m is not None and not (np.isfinite(d_cut_m) and d_cut_m >= 0):
-            raise ParameterError(f"truncation size d_cut_m={d_cut_m!r} must be >= 0")
+            raise ParameterError(f"truncation size d_cut_m={plain(d_cut_m)!r} must be >= 0")
         if d_upper_m is not None and not (np.isfinite(d_upper_m) and d_upper_m > 0):
-            raise ParameterError(f"upper truncation size d_upper_m={d_upper_m!r} must be > 0")
+            raise ParameterError(f"upper truncation size d_upper_m={plain(d_upper_m)!r} must be > 0")
         self.d_cut_m = None if not d_cut_m else float(d_cut_m)
         self.d_upper_m = None if d_upper_m is None else float(d_upper_m)
         self._lo = lo if self.d_cut_m is None else max(lo, self.d_cut_m)
@@ -515,7 +515,7 @@ def fit_psd(d1_m, d50_m, d99_m, mean_d_m, d_cut_m=None, d_upper_m=None, label=""
     vals = {"d1_m": d1_m, "d50_m": d50_m, "d99_m": d99_m, "mean_d_m": mean_d_m}
     for name, v in vals.items():
         if not (np.isfinite(v) and v > 0):
-            raise ParameterError(f"{label or 'PSD'}: {name}={v!r} must be a positive number")
+            raise ParameterError(f"{label or 'PSD'}: {name}={plain(v)!r} must be a positive number")
     if not d1_m < d50_m < d99_m:
         raise ParameterError(f"{label or 'PSD'}: need d1 < d50 < d99, got "
                              f"{d1_m / UM:.4g}, {d50_m / UM:.4g}, {d99_m / UM:.4g} um")
@@ -582,16 +582,16 @@ def _validate_table(d_um, values, kind, where, source):
         raise ParameterError(f"{pre}a PSD table needs at least 2 rows, got {d_um.size}")
     for k in range(d_um.size):
         if not np.isfinite(d_um[k]) or d_um[k] <= 0:
-            raise ParameterError(f"{pre}{where[k]}: d_um={d_um[k]!r} must be a finite "
+            raise ParameterError(f"{pre}{where[k]}: d_um={plain(d_um[k])!r} must be a finite "
                                  f"positive size")
         if not np.isfinite(values[k]) or values[k] < 0:
-            raise ParameterError(f"{pre}{where[k]}: {kind}={values[k]!r} must be a finite "
+            raise ParameterError(f"{pre}{where[k]}: {kind}={plain(values[k])!r} must be a finite "
                                  f"number >= 0")
     dec = np.flatnonzero(np.diff(d_um) <= 0)
     if dec.size:
         k = dec[0] + 1
-        raise ParameterError(f"{pre}{where[k]}: d_um={d_um[k]!r} is not larger than the "
-                             f"previous size {d_um[k - 1]!r} (sizes must increase)")
+        raise ParameterError(f"{pre}{where[k]}: d_um={plain(d_um[k])!r} is not larger than the "
+                             f"previous size {plain(d_um[k - 1])!r} (sizes must increase)")
     if kind == "Q3":
         percent = values.max() > 1.0 + 1e-9
         top = 100.0 if percent else 1.0
@@ -599,17 +599,17 @@ def _validate_table(d_um, values, kind, where, source):
         over = np.flatnonzero(values > top * (1 + 1e-9))
         if over.size:
             k = over[0]
-            raise ParameterError(f"{pre}{where[k]}: Q3={values[k]!r} outside [0, {top:g}] "
+            raise ParameterError(f"{pre}{where[k]}: Q3={plain(values[k])!r} outside [0, {top:g}] "
                                  f"({unit})")
         dec = np.flatnonzero(np.diff(values) < 0)
         if dec.size:
             k = dec[0] + 1
-            raise ParameterError(f"{pre}{where[k]}: Q3={values[k]!r} is smaller than the "
-                                 f"previous value {values[k - 1]!r} (Q3 must not decrease)")
+            raise ParameterError(f"{pre}{where[k]}: Q3={plain(values[k])!r} is smaller than the "
+                                 f"previous value {plain(values[k - 1])!r} (Q3 must not decrease)")
         Q = values / top
         if Q[0] > 0.02 or Q[-1] < 0.98:
             k = 0 if Q[0] > 0.02 else d_um.size - 1
-            raise ParameterError(f"{pre}{where[k]}: Q3={values[k]!r}: the table must cover "
+            raise ParameterError(f"{pre}{where[k]}: Q3={plain(values[k])!r}: the table must cover "
                                  f"the distribution (first Q3 <= 2 %, last >= 98 % of {top:g})")
         Q = (Q - Q[0]) / (Q[-1] - Q[0])
     else:  # density q3: trapezoid rule, any normalisation
@@ -791,14 +791,14 @@ def sample_diameters(psd: PSD, total_solid_volume_m3: float | None = None,
     if n_particles is not None:
         n = int(n_particles)
         if n < 0 or n != n_particles:
-            raise ParameterError(f"n_particles={n_particles!r} must be a non-negative integer")
+            raise ParameterError(f"n_particles={plain(n_particles)!r} must be a non-negative integer")
         if n > max_particles:
             raise ParameterError(f"n_particles={n} exceeds max_particles={max_particles}")
         return draw(n)
 
     V = float(total_solid_volume_m3)
     if not (np.isfinite(V) and V > 0):
-        raise ParameterError(f"total_solid_volume_m3={total_solid_volume_m3!r} must be > 0")
+        raise ParameterError(f"total_solid_volume_m3={plain(total_solid_volume_m3)!r} must be > 0")
     v_mean = math.pi / 6.0 / Z
     n_expected = V / v_mean
     if n_expected > max_particles:

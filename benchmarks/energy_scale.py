@@ -1,4 +1,4 @@
-"""The energy scale of adhesion against gravity, per sample (README, "Presets", session 9).
+"""The energy scale of adhesion against gravity, per sample (docs/protocol.md, "Presets").
 
 For each sample of data/samples.csv: a d1 fine snapping into adhesive contact (jkr+vdw)
 with a d50 particle, at the quick preset's stiffness and at the real Y: the energy

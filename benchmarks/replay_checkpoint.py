@@ -13,8 +13,8 @@ replay's start).  Nothing in RUN_DIR is written; the LAMMPS log goes to --log.
 ``--spin`` instead runs 1000 steps and lists the ten particles with the largest rotational
 energy, their contacts, the angle between spin and each contact normal and the slip speed
 at each contact point: rolling and twisting (slip << |omega| r) are modes the law of
-STUDY.md does not resist.  Used in session 9 on results/convergence/a_S0.05_box5.5
-(README, "Sample a").  The trajectory is chaotic: a replay does not repeat the run bit for
+STUDY.md does not resist.  Used on results/convergence/a_S0.05_box5.5
+(docs/notes).  The trajectory is chaotic: a replay does not repeat the run bit for
 bit once the run had been resumed from the checkpoint in another process.
 """
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """The ``powderpack`` command line.  SI units inside; diameters in um at this edge.
 
-Subcommands: forces, restitution, capture (the force law, issue 2); psd, phi, contacts, run,
-batch (depositions).  Bad input: a message naming the value, exit status 2.
+Subcommands: forces, restitution, capture (the force law); psd, phi, contacts, run, batch
+(depositions) and the analysis of their results.  Bad input: a message naming the value,
+exit status 2.
 """
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import sys
 from pathlib import Path
 
 from analysis.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, GLASS_CSV, Material,
-                               ParameterError, load_material, scaled_material)
+                               ParameterError, load_material, plain, scaled_material)
 
 UM = 1e-6
 
@@ -70,7 +71,7 @@ def law_from_args(args, mat: Material):
 
     e = collision.DEFAULT_RESTITUTION if args.restitution is None else args.restitution
     if not (0 < e <= 1):
-        raise ParameterError(f"restitution e={e!r} must lie in (0, 1]")
+        raise ParameterError(f"restitution e={plain(e)!r} must lie in (0, 1]")
     damping = collision.damping_time_from_restitution(
         e, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S, mat,
         args.tension_damping)

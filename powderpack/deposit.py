@@ -23,7 +23,7 @@ import numpy as np
 from analysis import collision, packing, psd as psdmod
 from analysis import forces as npforces
 from analysis.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, GLASS, REPO_ROOT, Material,
-                               ParameterError, scaled_material)
+                               ParameterError, plain, scaled_material)
 from powderpack import placement
 from powderpack.lammps_input import (HEADER, LID, LawSettings, interaction_range_m, neighbor_commands,
                                      neighbor_skin_m, pair_style_command)
@@ -67,9 +67,9 @@ class Preset:
 PRESETS = {
     # STUDY.md protocol, Y = 63 GPa
     "paper": Preset("paper", box_factor=12.0, bed_depth_factor=30.0, stiffness_scale=1.0),
-    # the embedded default of `make study`: see README "quick preset".  Its time limit is 5
-    # fall times: all 42 runs committed by session 7 that relaxed did so by 3.74, and the one
-    # that did not (a hopping cake of sample a, README) would have run 20 for nothing
+    # the embedded default of `make study` (docs/protocol.md, "Presets").  Its time limit is
+    # 5 fall times: the quick and convergence runs that relax do so by 3.74, and a bed that
+    # does not (a hopping cake of sample a) would run 20 for nothing
     "quick": Preset("quick", box_factor=6.0, bed_depth_factor=10.0, stiffness_scale=None,
                     time_limit_falls=5.0),
 }
@@ -77,7 +77,7 @@ PRESETS = {
 
 def _check_positive(name: str, value):
     if value is not None and not (value > 0 and math.isfinite(value)):
-        raise ParameterError(f"{name}={value!r} must be a positive number")
+        raise ParameterError(f"{name}={plain(value)!r} must be a positive number")
 
 
 def _check_time_limits(limit_s, limit_falls, names=("time_limit_s", "time_limit_falls")):
@@ -85,7 +85,7 @@ def _check_time_limits(limit_s, limit_falls, names=("time_limit_s", "time_limit_
     for name, value in zip(names, (limit_s, limit_falls)):
         _check_positive(name, value)
     if limit_s is not None and limit_falls is not None:
-        raise ParameterError(f"{names[0]}={limit_s!r} and {names[1]}={limit_falls!r}: "
+        raise ParameterError(f"{names[0]}={plain(limit_s)!r} and {names[1]}={plain(limit_falls)!r}: "
                              "give one time limit, not both")
 
 
@@ -134,7 +134,7 @@ class RunConfig:
             raise ParameterError(f"psd_shape={self.psd_shape!r} applies to --sample only: "
                                  "a PSD file is used as it is")
         if not (0 < self.restitution <= 1):
-            raise ParameterError(f"restitution={self.restitution!r} must lie in (0, 1]")
+            raise ParameterError(f"restitution={plain(self.restitution)!r} must lie in (0, 1]")
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
             raise ParameterError(f"seed={self.seed!r} must be a non-negative integer")
         LawSettings(model=self.model, tension_damping=self.tension_damping,
@@ -336,8 +336,8 @@ def _bulk_kinetic_energy(lmp, n_excluded: int, masses_kg: np.ndarray,
 def _packing_frozen(history: list, preset: Preset) -> bool:
     """history rows [t, phi, z_max, ke, ke_bulk, bed_lift] every half fall time.
 
-    Only rows measured in the bed's own frame (with the bed_lift column, since session 7)
-    are compared: older rows measured from the floor, where a hopping cake moves z_max."""
+    Only rows measured in the bed's own frame (with the bed_lift column) are compared:
+    rows without it were measured from the floor, where a hopping cake moves z_max."""
     if len(history) < 3 or any(len(row) < 6 for row in history[-3:]):
         return False
     last = np.array(history[-3:], dtype=float)
@@ -367,7 +367,7 @@ def _network_to_state(pairs: np.ndarray) -> str:
 
 
 def _network_from_state(value) -> np.ndarray:
-    """The (M, 2) network of _network_to_state, or of a list of pairs (b1247ee wrote those)."""
+    """The (M, 2) network of _network_to_state, or of a list of pairs (older checkpoints)."""
     if isinstance(value, str):
         return np.array(value.split(), dtype=np.int64).reshape(-1, 2)
     return np.asarray(value, dtype=np.int64).reshape(-1, 2)
@@ -562,7 +562,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
             "written": time.strftime("%Y-%m-%d %H:%M:%S"), "code_version": code_version()})
 
     wall_start, wall_base = time.time(), float(state["wall_before_s"])
-    # this process's LAMMPS counts the springs' energy from 0; earlier sessions' in state
+    # this process's LAMMPS counts the springs' energy from 0; earlier segments' in state
     spring_base = [float(v) for v in state.get("spring_energy_j", (0.0, 0.0, 0.0))]
     spring_held = 0.0
     if "spring_energy_j" not in state:    # a checkpoint older than the ledger counts from here
@@ -573,7 +573,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         state["code_versions"].append(code_version())
 
     def state_wall():
-        """wall time of this run over all its sessions (s)"""
+        """wall time of this run over all its segments (s)"""
         return wall_base + (time.time() - wall_start)
 
     stop = {"signal": None}

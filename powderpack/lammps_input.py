@@ -119,11 +119,10 @@ boundary p p f
 
 # The lid of the column: a specular wall at the box top (1.05 x the filled column plus
 # d_max; the centre is reflected there).  Without it a particle thrown up out of the bed
-# is lost and the run dies ("Lost atoms"; quick h jkr lost one at 15.4 ms, session 8,
-# we suppose this way).  Particles do get thrown that high: replayed from its 12.7 ms
-# checkpoint, that run had particles at up to 0.43 m/s, 2.6 times the fastest free-fall
-# speed of the column (README; the snap-in energy of analysis.collision.snap_in_energy,
-# x34 at Y/200, is enough for that).
+# is lost and the run dies ("Lost atoms").  Particles do get thrown that high: a quick
+# h jkr bed has particles at up to 0.43 m/s, 2.6 times the fastest free-fall speed of the
+# column (docs/notes; the snap-in energy of analysis.collision.snap_in_energy, x34 at
+# Y/200 with the adhesion kept, is enough for that).
 # Above the lid such a particle would fly on and come back down through it at the speed
 # it went up with; the lid sends it back sooner with that speed (to g dt |v| per
 # reflection, tests/test_deposition.py).

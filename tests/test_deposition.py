@@ -1,4 +1,4 @@
-"""Depositions and the batch runner (issue 3)."""
+"""Depositions and the batch runner."""
 from __future__ import annotations
 
 import json
@@ -119,7 +119,7 @@ def test_blow_up_stops_and_keeps_the_failed_state(tmp_path):
 def test_frozen_packing_compares_rows_measured_in_the_bed_frame():
     """Rows [t, phi, z_max, ke, ke_bulk, bed_lift]: three within 1e-3 in Phi and z_max
     (relative) freeze the packing; rows without the bed_lift column were measured from
-    the floor (before session 7) and are not compared with the bed-frame ones."""
+    the floor and are not compared with the bed-frame ones."""
     pre = deposit.PRESETS["quick"]
     rows = [[t, 0.2342 + 1e-4 * k, 59.49e-6, 1e-16, 1e-16, 5e-7] for k, t in enumerate((1, 2, 3))]
     assert deposit._packing_frozen(rows, pre)
@@ -195,7 +195,7 @@ timestep 1e-6
 
 def test_the_lid_keeps_a_particle_thrown_out_of_the_column():
     """Without the lid a particle thrown above the box top is lost and the run dies
-    ("Lost atoms", quick h jkr in session 8).  With it the particle stays in the box,
+    ("Lost atoms").  With it the particle stays in the box,
     below the lid, and comes back down with its energy v^2/2 + g z (per unit mass): exact
     to 1e-9 in free flight (velocity Verlet is exact under constant gravity), and changed
     by at most g dt |v| (2e-6 J/kg here, 7e-5 relative; 1e-8 at a deposition's ns step)

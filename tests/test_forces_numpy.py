@@ -470,3 +470,17 @@ def test_damping_limited_dt_is_the_step_at_the_limit():
     assert 2.169e-10 / dt == pytest.approx(2.06, abs=0.02)
     mat_i = GLASS.replace(youngs_pa=63e9 * 0.005)
     assert collision.damping_limited_dt(25.27e-6 / 2, 4.9712e-09, mat_i) / 1.311e-08 > 20.0
+
+
+def test_error_messages_print_numpy_numbers_plainly():
+    """A NumPy scalar in a message reads as the number (r1_m=-1e-06), not as its repr
+    (np.float64(-1e-06)): the messages are for people."""
+    from analysis import collision
+
+    with pytest.raises(ValueError) as bad_radius:
+        forces.normal_force(0.0, np.float64(-1e-6), 1e-6, "none", MAT)
+    with pytest.raises(ValueError) as bad_e:
+        collision.damping_time_from_restitution(np.float64(1.5), 5e-6, 1.0, MAT)
+    for exc in (bad_radius, bad_e):
+        assert "np." not in str(exc.value) and "float64" not in str(exc.value)
+    assert "r1_m=-1e-06" in str(bad_radius.value) and "e=1.5" in str(bad_e.value)

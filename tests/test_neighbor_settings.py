@@ -1,7 +1,7 @@
 """The speed settings of a deposition (newton off, size collections for the neighbour
 list and the ghosts, periodic-image pairs computed once) change nothing physical: on a
 settled, contact-rich bed they find the same pairs and give the same forces as the plain
-settings (newton on, one bin size, every ghost pair from both sides; issue 5)."""
+settings (newton on, one bin size, every ghost pair from both sides)."""
 from __future__ import annotations
 
 import json

@@ -1,4 +1,4 @@
-"""The C++ law inside LAMMPS against the NumPy model and closed-form physics (issue 2)."""
+"""The C++ law inside LAMMPS against the NumPy model and closed-form physics."""
 from __future__ import annotations
 
 import ctypes
@@ -632,7 +632,7 @@ def test_damping_bound_keeps_a_lattice_of_fines_stable(step_factor, stable):
     the tangential-rotational mass 2m/7 of one sphere on fixed neighbours.  In a lattice of
     equal fines both partners of every contact move, so the margin is checked here on the
     worst case of a deposition: 12 contacts of the smallest fines at the equilibrium overlap.
-    Measured (session 10): from 2.3e-22 J the spins decay to round-off (by 1e-23) at the
+    Measured: from 2.3e-22 J the spins decay to round-off (by 1e-23) at the
     bound and at twice it; at 2.25x, 2.5x and 3x they grow by 2e6-7e6 within 3000 steps,
     to 4e-16..1.6e-15 J, where sliding caps them.  The bound's factor 2 holds, with
     nothing to spare."""
@@ -695,8 +695,8 @@ def test_the_run_after_a_checkpoint_rebuilds_the_neighbour_list(tmp_path):
     write_restart, when the chunk runs through ChunkRunner (its setup rebuilds the list).
     The trap it avoids is real: the same sequence with ``run pre no`` reads the pair from
     atom 1's stale entry, which now names the flyer's image, and the overlapping pair
-    feels no force at all (found in session 11 in a_S0.02's log: its two bursts of
-    sliding each came within one check after a checkpoint)."""
+    feels no force at all (a_S0.02's log showed it: two bursts of sliding, each within
+    one check after a checkpoint)."""
     from powderpack.engine import ChunkRunner
 
     def forces_after_checkpoint(fresh_setup: bool):

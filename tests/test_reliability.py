@@ -1,4 +1,4 @@
-"""Interrupted runs resume; bad tables are refused with the file, row and value (issue 6)."""
+"""Interrupted runs resume; bad tables are refused with the file, row and value."""
 from __future__ import annotations
 
 import json
@@ -148,8 +148,8 @@ def test_unknown_column_and_cli_exit_status(tmp_path):
 
 def test_every_subcommand_prints_its_help(capsys):
     """`powderpack CMD --help` exits 0 and names the command for every subcommand: argparse
-    %-formats each help string, so a bare '%' in one (as the run option --psd-shape had
-    until session 9) crashes `run --help` and `particles --help`."""
+    %-formats each help string, so a bare '%' in one crashes `run --help` and
+    `particles --help`."""
     from powderpack.cli import build_parser, main
     sub = next(a for a in build_parser()._actions if a.__class__.__name__ == "_SubParsersAction")
     assert len(sub.choices) >= 12

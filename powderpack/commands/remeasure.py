@@ -7,8 +7,8 @@ folders; for a results folder its ``results.csv`` is rebuilt afterwards (same ro
 order).  Nothing is lost: a value that changes is kept under ``measured_before`` in
 ``result.json`` (the first time only, so the run's own measurement survives any number of
 remeasures), with the code version that measured it, and the new values carry
-``remeasured_by`` (code version and date).  Written for the change of session 5: particles
-in flight above the bed no longer set z_max.
+``remeasured_by`` (code version and date).  Used when a measure changes: for instance,
+particles in flight above the bed do not set z_max.
 """
 from __future__ import annotations
 
