@@ -17,7 +17,7 @@ OUT ?= results/quick
 RESULTS ?= $(OUT)/results.csv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all venv plugin test study figures report bench clean capture-check convergence paper-cost quick-cost psd-shape tangential-form yade sensitivity validate-stiffness
+.PHONY: all venv plugin test study structure figures report bench clean capture-check convergence paper-cost quick-cost psd-shape tangential-form yade sensitivity validate-stiffness
 
 all: test
 
@@ -50,12 +50,20 @@ CONVERGENCE ?= results/convergence/results.csv
 # convergence study only (studies/convergence.csv, a_S0.05_box5.5)
 QUICK_SCALES ?= a=0.05
 
-figures: $(VENV)/.installed
+# the committed runs whose structure (powderpack structure) is measured and drawn
+STRUCTURE_RUNS ?= $(patsubst %/result.json,%,$(wildcard $(foreach s,quick convergence psd_shape tangential_form checkpoint_fix,results/$(s)/*/result.json)))
+
+# structure.json beside each run's result.json: coordination, radical Voronoi local Phi, g(r)
+structure: $(VENV)/.installed
+	$(VENV)/bin/powderpack structure $(STRUCTURE_RUNS) >/dev/null
+
+figures: $(VENV)/.installed structure
 	$(PY) -m analysis.figures --results $(RESULTS) --out figures \
 	  $(if $(wildcard $(CONVERGENCE)),--convergence $(CONVERGENCE)) --quick-scales '$(QUICK_SCALES)'
+	$(PY) -m analysis.figures_structure --out figures
 
 report: figures
-	$(PY) -m analysis.report --results $(RESULTS) --out reports/study.md --figures figures \
+	$(PY) -m analysis.report --results $(RESULTS) --out docs/results.md --figures figures \
 	  --convergence $(CONVERGENCE) --quick-scales '$(QUICK_SCALES)'
 
 # the time-step capture check of STUDY.md for two pairs (equal fines; fine on coarse)

@@ -225,7 +225,8 @@ def build_parser() -> argparse.ArgumentParser:
     _capture_parser(sub)
     import importlib
 
-    for name in ("psd", "phi", "contacts", "run", "batch", "table", "fit", "particles", "remeasure"):
+    for name in ("psd", "phi", "contacts", "run", "batch", "table", "fit", "particles", "remeasure",
+                 "structure"):
         importlib.import_module(f"powderpack.commands.{name}").add_parser(sub)
     return parser
 
