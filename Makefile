@@ -80,7 +80,7 @@ bench: $(PLUGIN)
 	@if command -v yade >/dev/null 2>&1; then $(PY) benchmarks/bench_yade.py; \
 	  else echo "bench: yade is not installed, so no YADE row (make yade)"; fi
 
-# Debian's YADE 2023.02a, the independent engine of README "YADE"; nothing else needs it
+# Debian's YADE 2023.02a, the independent engine of docs/validation.md; nothing else needs it
 yade:
 	@command -v yade >/dev/null 2>&1 || { $(SUDO) apt-get update && $(SUDO) apt-get install -y yade; }
 	@yade --version 2>/dev/null | grep -i "yade version"

@@ -488,7 +488,7 @@ def damping_step_ratio(r_m: float, damping_time_s: float, dt_s: float, mat: Mate
     c_n = (3/2) A_n rho_el sqrt(xi), rho_el = 2Y/(3(1-nu^2)) sqrt(R_eff);
     c_t = A_t sqrt(R_eff xi), A_t = A_n Y/(1-nu^2), acting on the tangential-rotational mode
     of effective mass (2/7) m.  Both are summed over the contacts.  A diagnostic only
-    (benchmarks/NOTES.md: a bed at Y 1e-4 with ~0.1 R overlaps reached the limit).
+    (docs/performance.md: a bed at Y 1e-4 with ~0.1 R overlaps reached the limit).
 
     Returns
     -------

@@ -293,7 +293,7 @@ def bed_lift(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1e-3):
     is the smallest gap ``z_i - R_i - z_floor`` of its members, or 0 if one of them
     touches the floor (:func:`floor_contacts`).  An adhesive bed is a rigid cake: on the
     non-adhesive floor of STUDY.md (item 5), where e(v) -> 1 as v -> 0 (Eq. 2), it can hop
-    as a whole long after its packing has frozen (README, sample a).
+    as a whole long after its packing has frozen (docs/notes/2026-12-17-hopping-cake.md).
 
     Parameters
     ----------
@@ -415,7 +415,7 @@ def contact_changes(pairs_a, pairs_b) -> int:
     """Contacts made or broken between two contact networks of the same particles: the
     size of the symmetric difference of two (M, 2) pair lists of :func:`contact_pairs`.
     A packing whose network does not change has not rearranged, whatever its rigid
-    motion (a hopping cake, README "Sample a") or its elastic vibration."""
+    motion (a hopping cake, docs/notes/2026-12-17-hopping-cake.md) or its elastic vibration."""
     return sum(_made_broken(pairs_a, pairs_b))
 
 
@@ -432,7 +432,7 @@ def floor_contacts(positions_m, radii_m, z_floor_m=0.0, contact_tol=1e-3):
     The tolerance is the one :func:`airborne_mask` uses for contacts.  An adhesive bed on
     the non-adhesive floor (STUDY.md, item 5) can rest on a handful of such contacts,
     where a cohesionless one rests on a full layer; with no rolling resistance in the
-    law the whole bed can then roll on them (see the README, sample a).
+    law the whole bed can then roll on them (docs/notes/2026-12-17-hopping-cake.md).
 
     Parameters
     ----------
@@ -593,7 +593,7 @@ def phi_of_dump(path: str | Path, window=(0.3, 0.7), n_sub=2, z_floor_m=0.0,
 def contacts_of_dumps(paths, contact_tol=1e-3) -> list[dict]:
     """The contact network (:func:`contact_pairs`) of the last frame of each LAMMPS dump,
     in the order given, and how it changed from the dump before: the frozen-contacts view
-    of a run's ``snapshots/`` (README, "Protocol").
+    of a run's ``snapshots/`` (docs/protocol.md).
 
     Particles are matched by atom ID, so the dumps must hold the same IDs; rigid motion
     and periodic wrapping change no contact.

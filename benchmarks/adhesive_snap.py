@@ -1,4 +1,4 @@
-"""Reproduce the adhesive snap of the sample a bench bed (benchmarks/NOTES.md, "Measurement on an
+"""Reproduce the adhesive snap of the sample a bench bed (docs/performance.md, "Measurement on an
 idle machine"): switch an adhesive style on the bed relaxed without adhesion, with A_n scaled.
     python benchmarks/adhesive_snap.py /tmp/powderpack_bench/sample_a 1 "ours jkr"
 """

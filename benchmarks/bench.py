@@ -96,7 +96,7 @@ def build_bed(kind: str, model: str = "jkr+vdw") -> Path:
 
     Relaxing with adhesion, at a stiffness and step a real run would use, is what makes
     the bed fair to the adhesive styles: a bed relaxed without adhesion at Y 1e-4 snaps
-    when adhesion is switched on (benchmarks/NOTES.md).  The contacts relax in a few
+    when adhesion is switched on (docs/performance.md).  The contacts relax in a few
     hundred collision times (KE falls 30x); slow creep under gravity (ms) goes on at the
     ~1e-15 J level and is left: it moves no atom far in a timed run.  Refused if the
     kinetic energy at the end exceeds that after the first chunk (a snap)."""

@@ -1,5 +1,5 @@
 """Fraction of neighbour entries that pair an atom with a ghost, on settled quick beds
-(benchmarks/NOTES.md, optimisation 4).  python benchmarks/ghost_pairs.py RUN_DIR..."""
+(docs/performance.md, optimisation 4).  python benchmarks/ghost_pairs.py RUN_DIR..."""
 import json, sys
 from pathlib import Path
 import numpy as np

@@ -15,7 +15,7 @@ speed of the paper bed itself during its first (free-fall) steps.  64-core node:
     python benchmarks/paper_cost.py --preset quick --out results/quick_cost.json
 
 The contact-rich bed rate is an upper bound on the cost per particle-step: while the powder
-falls a step is several times cheaper (benchmarks/NOTES.md).  For the quick preset the
+falls a step is several times cheaper (docs/performance.md).  For the quick preset the
 finished runs of ``--results`` are listed beside the estimate (measured wall time and the
 code version that made each), as a check of the extrapolation.
 """
@@ -84,7 +84,7 @@ def preset_bed(sample: str, model: str = "jkr+vdw", seed: int = 1, steps: int = 
 
 def finished_runs(results_dir: Path) -> list[dict]:
     """Measured cost of the finished runs in results_dir, with the code version that made
-    each (the speed changed between versions: benchmarks/NOTES.md)."""
+    each (the speed changed between versions: docs/performance.md)."""
     out = []
     for f in sorted(results_dir.glob("*/result.json")):
         r = json.loads(f.read_text())

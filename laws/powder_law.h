@@ -119,7 +119,7 @@ inline double viscoelastic_force(const LawConstants &c, double rho_el, double ov
 /* ---- JKR adhesion (Eq. 6, Eq. 8) ------------------------------------------- */
 
 /* Cube root of x > 0 without libm's cbrt (frexp/ldexp calls: 16 % of the pair loop on a
- * settled bed, benchmarks/NOTES.md).  Exponent/3 on the bit pattern gives a guess within
+ * settled bed, docs/performance.md).  Exponent/3 on the bit pattern gives a guess within
  * 3.2 %; two Halley steps y <- y (y^3 + 2x)/(2y^3 + x) (cubic convergence) bring the
  * relative error to 2.1e-5 and then 6.4e-15 (checked on 1e-290..1e290). */
 inline double cbrt_positive(double x) {

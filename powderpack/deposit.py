@@ -353,7 +353,7 @@ def _contacts_frozen(history: list, preset: Preset) -> bool:
 
     Frozen when, over each of the last two half fall times (a whole fall time), at most
     frozen_tolerance of the contacts changed: the packing has not rearranged, though a
-    rigid cake may still hop and slide on the floor and vibrate (README, sample a)."""
+    rigid cake may still hop and slide on the floor and vibrate (docs/notes/2026-12-17-hopping-cake.md)."""
     if len(history) < 2:
         return False
     last = history[-2:]
@@ -697,7 +697,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     lmp.close()
 
     # Eq. 11 of the bed: particles still in flight (bouncing on the surface, e(v) -> 1 as
-    # v -> 0) are not part of the packing and would set z_max (README "Protocol")
+    # v -> 0) are not part of the packing and would set z_max (docs/protocol.md)
     bed = packing.bed_packing(pos, rad, s.lx_m, s.lx_m)
     eq11, exact = bed["eq11"], bed["exact"]
     if not root:
@@ -719,7 +719,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
         "n_contacts": bed["n_contacts"],
         "contact_history": json.dumps(state.get("contact_history", [])),
         "ke_final_j": ke, "ke_bulk_final_j": ke_bulk,
-        # the tangential springs' ledger (README "The tangential springs' energy ledger");
+        # the tangential springs' ledger (docs/model.md, "The tangential springs' energy ledger");
         # history rows [t, gained by pair contacts, gained by floor contacts, held now,
         # removed by sliding] (J)
         **dict(zip(("spring_stiffening_energy_j", "spring_stiffening_energy_floor_j",

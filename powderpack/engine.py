@@ -107,7 +107,7 @@ class ChunkRunner:
     ``comm->borders``), but not the neighbour lists.  A ``run pre no`` after it computes pairs
     from the old list, whose ghost indices may now name other atoms: contacts vanish or
     appear for the steps until the next rebuild, and energy comes from nowhere (the bursts
-    of sliding of README "Sample a").  The LAMMPS manual for ``run`` asks for the setup
+    of sliding of docs/notes/2026-12-17-checkpoint-bursts.md).  The LAMMPS manual for ``run`` asks for the setup
     whenever commands between runs change the system, and this one does; so the chunk
     after a :meth:`write_restart` (and the first chunk) runs with it.
     """

@@ -80,7 +80,7 @@ def size_collections(diameters_m, max_ratio: float = 2.0, max_collections: int =
     (2 R_max + skin), so every fine particle near a boundary becomes a ghost.  With
     collections (Shire, Hanley & Stratford 2021, LAMMPS ``neighbor multi``) a fine
     particle is sent only as far as its own largest partner needs: on sample a's quick
-    bed 4255 instead of 7347 ghosts (benchmarks/NOTES.md)."""
+    bed 4255 instead of 7347 ghosts (docs/performance.md)."""
     d_small, d_large = float(min(diameters_m)), float(max(diameters_m))
     n = min(max_collections, max(1, math.ceil(math.log(d_large / d_small) / math.log(max_ratio))))
     if n == 1:
@@ -96,7 +96,7 @@ def neighbor_commands(skin_m: float, diameters_m=None, every: int = 1, check: st
     ``newton off`` itself must come before the box is made (see ``HEADER``); the list of
     pair_style powder is newton-off (no reverse communication of contact history), so
     with ``newton on`` LAMMPS would only clear and reverse-communicate ghost forces that
-    are always zero (43 % of the instructions of a falling sample a bed, NOTES.md).
+    are always zero (43 % of the instructions of a falling sample a bed, docs/performance.md).
     Polydisperse beds use size collections (``size_collections``)."""
     edges = size_collections(diameters_m) if diameters_m is not None and len(diameters_m) else [0.0]
     if len(edges) == 1:

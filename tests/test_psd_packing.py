@@ -711,7 +711,7 @@ def test_floor_contacts_count_the_layer_on_the_floor():
 
 
 def test_bed_lift_measures_a_hopping_cake_from_its_own_bottom(monkeypatch):
-    """A rigid cake caught in mid-hop (sample a, README) has the packing it has at rest:
+    """A rigid cake caught in mid-hop (sample a, docs/notes/2026-12-17-hopping-cake.md) has the packing it has at rest:
     Eq. 11 in the bed's frame must not depend on how high it hovers."""
     from analysis.packing import bed_lift, bed_packing
 

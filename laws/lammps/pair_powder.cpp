@@ -153,7 +153,7 @@ void PairPowder::init_style()
 
   neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_NEWTON_OFF);
   // the list is newton-off, so ghosts never get a force: with newton on LAMMPS would
-  // still clear and reverse-communicate them every step (benchmarks/NOTES.md)
+  // still clear and reverse-communicate them every step (docs/performance.md)
   if (force->newton_pair && comm->me == 0)
     error->warning(FLERR, "pair_style powder uses a newton-off list: 'newton off' saves the "
                    "reverse communication of ghost forces, which are always zero");

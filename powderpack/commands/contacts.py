@@ -9,7 +9,7 @@ For the last frame of each dump, in the order given (e.g. a run's
 1e-3 of the smaller radius, adhesive overlaps included), the contacts made and broken
 since the dump before (particles matched by atom ID) and the mean shift of all particles,
 the motion of a rigid cake.  A network that no longer changes is the frozen-contacts
-relaxation criterion of ``powderpack run`` (README, "Protocol").
+relaxation criterion of ``powderpack run`` (docs/protocol.md).
 """
 from __future__ import annotations
 
