@@ -37,7 +37,7 @@ $(PLUGIN): $(VENV)/.installed $(LAW_SOURCES)
 plugin: $(PLUGIN)
 
 test: $(PLUGIN)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -rs
 
 # the table is printed even when some rows failed or were interrupted; the exit status tells
 study: $(PLUGIN)

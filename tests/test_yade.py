@@ -1,8 +1,9 @@
-"""YADE as an independent engine (issue 7): yade_scripts/ against our physics.
+"""YADE as an independent engine: yade_scripts/ against our physics.
 
-The tests that start YADE are skipped when `yade` is not on PATH (CI does not install
-it; `make yade` does).  The pure pieces of yade_scripts/ppyade.py (data-file reader,
-dump writer, restitution <-> damping ratio) need only NumPy and always run.
+The tests that start YADE are skipped when `yade` is not on PATH; `make yade` installs
+it, and CI (.ci/run) does so before `make test`, so there none is skipped.  The pure
+pieces of yade_scripts/ppyade.py (data-file reader, dump writer, restitution <-> damping
+ratio) need only NumPy and always run.
 """
 from __future__ import annotations
 
@@ -27,9 +28,18 @@ YADE = shutil.which("yade")
 YADE_BATCH = shutil.which("yade-batch")
 needs_yade = pytest.mark.skipif(
     YADE is None, reason="yade is not installed: `make yade` installs Debian's yade 2023.02a "
-                         "(CI does not, so the checks that run YADE are skipped)")
+                         "(as .ci/run does)")
 POWDERPACK = [sys.executable, "-m", "powderpack.cli"]
 SCRIPTS = REPO_ROOT / "yade_scripts"
+# the small deposition of the YADE tests: 189 particles of sample i, seed 3, in a 4 <d>
+# box (YADE's periodic cell must be more than twice the largest sphere, 1.6 <d> here),
+# bed 2.5 <d>, at Y/10^4 so that dt is 63 ns.  Not softer: at Y/10^5 (overlaps 4.6 times
+# deeper, dt 2.5 times longer) one of three YADE depositions of these particles stops on a
+# floor contact that is not along z, a sphere on a seam of the floor boxes.
+SMALL = ["--sample", "i", "--seed", "3", "--box-factor", "4", "--bed-depth-factor", "2.5",
+         "--stiffness-scale", "1e-4"]
+SMALL_CONFIG = {"sample": "i", "seed": 3, "box_factor": 4.0, "bed_depth_factor": 2.5,
+                "stiffness_scale": 1e-4}
 
 
 def yade(*args, env=None, timeout=600):
@@ -54,12 +64,13 @@ def test_damping_ratio_matches_thornton_fit():
     e = 0.3-0.9, where that fit is accurate; and e(beta_n) returns e to 1e-5."""
     h = [-6.918798, -16.41105, 146.8049, -796.4559, 2928.711, -7206.864, 11494.29,
          -11342.18, 6276.757, -1489.915]
-    for e in (0.3, 0.5, 0.7, 0.9):
+    es = (0.3, 0.5, 0.7, 0.9)
+    betas = [ppyade.beta_for_restitution(e) for e in es]
+    for e, beta in zip(es, betas):
         alpha = sum(c * e ** (k + 1) for k, c in enumerate(h))
         thornton = math.sqrt(1.0 / (1.0 - (1.0 + e) ** 2 * math.exp(alpha)) - 1.0)
-        beta = ppyade.beta_for_restitution(e)
         assert beta == pytest.approx(thornton, rel=2e-3)
-        assert ppyade.restitution_of_beta([beta], h=2.5e-4)[0] == pytest.approx(e, abs=1e-5)
+    np.testing.assert_allclose(ppyade.restitution_of_beta(betas, h=2.5e-4), es, rtol=0, atol=1e-5)
 
 
 def test_damping_ratios_match_our_tangential_damping():
@@ -81,40 +92,31 @@ def test_floor_youngs_gives_our_floor_stiffness():
     assert estar_yade * math.sqrt(0.5) == pytest.approx(y / (2 * (1 - nu ** 2)), rel=1e-12)
 
 
-def _is_number(word):
-    try:
-        float(word)
-    except ValueError:
-        return False
-    return True
-
-
-def test_particles_are_those_of_the_lammps_run(tmp_path):
-    """`powderpack particles` writes the same particles.data as `powderpack run` did for
-    sample i, seed 1, quick (committed), and ppyade reads back its sizes and positions.
-
-    Same particles, same order, same layout; the numbers agree to 1e-13 relative, not
-    bit for bit: the committed file was written on another CPU, and the PSD's special
-    functions and NumPy's vectorised sums differ there in the last one or two digits
-    (seen in session 8: 5.4656025279184297e-05 against ...183809e-05)."""
-    out = tmp_path / "i"
-    subprocess.run(POWDERPACK + ["particles", "--sample", "i", "--seed", "1", "--out", str(out)],
+@pytest.fixture(scope="module")
+def small_particles(tmp_path_factory):
+    """`powderpack particles` of the small deposition (SMALL): particles.data + params.json."""
+    out = tmp_path_factory.mktemp("small") / "particles"
+    subprocess.run(POWDERPACK + ["particles", *SMALL, "--out", str(out)],
                    check=True, cwd=REPO_ROOT, capture_output=True)
-    ours = (out / "particles.data").read_text().splitlines()[1:]
-    committed = (REPO_ROOT / "results/quick/i_none_quick_s1/particles.data").read_text().splitlines()[1:]
-    assert len(ours) == len(committed)
-    for a, b in zip(ours, committed):
-        wa, wb = a.split(), b.split()
-        assert [w for w in wa if not _is_number(w)] == [w for w in wb if not _is_number(w)], (a, b)
-        na = [float(w) for w in wa if _is_number(w)]
-        nb = [float(w) for w in wb if _is_number(w)]
-        assert na == pytest.approx(nb, rel=1e-13, abs=0.0), (a, b)
-    params = json.loads((out / "params.json").read_text())
-    lammps = json.loads((REPO_ROOT / "results/quick/i_none_quick_s1/result.json").read_text())
+    return out
+
+
+def test_particles_are_those_of_the_lammps_run(small_particles, tmp_path):
+    """`powderpack particles` writes, character for character, the particles.data that
+    `powderpack run` starts from with the same options (a run to 10 us, one check
+    interval of 735 steps, builds it), and params.json carries that run's dt, Y, fall
+    time, box, N and e; ppyade reads back the sizes and positions of deposit.prepare."""
+    run = tmp_path / "run"
+    subprocess.run(POWDERPACK + ["run", *SMALL, "--model", "none", "--time-limit-s", "1e-5",
+                                 "--out", str(run), "--no-progress"],
+                   check=True, cwd=REPO_ROOT, capture_output=True, timeout=300)
+    assert (small_particles / "particles.data").read_text() == (run / "particles.data").read_text()
+    params = json.loads((small_particles / "params.json").read_text())
+    lammps = json.loads((run / "result.json").read_text())
     for key in ("dt_s", "youngs_pa", "fall_time_s", "box_lx_m", "n_particles", "restitution"):
-        assert params[key] == pytest.approx(lammps[key], rel=1e-13), key
-    data = ppyade.read_data_file(out / "particles.data")
-    s = deposit.prepare(deposit.RunConfig(sample="i", model="none", seed=1))
+        assert params[key] == lammps[key], key
+    data = ppyade.read_data_file(small_particles / "particles.data")
+    s = deposit.prepare(deposit.RunConfig(model="none", **SMALL_CONFIG))
     np.testing.assert_array_equal(data["diameters"], s.diameters_m)
     np.testing.assert_array_equal(data["positions"], s.positions_m)
     assert data["lx"] == s.lx_m
@@ -178,17 +180,6 @@ def test_yade_floor_holds_across_the_period():
     assert r["floor_contacts_along_z"]
 
 
-def _small_particles(tmp_path):
-    """189 particles of sample i (seed 3) in a 4 <d> box (YADE's periodic cell must be
-    more than twice the largest sphere, 1.6 <d> here), bed 2.5 <d>, at Y/10^4 so that dt
-    is 63 ns and the YADE run takes < 1 min."""
-    out = tmp_path / "particles"
-    subprocess.run(POWDERPACK + ["particles", "--sample", "i", "--seed", "3", "--box-factor", "4",
-                                 "--bed-depth-factor", "2.5", "--stiffness-scale", "1e-4", "--out", str(out)],
-                   check=True, cwd=REPO_ROOT, capture_output=True)
-    return out
-
-
 def _table(path, rows):
     lines = ["description particles law out time_limit_s stop_at_s"]
     lines += [f"{name} '{p}' '{law}' '{o}' {t} {w}" for name, p, law, o, t, w in rows]
@@ -196,17 +187,64 @@ def _table(path, rows):
     return path
 
 
+def surface_height(dump) -> float:
+    """Height (m) of a bed's surface from its solid-fraction profile: the highest z at
+    which the mean solid fraction of a thin horizontal slice (sphere-slab volumes,
+    analysis.packing.sphere_slab_volume, slices 1/20 of the smallest radius thick) is
+    half the bed's exact-slab Phi (the Eq. 11 window), interpolated between slice
+    centres.  Particles in flight are left out, as for Phi (analysis.packing.airborne_mask).
+
+    Unlike z_max, the top of the single highest sphere, it is set by a whole layer: one
+    sphere covers at most ~13 % of this box's area (the largest, 85 um, in 208 um), so
+    no sphere alone holds the profile at half of Phi ~ 0.66."""
+    frame = packing.read_lammps_dump(dump)
+    box = frame["box"]
+    pos = frame["positions"] - np.array([box["xlo"], box["ylo"], 0.0])
+    rad = frame["radii"]
+    bed = ~packing.airborne_mask(pos, rad, box["lx"], box["ly"])
+    pos, rad = pos[bed], rad[bed]
+    half = 0.5 * packing.phi_of_dump(dump)["exact"]["phi_mean"]
+    dz = rad.min() / 20.0
+    lower = np.arange(0.0, float((pos[:, 2] + rad).max()) + dz, dz)
+    profile = np.array([packing.sphere_slab_volume(pos[:, 2], rad, z, z + dz).sum() for z in lower])
+    profile /= box["lx"] * box["ly"] * dz
+    k = int(np.flatnonzero(profile >= half)[-1])
+    return float(lower[k] + 0.5 * dz + (profile[k] - half) / (profile[k] - profile[k + 1]) * dz)
+
+
 @needs_yade
-def test_yade_small_deposition_is_sane_and_near_lammps(tmp_path):
+def test_yade_small_deposition_is_sane_and_near_lammps(small_particles, tmp_path):
     """A 189-particle YADE deposition (law hm) relaxes before the time limit; nothing is
     below the floor or overlaps by more than 1 % of the smaller diameter; its result row
-    is Eq. 11 of its final.dump (as `powderpack phi` measures it).  Against LAMMPS (set I,
-    same particles, same dt): the exact-slab Phi within 0.03 and z_max within 5 % -- one
-    small bed 2.5 <d> deep, where one sphere more or less in the window is ~0.02 of Phi."""
-    src = _small_particles(tmp_path)
-    table = _table(tmp_path / "t.table", [("small", src, "hm", tmp_path / "yade" / "small", 0, 0)])
-    proc = yade(SCRIPTS / "deposit.py", env={"YADE_BATCH": f"{table}:2"})
+    is Eq. 11 of its final.dump (as `powderpack phi` measures it).
+
+    Against LAMMPS (set I, same particles, same dt), on two measures of the bed that the
+    particles fix, with tolerances from the scatter of this very bed over realisations
+    (the same particles at dt x 0.76-1 in LAMMPS, 9 runs, and x 0.85-1 in YADE, 4 runs:
+    each dt another chaotic history of the same deposition):
+    * the exact-slab Phi within 0.03: it scatters by 0.007 (LAMMPS, mean 0.657) and
+      0.004 (YADE, mean 0.661), so one YADE-LAMMPS difference has a standard deviation
+      of 0.008, and 0.03 is 3.3 of them beyond the 0.003 between the means;
+    * the surface height (surface_height) within 4 %: it scatters by 0.7 % on either
+      side (means 128.4 um LAMMPS, 129.5 um YADE), one difference by 1.0 %, and 4 % is 3
+      of them beyond the 0.9 % between the means.
+    Not z_max, the top of the highest sphere: that is one sphere, often one of the
+    largest (d up to 1.6 <d>) resting on the surface -- in one LAMMPS bed the highest
+    (d = 65 um) stands 10 um, 6.5 % of z_max, above the next.  Over the same
+    realisations z_max spans 155-170 um (LAMMPS) and 154-164 um (YADE), about 3 %
+    standard deviation on either side, so one YADE-LAMMPS difference exceeds 5 % by
+    chance in about one pair in four (e.g. 0.1556 against 0.1662 mm, -6.4 %)."""
+    lmp = tmp_path / "lammps"
+    # the LAMMPS run of the same particles, on the other core meanwhile
+    lammps = subprocess.Popen(POWDERPACK + ["run", *SMALL, "--model", "none", "--out", str(lmp), "--no-progress"],
+                              cwd=REPO_ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    table = _table(tmp_path / "t.table", [("small", small_particles, "hm", tmp_path / "yade" / "small", 0, 0)])
+    try:
+        proc = yade(SCRIPTS / "deposit.py", env={"YADE_BATCH": f"{table}:2"})
+    finally:
+        _, lammps_err = lammps.communicate(timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert lammps.returncode == 0, lammps_err[-3000:]
     out = tmp_path / "yade" / "small"
     res = json.loads((out / "result.json").read_text())
     assert res["relaxed"] and res["engine"] == "yade" and res["law"] == "hm"
@@ -223,19 +261,14 @@ def test_yade_small_deposition_is_sane_and_near_lammps(tmp_path):
     assert eq11["phi_mean"] == pytest.approx(res["phi_mean"], abs=1e-12)
     assert 0.5 < res["phi_exact_mean"] < 0.75
 
-    lmp = tmp_path / "lammps"
-    subprocess.run(POWDERPACK + ["run", "--sample", "i", "--seed", "3", "--box-factor", "4",
-                                 "--bed-depth-factor", "2.5", "--stiffness-scale", "1e-4", "--model", "none",
-                                 "--out", str(lmp), "--no-progress"],
-                   check=True, cwd=REPO_ROOT, capture_output=True, timeout=600)
     ref = json.loads((lmp / "result.json").read_text())
     assert res["dt_s"] == ref["dt_s"] and res["n_particles"] == ref["n_particles"]
     assert res["phi_exact_mean"] == pytest.approx(ref["phi_exact_mean"], abs=0.03)
-    assert res["z_max_m"] == pytest.approx(ref["z_max_m"], rel=0.05)
+    assert surface_height(out / "final.dump") == pytest.approx(surface_height(lmp / "final.dump"), rel=0.04)
 
 
 @needs_yade
-def test_yade_resume_continues_the_same_run(tmp_path):
+def test_yade_resume_continues_the_same_run(small_particles, tmp_path):
     """A row stopped at 6 ms (stop_at_s; as by a signal or the wall limit: a checkpoint,
     exit status 3) and rerun continues from its checkpoint: O.save keeps positions,
     velocities and every contact's shear history bit for bit (16 contacts at the cut).
@@ -244,7 +277,7 @@ def test_yade_resume_continues_the_same_run(tmp_path):
     collider re-sorts, new contacts are summed in another order, and the rounding
     difference grows as in any granular flow (3e-11 d after 0.6 ms, 0.15 d after 4 ms);
     the continuation is then another realisation of the same deposition."""
-    src = _small_particles(tmp_path)
+    src = small_particles
     t_end, t_cut = 0.0063, 0.006
     table = _table(tmp_path / "t.table", [("whole", src, "hm", tmp_path / "whole", t_end, 0),
                                           ("cut", src, "hm", tmp_path / "cut", t_end, t_cut)])
@@ -266,10 +299,10 @@ def test_yade_resume_continues_the_same_run(tmp_path):
 
 @needs_yade
 @pytest.mark.skipif(YADE_BATCH is None, reason="yade-batch is not installed (`make yade`)")
-def test_yade_batch_runs_a_table_and_skips_finished_rows(tmp_path):
+def test_yade_batch_runs_a_table_and_skips_finished_rows(small_particles, tmp_path):
     """yade-batch over a two-row table (both laws, 1 ms each): two result rows in
     results.csv beside the outputs; a second yade-batch finds them finished."""
-    src = _small_particles(tmp_path)
+    src = small_particles
     runs = tmp_path / "runs"
     table = _table(tmp_path / "t.table", [("a_hm", src, "hm", runs / "a_hm", 0.001, 0),
                                           ("a_dmt", src, "hm+dmt", runs / "a_dmt", 0.001, 0)])

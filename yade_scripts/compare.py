@@ -4,7 +4,7 @@ runs of the same particles (results/quick/<sample>_<model>_quick_s1/result.json)
     python3 yade_scripts/compare.py [--out results/yade/comparison.md]
 
 Pure Python (json only); runs in YADE's Python or the venv.  Set I (law hm vs model
-none) is the check: |Delta Phi| <= 0.02 (issue 7).  The DMT variant is set beside set II
+none) is the check: |Delta Phi| <= 0.02.  The DMT variant is set beside set II
 (JKR) for orientation only: the adhesion laws differ.
 """
 import argparse
@@ -74,8 +74,8 @@ def main():
         fh.write("# YADE vs LAMMPS, same particles (quick preset, seed 1)\n\n"
                  "Made by `python3 yade_scripts/compare.py` from results/yade/*/result.json and "
                  "results/quick/*/result.json.  Φ: Eq. 11 of the bed (particles in flight left out, "
-                 "`analysis.packing.bed_packing`; `powderpack remeasure` applied it to runs measured "
-                 "before session 5), mean ± std over the 4 sub-boxes; Φ exact: the sphere-slab intersection in the same window, "
+                 "`analysis.packing.bed_packing`; `powderpack remeasure` measures older runs the same "
+                 "way), mean ± std over the 4 sub-boxes; Φ exact: the sphere-slab intersection in the same window, "
                  "which does not jump when one large sphere's centre crosses the window edge.  "
                  f"Check: |ΔΦ| ≤ {TOLERANCE} for set I, on both measures.\n\n" + text)
     print(text, end="")

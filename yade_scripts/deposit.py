@@ -12,7 +12,7 @@
 #   restitution YADE's (speed- and size-independent) e; 0: the params' e (our default 0.9 at
 #               the reference impact, 10 um at 1 m/s; ours gives 0.98-0.99 for sample i's
 #               <d> at deposition speeds, so 0.9 makes YADE the more dissipative)
-#   time_limit_s  simulated-time limit; 0: the params' (the preset's fall times: 5 for quick since session 8, 20 before)
+#   time_limit_s  simulated-time limit; 0: the params' (the preset's: 5 fall times for quick, 20 for paper)
 #   wall_limit_s  stop (with a checkpoint, resumable) after this much wall time; 0: none
 #   checkpoint_minutes  O.save every this many wall minutes (default 10)
 #   stop_at_s   stop (with a checkpoint, resumable) at this simulated time; 0: never (tests)
