@@ -12,9 +12,11 @@ RANKS ?= 1
 ROWS ?=
 BATCH_OPTS = --jobs $(JOBS) --ranks $(RANKS) $(if $(ROWS),--rows '$(ROWS)')
 STUDY ?= studies/quick.csv
-OUT ?= results/quick
+# a user's runs go to an untracked folder; OUT=results/quick continues the committed table
+OUT ?= runs/$(basename $(notdir $(STUDY)))
 
-RESULTS ?= $(OUT)/results.csv
+# the committed results that figures and report draw
+RESULTS ?= results/quick/results.csv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: all venv plugin test study structure figures report bench clean capture-check convergence paper-cost quick-cost psd-shape tangential-form yade sensitivity validate-stiffness
@@ -87,7 +89,7 @@ yade:
 
 # extrapolated cost of the paper preset (needs a finished quick jkr+vdw run for the bed speed)
 paper-cost: $(PLUGIN)
-	$(PY) benchmarks/paper_cost.py --results $(OUT) --out results/paper_cost.json
+	$(PY) benchmarks/paper_cost.py --results results/quick --out results/paper_cost.json
 
 # the quick table's stiffness scale, time step and expected cost per row under an adhesion
 # scaling rule (from the measured cost of finished runs; runs nothing)
