@@ -45,11 +45,14 @@ with parameters ``gamma``, ``delta > 0`` and the support ``d_min < d < d_max``. 
   the U shape; then ``<d>`` is missed by 0.5 % (a) to 3.3 % (g, i) and ``d50`` by
   0.3-2.3 %.
 * Sample f (``d1`` = 2.87 um far below ``d50`` = 24.47 um, yet ``<d>`` = 27.21 um above
-  ``d50``) cannot be met by this or any unimodal family: with ``q3`` continuous and linear
-  between the published quantiles the largest attainable mean is about 24.5 um.  For it
-  the fit is the least-squares compromise in the log-relative errors (d1 +0.16 %,
-  d50 +5.6 %, d99 +1.6 %, <d> -7.0 %, see :func:`psd_summary`), a left-skewed, bell-shaped
-  q3 with ``d_min`` at its bound ``d1/100``.
+  ``d50``) is not met by this family: its best fit misses d50 by 5.6 % and <d> by 7.0 %
+  (a left-skewed bell with ``d_min`` at its bound ``d1/100``). With 49 % of the mass
+  spread evenly between d1 and d50 the mean cannot exceed about 24.5 um; it needs the
+  mass below d50 close to d50 and a small fines fraction far below it, i.e. a blend of
+  two fractions (:func:`fit_two_fractions`): 2.0 % fines in a bell centred on d1 and a
+  U-shaped log-S_B coarse fraction on 20.3-45.5 um (delta 0.44, the largest delta that
+  meets the numbers), exact to 1e-7. :func:`reconstruct` uses the blend for any sample
+  whose single fit misses a published number by more than 1 % (only f).
 
 Fitting minimises the sum of squared ``ln(reconstructed / published)`` of the four
 numbers (bounded trust-region least squares, a few deterministic starts).
@@ -265,6 +268,58 @@ class _PiecewiseLinearQ3:
         nodes = np.concatenate(([d_lo], inner, [d_hi]))
         dQ = np.diff(self.cdf(nodes))
         return float(np.sum(dQ * 0.5 * (nodes[:-1] + nodes[1:])))
+
+
+class _TwoFractions:
+    """A blend of two fractions, ``Q3 = w Q3_fines + (1 - w) Q3_coarse`` (each a base of
+    this module); the inverse is tabulated on a log grid of the joint support."""
+
+    family = "two fractions (log-Johnson-SB each)"
+    _GRID = 20001
+
+    def __init__(self, fines_weight, fines, coarse):
+        self.w = float(fines_weight)
+        self.fines, self.coarse = fines, coarse
+        lo = min(fines.support[0], coarse.support[0])
+        hi = max(fines.support[1], coarse.support[1])
+        self._support = (lo, hi)
+        self._ln_grid = np.linspace(math.log(lo), math.log(hi), self._GRID)
+        self._Q_grid = self.cdf(np.exp(self._ln_grid))
+
+    @property
+    def support(self):
+        return self._support
+
+    @property
+    def params(self):
+        return {"fines_weight": self.w,
+                **{f"fines_{k}": v for k, v in self.fines.params.items()},
+                **{f"coarse_{k}": v for k, v in self.coarse.params.items()}}
+
+    def cdf(self, d):
+        return self.w * self.fines.cdf(d) + (1.0 - self.w) * self.coarse.cdf(d)
+
+    def pdf(self, d):
+        return self.w * self.fines.pdf(d) + (1.0 - self.w) * self.coarse.pdf(d)
+
+    def ppf(self, p):
+        """Linear in ln d inside the grid cell that holds p, then two Newton steps on Q3
+        (kept inside the cell): to round-off where q3 > 0."""
+        p = np.asarray(p, dtype=float)
+        k = np.clip(np.searchsorted(self._Q_grid, p, side="left"), 1, self._GRID - 1)
+        lo, hi = self._ln_grid[k - 1], self._ln_grid[k]
+        x = np.interp(p, self._Q_grid, self._ln_grid)
+        for _ in range(2):
+            d = np.exp(x)
+            slope = self.pdf(d) * d                      # dQ3/d(ln d)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                step = np.where(slope > 0, (self.cdf(d) - p) / slope, 0.0)
+            x = np.clip(x - step, lo, hi)
+        return np.exp(x)
+
+    def partial_mean(self, d_lo, d_hi):
+        return (self.w * self.fines.partial_mean(d_lo, d_hi)
+                + (1.0 - self.w) * self.coarse.partial_mean(d_lo, d_hi))
 
 
 # ---------------------------------------------------------------------------
@@ -534,6 +589,69 @@ def fit_psd(d1_m, d50_m, d99_m, mean_d_m, d_cut_m=None, d_upper_m=None, label=""
     return PSD(base, d_cut_m, d_upper_m, label=label, published=vals)
 
 
+# the fines fraction of a two-fraction blend: a bell (gamma 0, delta 1) in ln d centred on
+# d1, of ln half-width FINES_HALF_WIDTH (d1/2.1 to 2.1 d1)
+FINES_HALF_WIDTH = 0.75
+RECONSTRUCTION_TOLERANCE = 0.01    # a fit missing a published number by more is not used
+
+
+@functools.lru_cache(maxsize=16)
+def _fit_two_fractions(d1, d50, d99, mean):
+    """(fines weight, fines base, coarse base) of the blend that meets d1, d50, d99 and <d>
+    with the least U-shaped coarse fraction (largest delta): SLSQP on (logit w, gamma,
+    ln delta, support gaps) with the four numbers as equality constraints."""
+    fines = _LogJohnsonSB(0.0, 1.0, math.log(d1) - FINES_HALF_WIDTH, math.log(d1) + FINES_HALF_WIDTH)
+    fines_mean = fines.partial_mean(*fines.support)
+    grid = np.linspace(math.log(fines.support[0]), math.log(d99) + 1.0, 20001)
+    target = np.log([d1, d50, d99, mean])
+
+    def unpack(p):
+        coarse = _LogJohnsonSB(p[1], math.exp(p[2]), math.log(d1) + math.exp(p[3]),
+                               math.log(d99) + math.exp(p[4]))
+        return special.expit(p[0]), coarse
+
+    def misses(p):
+        w, coarse = unpack(p)
+        cdf = w * fines.cdf(np.exp(grid)) + (1.0 - w) * coarse.cdf(np.exp(grid))
+        q = np.interp([0.01, 0.5, 0.99], cdf, grid)
+        m = w * fines_mean + (1.0 - w) * coarse.partial_mean(*coarse.support)
+        return np.append(q, math.log(m)) - target
+
+    p0 = [special.logit(0.02), 0.5, math.log(0.4), math.log(math.log(d50 / d1)), math.log(0.02)]
+    sol = optimize.minimize(lambda p: -p[2], p0, method="SLSQP",
+                            constraints=[{"type": "eq", "fun": misses}],
+                            options={"maxiter": 500, "ftol": 1e-14})
+    w, coarse = unpack(sol.x)
+    return w, fines, coarse
+
+
+def fit_two_fractions(d1_m, d50_m, d99_m, mean_d_m, d_cut_m=None, d_upper_m=None, label=""):
+    """A blend of a fines fraction and a coarse fraction that meets all four published
+    numbers, for samples no single log-S_B can (sample f: d1 far below d50 and <d> above
+    it).
+
+    Q3 = w Q3_f + (1 - w) Q3_c: the fines a bell in ln d centred on d1 (gamma 0, delta 1,
+    ln half-width FINES_HALF_WIDTH), the coarse fraction a log-S_B. Five unknowns (w and
+    the coarse fraction's four) meet the four numbers; of that one-parameter family the
+    fit takes the coarse fraction closest to single-peaked (largest delta). For f: w =
+    2.0 %, coarse delta 0.44 on 20.3-45.5 um, the four numbers to 1e-7 (the grid of the
+    inverse).
+
+    Parameters and result as for :func:`fit_psd`.
+    """
+    w, fines, coarse = _fit_two_fractions(float(d1_m), float(d50_m), float(d99_m), float(mean_d_m))
+    vals = {"d1_m": d1_m, "d50_m": d50_m, "d99_m": d99_m, "mean_d_m": mean_d_m}
+    return PSD(_TwoFractions(w, fines, coarse), d_cut_m, d_upper_m, label=label, published=vals)
+
+
+def _largest_miss(psd: PSD) -> float:
+    """Largest relative miss of the untruncated PSD on d1, d50, d99 and <d>."""
+    full = psd.untruncated()
+    got = np.append(full.quantile([0.01, 0.5, 0.99]), full.mean_d_m)
+    want = np.array([psd.published[k] for k in ("d1_m", "d50_m", "d99_m", "mean_d_m")])
+    return float(np.max(np.abs(got / want - 1.0)))
+
+
 def reconstruct(sample: str, d_cut_m: float | None = None, d_upper_m: float | None = None,
                 samples: pd.DataFrame | None = None, **fit_options) -> PSD:
     """Reconstructed q3 of a published sample, truncated at its ``d1`` by default.
@@ -564,8 +682,12 @@ def reconstruct(sample: str, d_cut_m: float | None = None, d_upper_m: float | No
     row = table.loc[key]
     d1 = row["d1_3_um"] * UM
     cut = d1 if d_cut_m is None else d_cut_m
-    return fit_psd(d1, row["d50_3_um"] * UM, row["d99_3_um"] * UM, row["mean_d_um"] * UM,
-                   d_cut_m=cut, d_upper_m=d_upper_m, label=key, **fit_options)
+    numbers = (d1, row["d50_3_um"] * UM, row["d99_3_um"] * UM, row["mean_d_um"] * UM)
+    psd = fit_psd(*numbers, d_cut_m=cut, d_upper_m=d_upper_m, label=key, **fit_options)
+    if fit_options or _largest_miss(psd) <= RECONSTRUCTION_TOLERANCE:
+        return psd
+    # the "exact" shape must meet the numbers: a blend of two fractions does (sample f)
+    return fit_two_fractions(*numbers, d_cut_m=cut, d_upper_m=d_upper_m, label=key)
 
 
 # ---------------------------------------------------------------------------

@@ -246,9 +246,15 @@ def test_reconstruction_reproduces_published_numbers(sample):
 
 
 def test_reconstruction_sample_f_documented_compromise():
-    # sample f cannot be met (d1 = 2.87 << d50 = 24.47 < <d> = 27.21): the least-squares
-    # compromise misses d50 by +5.6 % and <d> by -7.0 %; guard those documented numbers
-    s = psd_summary(reconstruct("f"))
+    # a single log-S_B cannot meet f (d1 = 2.87 << d50 = 24.47 < <d> = 27.21): its
+    # least-squares compromise misses d50 by +5.6 % and <d> by -7.0 %; guard those
+    # documented numbers (reconstruct takes the two-fraction blend instead,
+    # tests/test_psd_two_fractions.py)
+    from analysis.psd import fit_psd, load_samples
+
+    row = load_samples().loc["f"]
+    s = psd_summary(fit_psd(*(row[k] * UM for k in ("d1_3_um", "d50_3_um", "d99_3_um", "mean_d_um")),
+                            d_cut_m=row["d1_3_um"] * UM, label="f"))
     err = {k: s[f"rel_err_{k}"] for k in ("d1", "d50", "d99", "mean_d")}
     assert abs(err["d1"]) < 0.005 and abs(err["d99"]) < 0.02
     assert 0.05 < err["d50"] < 0.06 and -0.075 < err["mean_d"] < -0.065
