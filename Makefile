@@ -112,7 +112,8 @@ tangential-form: $(PLUGIN)
 sensitivity: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/sensitivity.csv $(BATCH_OPTS) --out results/sensitivity
 	$(PY) -m analysis.sensitivity --results results/sensitivity/results.csv \
-	  --out results/sensitivity/summary.csv --figure figures/fig_sensitivity.png
+	  --out results/sensitivity/summary.csv --figure figures/fig_sensitivity.png \
+	  --markdown docs/results.md
 
 # softening validated at the real Y: S = 1 against the quick S with the adhesion scaled and
 # (the sensitivity table's default cell) kept; paired per seed (resumable)
@@ -121,7 +122,8 @@ validate-stiffness: $(PLUGIN)
 	$(PY) -m analysis.sensitivity --reference realY --choices realY,similar,default \
 	  --results results/stiffness_validation/results.csv \
 	  $(if $(wildcard results/sensitivity/results.csv),--results results/sensitivity/results.csv) \
-	  --out results/stiffness_validation/summary.csv --figure figures/fig_stiffness_validation.png
+	  --out results/stiffness_validation/summary.csv --figure figures/fig_stiffness_validation.png \
+	  --markdown docs/results.md --target validate-stiffness
 
 # stiffness/box convergence of the quick preset (long: hours; resumable)
 convergence: $(PLUGIN)

@@ -694,6 +694,15 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
     return blocks
 
 
+def splice_generated(old: str, generated: str, begin: str, end: str) -> str:
+    """``old`` with the text between the markers ``begin`` and ``end`` replaced by
+    ``generated`` (the rest kept); without both markers, ``generated`` alone between them."""
+    if begin in old and end in old.split(begin, 1)[1]:
+        before, rest = old.split(begin, 1)
+        return f"{before}{begin}\n{generated}{end}{rest.split(end, 1)[1]}"
+    return f"{begin}\n{generated}{end}\n"
+
+
 def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPER_COST,
                  samples=None, phi_inf=PHI_INF_DEFAULT, convergence=DEFAULT_CONVERGENCE,
                  quick_scales=None):
@@ -720,14 +729,8 @@ def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPE
                           paper_cost=paper_cost, samples=samples, phi_inf=phi_inf,
                           convergence=convergence, quick_scales=quick_scales)
     out_html = out_md.with_suffix(".html")
-    md = render_markdown(blocks)
     old = out_md.read_text(encoding="utf-8") if out_md.is_file() else ""
-    if GENERATED_BEGIN in old and GENERATED_END in old.split(GENERATED_BEGIN, 1)[1]:
-        before, rest = old.split(GENERATED_BEGIN, 1)
-        after = rest.split(GENERATED_END, 1)[1]
-        md = f"{before}{GENERATED_BEGIN}\n{md}{GENERATED_END}{after}"
-    else:
-        md = f"{GENERATED_BEGIN}\n{md}{GENERATED_END}\n"
+    md = splice_generated(old, render_markdown(blocks), GENERATED_BEGIN, GENERATED_END)
     for path, text in ((out_md, md),
                        (out_html, render_html(blocks, blocks[0][2]))):
         tmp = path.with_name(path.name + ".tmp")

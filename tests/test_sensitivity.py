@@ -50,3 +50,20 @@ def test_bad_row_name_is_refused_with_exit_2(tmp_path, capsys):
     assert sensitivity.main(["--results", str(path), "--out", str(tmp_path / "s.csv"),
                              "--figure", str(tmp_path / "f.png")]) == 2
     assert "not-a-cell" in capsys.readouterr().err
+
+
+def test_the_table_is_spliced_into_the_docs_between_its_markers(tmp_path):
+    """--markdown replaces only the text between the target's markers: the page's own
+    text before and after survives, and a second target's block is left alone."""
+    rows = [("i_default_s1", 0.45, 0.46, True), ("i_mu0.2_s1", 0.47, 0.49, True)]
+    page = tmp_path / "results.md"
+    begin, end = (m.format("sensitivity") for m in sensitivity.MARKERS)
+    other = "\n".join(m.format("validate-stiffness") for m in sensitivity.MARKERS)
+    page.write_text(f"intro\n{begin}\nold table\n{end}\nmiddle\n{other}\noutro\n")
+    args = ["--results", str(_results(tmp_path, rows)), "--out", str(tmp_path / "s.csv"),
+            "--figure", str(tmp_path / "f.png"), "--markdown", str(page)]
+    assert sensitivity.main(args) == 0
+    text = page.read_text()
+    assert "old table" not in text and "+0.030 (one seed)" in text
+    assert text.startswith("intro\n") and "middle\n" in text and text.endswith("outro\n")
+    assert other in text
