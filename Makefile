@@ -125,6 +125,11 @@ validate-stiffness: $(PLUGIN)
 	  --out results/stiffness_validation/summary.csv --figure figures/fig_stiffness_validation.png \
 	  --markdown docs/results.md --target validate-stiffness
 
+# can the fine samples use a 4.5 <d> box and a 6 <d> bed? sample c, 3 seeds each (resumable)
+fine-box: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/fine_box.csv $(BATCH_OPTS) --out results/fine_box
+	$(VENV)/bin/powderpack table results/fine_box/results.csv
+
 # stiffness/box convergence of the quick preset (long: hours; resumable)
 convergence: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/convergence.csv $(BATCH_OPTS) --out results/convergence
