@@ -38,6 +38,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from analysis.material import GLASS, Material, ParameterError, plain
 from analysis import forces
+from analysis.parameters import check
 
 __all__ = [
     "DEFAULT_RESTITUTION",
@@ -207,7 +208,7 @@ def head_on_collision(damping_time_s, r1_m, r2_m, impact_velocity_m_s, mat: Mate
     -------
     CollisionResult
     """
-    forces.validate_tension_damping(tension_damping)
+    check("tension_damping", tension_damping)
     a_n = float(forces.validate_nonnegative("damping_time_s", damping_time_s))
     v = _check_velocity(impact_velocity_m_s)
     r_eff, m_eff = _pair(r1_m, r2_m, mat)
@@ -276,7 +277,7 @@ def damping_time_from_restitution(e, r_ref_m=REFERENCE_DIAMETER_M / 2,
     ParameterError
         If e is not in (0, 1] (the message names ``e``), or other parameters are invalid.
     """
-    forces.validate_tension_damping(tension_damping)
+    check("tension_damping", tension_damping)
     e = float(e)
     if not (math.isfinite(e) and 0.0 < e <= 1.0):
         raise ParameterError(f"parameter e={plain(e)!r} (coefficient of restitution) must lie in (0, 1]")
@@ -324,7 +325,7 @@ def _overlap_unit(r1, r2, mat):
 
 
 def _equilibrium_scalar(r1, r2, model, mat):
-    forces.validate_model(model)
+    check("model", model)
     r1 = float(forces.validate_radius("r1_m", r1))
     r2 = float(forces.validate_radius("r2_m", r2))
     if model == "none":
@@ -366,7 +367,7 @@ def equilibrium_overlap(r1_m, r2_m, model, mat: Material = GLASS):
 
 
 def _pulloff_scalar(r1, r2, model, mat):
-    forces.validate_model(model)
+    check("model", model)
     r1 = float(forces.validate_radius("r1_m", r1))
     r2 = float(forces.validate_radius("r2_m", r2))
     if model == "none":

@@ -33,13 +33,13 @@ from matplotlib.lines import Line2D
 
 from analysis.figures import MODEL_STYLE, _save
 from analysis.material import REPO_ROOT, ParameterError
+from analysis.parameters import MODELS
 from analysis.structure import PHI_BINS, STRUCTURE_FILE, read_structure
 
 __all__ = ["STRUCTURE_STEMS", "RUN_ROOTS", "load_structures", "figure_structure_distributions",
            "figure_coordination_phi", "render_spheres", "figure_beds_3d", "song_phi_of_z", "main"]
 
 UM = 1e-6
-MODELS = ("none", "jkr", "jkr+vdw")
 
 STRUCTURE_STEMS = {"structure": "fig5_structure", "coordination": "fig6_coordination",
                    "beds3d": "fig2b_beds3d"}

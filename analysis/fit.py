@@ -41,16 +41,13 @@ import pandas as pd
 from scipy import optimize
 
 from analysis.material import SAMPLES_CSV, ParameterError, plain
+from analysis.parameters import MODELS
 
 __all__ = ["Eq12Fit", "eq12", "fit_eq12", "fit_experiment", "fit_results", "MODELS",
            "PHI_INF_DEFAULT"]
 
 PHI_INF_DEFAULT = 0.64
 """Random close packing, the ``Phi_inf`` of the paper's fits."""
-
-MODELS = ("none", "jkr", "jkr+vdw")
-"""Model sets I, II and III of the study (the ``model`` column of a results table)."""
-
 
 @dataclasses.dataclass(frozen=True)
 class Eq12Fit:

@@ -34,14 +34,13 @@ from __future__ import annotations
 import numpy as np
 
 from analysis.material import Material, ParameterError, plain
+from analysis.parameters import MODELS, check
 
+# MODELS: the model sets I "none" (Eq. 2, 5), II "jkr" (+ Eq. 6), III "jkr+vdw" (+ item 4),
+# declared with the other switches in analysis.parameters
 __all__ = [
     "MODELS",
-    "TENSION_DAMPING_MODES",
-    "VDW_CONTACT_MODES",
     "validate_radius",
-    "validate_model",
-    "validate_tension_damping",
     "validate_nonnegative",
     "effective_radius",
     "effective_mass",
@@ -64,19 +63,9 @@ __all__ = [
     "tangential_damping",
     "spring_stiffening_energy",
     "tangential_step",
-    "TANGENTIAL_FORMS",
     "collision_time",
     "COLLISION_TIME_PREFACTOR",
 ]
-
-#: Model sets of the study: I "none" (Eq. 2, 5), II "jkr" (+ Eq. 6), III "jkr+vdw" (+ item 4).
-MODELS = ("none", "jkr", "jkr+vdw")
-#: Treatment of the damping term of Eq. 2 in tension (see module docstring).
-TENSION_DAMPING_MODES = ("allow", "clip")
-#: does the Hamaker force act between touching particles (on) or across a gap only (off)
-VDW_CONTACT_MODES = ("on", "off")
-#: What the tangential history of Eq. 5 holds (see :func:`tangential_step`).
-TANGENTIAL_FORMS = ("displacement", "incremental")
 
 #: Prefactor of Eq. 13 (collision time); the exact Hertz integral gives 3.218.
 COLLISION_TIME_PREFACTOR = 3.21
@@ -134,35 +123,6 @@ def validate_nonnegative(name, value):
         bad = arr[~ok] if arr.ndim else arr
         raise ParameterError(f"parameter {name}={plain(np.ravel(bad)[0])!r} must be finite and >= 0")
     return arr
-
-
-def validate_model(model):
-    """Check that ``model`` is one of :data:`MODELS`.
-
-    Raises
-    ------
-    ParameterError
-        (a ``ValueError``) naming the parameter ``model`` and the offending value.
-    """
-    if model not in MODELS:
-        raise ParameterError(f"parameter model={model!r} is unknown; expected one of {MODELS}")
-    return model
-
-
-def validate_tension_damping(tension_damping):
-    """Check that ``tension_damping`` is one of :data:`TENSION_DAMPING_MODES`.
-
-    Raises
-    ------
-    ParameterError
-        Naming the parameter ``tension_damping``.
-    """
-    if tension_damping not in TENSION_DAMPING_MODES:
-        raise ParameterError(
-            f"parameter tension_damping={tension_damping!r} is unknown; "
-            f"expected one of {TENSION_DAMPING_MODES}"
-        )
-    return tension_damping
 
 
 # ---------------------------------------------------------------------------
@@ -272,7 +232,7 @@ def viscoelastic_normal_force(overlap_m, overlap_rate_m_s, r_eff_m, mat: Materia
     force_n : ndarray or scalar
         Normal force on particle 1 along e_n, N (positive = repulsive).
     """
-    validate_tension_damping(tension_damping)
+    check("tension_damping", tension_damping)
     a_n = validate_nonnegative("damping_time_s", damping_time_s)
     rho = np.asarray(hertz_coefficient(r_eff_m, mat))
     xi = np.asarray(overlap_m, dtype=float)
@@ -566,10 +526,8 @@ def normal_force(h_m, r1_m, r2_m, model, mat: Material, overlap_rate_m_s=0.0,
         (a ``ValueError``) for an unknown ``model`` / ``tension_damping`` or a radius
         that is not finite and > 0; the message names the parameter.
     """
-    validate_model(model)
-    if vdw_contact not in VDW_CONTACT_MODES:
-        raise ParameterError(f"parameter vdw_contact={vdw_contact!r} is unknown; "
-                             f"expected one of {VDW_CONTACT_MODES}")
+    check("model", model)
+    check("vdw_contact", vdw_contact)
     r1 = validate_radius("r1_m", r1_m)
     r2 = validate_radius("r2_m", r2_m)
     r_eff = r1 * r2 / (r1 + r2)
@@ -650,8 +608,7 @@ def tangential_step(form, overlap_m, overlap_rate_m_s, r_eff_m, fn_cap_n, vt_m_s
         removed by the truncation), ``held`` (J, held after the step), and ``sliding``
         (bool).
     """
-    if form not in TANGENTIAL_FORMS:
-        raise ParameterError(f"tangential form {form!r} is not one of {', '.join(TANGENTIAL_FORMS)}")
+    check("tangential_form", form)
     xi = np.atleast_1d(np.asarray(overlap_m, dtype=float))
     rate = np.broadcast_to(np.asarray(overlap_rate_m_s, dtype=float), xi.shape)
     r = np.broadcast_to(np.asarray(r_eff_m, dtype=float), xi.shape)

@@ -11,43 +11,24 @@ import dataclasses
 import math
 from pathlib import Path
 
+from analysis import parameters
+from analysis.errors import ParameterError, plain  # noqa: F401  (the package's error type)
+
 REPO_ROOT = Path(__file__).resolve().parent.parent
 DATA_DIR = REPO_ROOT / "data"
 GLASS_CSV = DATA_DIR / "glass.csv"
 SAMPLES_CSV = DATA_DIR / "samples.csv"
 
 
-class ParameterError(ValueError):
-    """A physical parameter is out of its allowed range; the message names it."""
-
-
-def plain(value):
-    """A number for a message, as Python prints it: a NumPy scalar becomes its Python value
-    (np.float64(-1.0) -> -1.0); anything else is returned as it is."""
-    return value.item() if type(value).__module__ == "numpy" and hasattr(value, "item") else value
-
-
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, kw_only=True)
+@parameters.declare_fields(parameters.MATERIAL)
 class Material:
-    """Constants of one particle material and its interaction (STUDY.md, data/glass.csv).
-
-    Attributes (SI): density_kg_m3, youngs_pa (Y), poisson (nu), friction (mu),
-    surface_energy_j_m2 (gamma), hamaker_j (A_H), d_min_m (D_min), d_max_m (D_max),
-    gravity_m_s2 (g).
-    """
-
-    density_kg_m3: float = 2500.0
-    youngs_pa: float = 63e9
-    poisson: float = 0.24
-    friction: float = 0.50
-    surface_energy_j_m2: float = 0.05
-    hamaker_j: float = 1.0e-19
-    d_min_m: float = 1.65e-10
-    d_max_m: float = 1.0e-6
-    gravity_m_s2: float = 9.81
+    """Constants of one particle material and its interaction: the material parameters of
+    analysis.parameters (SI; name, symbol, unit, default and range there), e.g.
+    youngs_pa (Y), surface_energy_j_m2 (gamma), d_min_m (D_min)."""
 
     def __post_init__(self):
-        validate_material(self)
+        parameters.validate(self, parameters.MATERIAL)
 
     @property
     def shear_modulus_pa(self) -> float:
@@ -56,25 +37,6 @@ class Material:
 
     def replace(self, **changes) -> "Material":
         return dataclasses.replace(self, **changes)
-
-
-def validate_material(mat: Material) -> None:
-    """Raise ParameterError naming the first parameter outside its physical range."""
-    checks = [
-        ("density_kg_m3", mat.density_kg_m3 > 0, "must be > 0"),
-        ("youngs_pa", mat.youngs_pa > 0, "must be > 0"),
-        ("poisson", 0.0 < mat.poisson < 0.5, "must lie in (0, 0.5)"),
-        ("friction", mat.friction >= 0, "must be >= 0"),
-        ("surface_energy_j_m2", mat.surface_energy_j_m2 >= 0, "must be >= 0"),
-        ("hamaker_j", mat.hamaker_j >= 0, "must be >= 0"),
-        ("d_min_m", mat.d_min_m > 0, "must be > 0"),
-        ("d_max_m", mat.d_max_m > mat.d_min_m, "must exceed D_min (D_min >= D_max)"),
-        ("gravity_m_s2", mat.gravity_m_s2 >= 0, "must be >= 0"),
-    ]
-    for name, ok, why in checks:
-        value = getattr(mat, name)
-        if not (ok and math.isfinite(value)):
-            raise ParameterError(f"parameter {name}={plain(value)!r} {why}")
 
 
 # How the adhesion follows a softened Young's modulus Y' = S Y (docs/model.md, "Softening").
@@ -119,28 +81,17 @@ def scaled_material(mat: "Material", stiffness_scale: float,
     return mat.replace(**changes)
 
 
-_SYMBOLS = {
-    "rho_p": "density_kg_m3",
-    "Y": "youngs_pa",
-    "nu": "poisson",
-    "mu": "friction",
-    "gamma": "surface_energy_j_m2",
-    "A_H": "hamaker_j",
-    "D_min": "d_min_m",
-    "D_max": "d_max_m",
-    "g": "gravity_m_s2",
-}
-
-
 def load_material(path: str | Path = GLASS_CSV) -> Material:
-    """Read a parameter table with columns ``parameter,symbol,value,unit`` (glass.csv)."""
+    """Read a parameter table with columns ``parameter,symbol,value,unit`` (glass.csv); a
+    symbol is that of analysis.parameters, other rows are ignored."""
+    by_symbol = parameters.material_by_symbol()
     values = {}
     with open(path, newline="") as fh:
         rows = [line for line in fh if not line.lstrip().startswith("#")]
     for row in csv.DictReader(rows):
         symbol = row["symbol"].strip()
-        if symbol in _SYMBOLS:
-            values[_SYMBOLS[symbol]] = float(row["value"])
+        if symbol in by_symbol:
+            values[by_symbol[symbol].attribute] = float(row["value"])
     return Material(**values)
 
 

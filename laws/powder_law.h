@@ -31,7 +31,8 @@ enum class TangentialForm : int { Displacement = 0, Incremental = 1 };
 // is then JKR's alone, the "non-bonded" reading of van der Waals)
 enum class VdwContact : int { On = 0, Off = 1 };
 
-/* Material and interaction constants plus the choices STUDY.md leaves open. */
+/* Material and interaction constants plus the choices STUDY.md leaves open; the
+ * initialisers are the defaults, powder_parameters.h the keywords and ranges. */
 struct Material {
   double youngs_pa = 63e9;              // Y
   double poisson = 0.24;                // nu
@@ -90,19 +91,6 @@ inline LawConstants make_constants(const Material &m) {
   c.tangential_form = m.tangential_form;
   c.vdw_contact = m.vdw_contact;
   return c;
-}
-
-/* Returns nullptr if the material is valid, else the name of the first bad parameter. */
-inline const char *invalid_parameter(const Material &m) {
-  if (!(m.youngs_pa > 0.0) || !std::isfinite(m.youngs_pa)) return "youngs";
-  if (!(m.poisson > 0.0 && m.poisson < 0.5)) return "poisson";
-  if (!(m.friction >= 0.0) || !std::isfinite(m.friction)) return "friction";
-  if (!(m.surface_energy_j_m2 >= 0.0) || !std::isfinite(m.surface_energy_j_m2)) return "surface_energy";
-  if (!(m.hamaker_j >= 0.0) || !std::isfinite(m.hamaker_j)) return "hamaker";
-  if (!(m.d_min_m > 0.0) || !std::isfinite(m.d_min_m)) return "dmin";
-  if (!(m.d_max_m > m.d_min_m) || !std::isfinite(m.d_max_m)) return "dmax";
-  if (!(m.damping_time_s >= 0.0) || !std::isfinite(m.damping_time_s)) return "damping_time";
-  return nullptr;
 }
 
 /* ---- normal, viscoelastic (Eq. 2, Eq. 4) ---------------------------------- */

@@ -20,7 +20,7 @@ import numpy as np
 from analysis import collision
 from analysis.material import GLASS
 from powderpack.engine import new_lammps
-from powderpack.lammps_input import LawSettings, neighbor_skin_m, pair_style_command
+from powderpack.lammps_input import LawSettings, header, neighbor_skin_m, pair_style_command
 
 D_M = 10e-6
 DT_S = 2e-10
@@ -43,10 +43,7 @@ def _setup_commands(law: LawSettings, neigh_every: int, periodic: bool = False,
     x1, y1 = centre - 0.5 * dist * np.sin(angle), -0.5 * dist * np.cos(angle)
     x2, y2 = centre + 0.5 * dist * np.sin(angle), 0.5 * dist * np.cos(angle)
     return f"""
-units si
-atom_style sphere
-atom_modify map array
-boundary p p p
+{header("p p p")}
 processors * 1 1
 comm_modify vel yes
 region box block {-half} {half} {-half} {half} {-half} {half}

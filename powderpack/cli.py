@@ -34,14 +34,19 @@ def positive_float(name):
     return parse
 
 
-def add_law_options(p: argparse.ArgumentParser, default_model: str | None = "jkr+vdw"):
-    """Options shared by every command that runs the force law."""
-    from powderpack.lammps_input import (FRICTION_NORMAL, MODELS, TANGENTIAL_FORM, TENSION_DAMPING,
-                                         VDW_CONTACT)
+def add_switch_options(p: argparse.ArgumentParser, default_model: str | None = None):
+    """--model, --tension-damping, ...: each switch of analysis.parameters with its choices,
+    default and description; ``default_model`` replaces the model's default (None: keep)."""
+    from analysis.parameters import SWITCHES
 
-    if default_model is not None:
-        p.add_argument("--model", default=default_model, choices=MODELS,
-                       help="force model set: none (I), jkr (II), jkr+vdw (III)")
+    for switch in SWITCHES:
+        default = default_model if switch.name == "model" and default_model else switch.default
+        p.add_argument(f"--{switch.option}", default=default, choices=switch.choices, help=switch.doc)
+
+
+def add_law_options(p: argparse.ArgumentParser, default_model: str | None = None):
+    """Options shared by every command that runs the force law."""
+    add_switch_options(p, default_model)
     p.add_argument("--material", default=str(GLASS_CSV),
                    help="material table (parameter,symbol,value,unit), default data/glass.csv")
     p.add_argument("--stiffness-scale", type=positive_float("stiffness-scale"), default=1.0,
@@ -52,16 +57,6 @@ def add_law_options(p: argparse.ArgumentParser, default_model: str | None = "jkr
     p.add_argument("--restitution", type=float, default=None, metavar="E",
                    help="coefficient of normal restitution e in (0, 1] at the reference impact "
                         "(1 m/s, two 10 um spheres) from which A_n is derived (default 0.9)")
-    p.add_argument("--tension-damping", default="allow", choices=TENSION_DAMPING,
-                   help="allow: Eq. 2 as written; clip: viscoelastic force never attractive")
-    p.add_argument("--friction-normal", default="ve", choices=FRICTION_NORMAL,
-                   help="F_n capping friction (Eq. 5): ve = Eq. 2 force, total = with adhesion")
-    p.add_argument("--vdw-contact", default="on", choices=VDW_CONTACT,
-                   help="on: Hamaker force also between touching particles (clamped at D_min); "
-                        "off: across a gap only")
-    p.add_argument("--tangential-form", default="displacement", choices=TANGENTIAL_FORM,
-                   help="history of Eq. 5: displacement (zeta, as written) or incremental "
-                        "(the elastic force, scaled with k_t on unloading)")
 
 
 def law_from_args(args, mat: Material):
@@ -75,7 +70,7 @@ def law_from_args(args, mat: Material):
     damping = collision.damping_time_from_restitution(
         e, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S, mat,
         args.tension_damping)
-    law = LawSettings(model=getattr(args, "model", "none"), damping_time_s=float(damping),
+    law = LawSettings(model=args.model, damping_time_s=float(damping),
                       tension_damping=args.tension_damping, friction_normal=args.friction_normal,
                       tangential_form=args.tangential_form, vdw_contact=args.vdw_contact)
     return law, e

@@ -4,56 +4,26 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from analysis.material import Material, ParameterError
-
-MODELS = ("none", "jkr", "jkr+vdw")
-TENSION_DAMPING = ("allow", "clip")
-FRICTION_NORMAL = ("ve", "total")
-TANGENTIAL_FORM = ("displacement", "incremental")
-VDW_CONTACT = ("on", "off")
+from analysis import parameters
+from analysis.material import Material
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, kw_only=True)
+@parameters.declare_fields(parameters.LAW)
 class LawSettings:
-    """Everything the pair style needs besides the material: the model set (I, II, III
-    of STUDY.md), the damping time A_n (s) and the open modelling choices."""
-
-    model: str = "jkr+vdw"
-    damping_time_s: float = 0.0
-    tension_damping: str = "allow"
-    friction_normal: str = "ve"
-    tangential_form: str = "displacement"
-    vdw_contact: str = "on"
+    """Everything the pair style needs besides the material: the law parameters of
+    analysis.parameters (the damping time A_n, s; the model set I, II, III of STUDY.md;
+    the open modelling choices), with their defaults and ranges there."""
 
     def __post_init__(self):
-        if self.model not in MODELS:
-            raise ParameterError(f"unknown model {self.model!r} (choose from {', '.join(MODELS)})")
-        if self.tension_damping not in TENSION_DAMPING:
-            raise ParameterError(f"tension_damping={self.tension_damping!r} is not allow or clip")
-        if self.friction_normal not in FRICTION_NORMAL:
-            raise ParameterError(f"friction_normal={self.friction_normal!r} is not ve or total")
-        if self.tangential_form not in TANGENTIAL_FORM:
-            raise ParameterError(f"tangential_form={self.tangential_form!r} is not displacement "
-                                 "or incremental")
-        if self.vdw_contact not in VDW_CONTACT:
-            raise ParameterError(f"vdw_contact={self.vdw_contact!r} is not on or off")
-        if not self.damping_time_s >= 0:
-            raise ParameterError(f"damping_time_s={self.damping_time_s!r} must be >= 0")
+        parameters.validate(self, parameters.LAW)
 
 
 def pair_style_command(mat: Material, law: LawSettings) -> str:
-    """``pair_style powder ...`` with every parameter spelled out (%.17g: no rounding)."""
-    return (
-        "pair_style powder model {model} youngs {Y:.17g} poisson {nu:.17g} friction {mu:.17g} "
-        "surface_energy {g:.17g} hamaker {A:.17g} dmin {dmin:.17g} dmax {dmax:.17g} "
-        "damping_time {An:.17g} tension_damping {td} friction_normal {fnc} tangential_form {tf} "
-        "vdw_contact {vc}"
-    ).format(
-        model=law.model, Y=mat.youngs_pa, nu=mat.poisson, mu=mat.friction,
-        g=mat.surface_energy_j_m2, A=mat.hamaker_j, dmin=mat.d_min_m, dmax=mat.d_max_m,
-        An=law.damping_time_s, td=law.tension_damping, fnc=law.friction_normal,
-        tf=law.tangential_form, vc=law.vdw_contact,
-    )
+    """``pair_style powder`` with every parameter of analysis.parameters spelled out
+    (numbers %.17g: no rounding)."""
+    values = parameters.pair_style_values(mat, law)
+    return "pair_style powder " + " ".join(f"{keyword} {text}" for keyword, text in values)
 
 
 def interaction_range_m(mat: Material, law: LawSettings) -> float:
@@ -109,13 +79,14 @@ def neighbor_commands(skin_m: float, diameters_m=None, every: int = 1, check: st
             "comm_modify mode multi vel yes\n")
 
 
-# first lines of every deposition input: SI, spheres, newton off (before the box exists)
-HEADER = """units si
-atom_style sphere
-atom_modify map array
-newton off
-boundary p p f
-"""
+def header(boundary: str = "p p f", atom_modify: str = "map array") -> str:
+    """First lines of every powderpack input: SI, spheres, an atom map, newton off (before
+    the box exists; see ``neighbor_commands``) and the box's ``boundary``."""
+    return f"units si\natom_style sphere\natom_modify {atom_modify}\nnewton off\nboundary {boundary}\n"
+
+
+# the header of a deposition: a periodic column on the floor
+HEADER = header()
 
 # The lid of the column: a specular wall at the box top (1.05 x the filled column plus
 # d_max; the centre is reflected there).  Without it a particle thrown up out of the bed

@@ -18,7 +18,7 @@ import numpy as np
 from analysis import forces as npforces
 from analysis.material import GLASS, Material, ParameterError
 from powderpack.engine import new_lammps
-from powderpack.lammps_input import LawSettings, neighbor_skin_m, pair_style_command
+from powderpack.lammps_input import LawSettings, header, neighbor_skin_m, pair_style_command
 
 TIME_STEP_FRACTION = 50.0       # Eq. 13: dt = T_col / 50
 REFERENCE_IMPACT_M_S = 1.0      # Eq. 13: v_imp = 1 m/s
@@ -57,10 +57,7 @@ class TwoParticles:
         x2 = 0.5 * (d1_m + d2_m) + separation_m
         skin = neighbor_skin_m(mat, law, min(d1_m, d2_m))
         cmds = f"""
-units si
-atom_style sphere
-atom_modify map array sort 0 0
-boundary f f f
+{header("f f f", atom_modify="map array sort 0 0")}
 region box block {-half:.17g} {half:.17g} {-half:.17g} {half:.17g} {-half:.17g} {half:.17g}
 create_box 1 box
 create_atoms 1 single 0 0 0 units box

@@ -5,6 +5,7 @@ import ctypes
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 
@@ -14,6 +15,7 @@ import pytest
 from analysis import collision
 from analysis import forces as F
 from analysis.material import GLASS, REPO_ROOT
+from analysis.parameters import MODELS, abi_vector
 from powderpack.engine import LAW_CAPI_PATH, ensure_plugin, new_lammps
 from powderpack.lammps_input import LawSettings, pair_style_command
 from powderpack import two_body as tb
@@ -21,16 +23,19 @@ from powderpack import two_body as tb
 UM = 1e-6
 A_N = float(collision.default_damping_time(GLASS))
 PAIRS = [(4 * UM, 4 * UM), (2 * UM, 10 * UM)]
-MODELS = ["none", "jkr", "jkr+vdw"]
 
 
-@pytest.fixture(scope="module", autouse=True)
-def plugin():
-    return ensure_plugin()
+@pytest.fixture(autouse=True)
+def plugin(request):
+    """The plugin, built if stale, before each test that needs it (marked lammps); the
+    NumPy-only tests of this file run without it."""
+    if request.node.get_closest_marker("lammps"):
+        return ensure_plugin()
 
 
 # ---------------------------------------------------------------- statics ----
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("model", MODELS)
 @pytest.mark.parametrize("d1,d2", PAIRS)
 def test_lammps_force_curve_equals_numpy(model, d1, d2):
@@ -57,13 +62,13 @@ def _capi():
     return lib
 
 
-def _params(model=2, vdw_contact_off=0, **over):
-    """The C ABI's parameter vector (laws/capi/powder_law_capi.cpp): 13 numbers."""
-    m = GLASS.replace(**over) if over else GLASS
-    return np.array([m.youngs_pa, m.poisson, m.friction, m.surface_energy_j_m2, m.hamaker_j,
-                     m.d_min_m, m.d_max_m, 0.0, model, 0, 0, 0, vdw_contact_off], dtype=float)
+def _params(**law):
+    """The C ABI's parameter vector (laws/capi/powder_law_capi.cpp) of glass and the law
+    settings ``law`` (LawSettings' defaults otherwise)."""
+    return np.array(abi_vector(GLASS, LawSettings(**law)), dtype=float)
 
 
+@pytest.mark.lammps
 def test_header_jkr_root_is_largest_numpy_root():
     """Closed-form (Ferrari) root of Eq. 8 in powder_law.h = largest real root of
     numpy.roots to 1e-10, for overlaps 1e-12 m .. 1e-2 R_eff and radii 0.5-50 um."""
@@ -89,6 +94,7 @@ def test_header_jkr_root_is_largest_numpy_root():
             assert ak > math.sqrt(r_eff * x)
 
 
+@pytest.mark.lammps
 def test_header_normal_force_equals_numpy():
     """The engine-free header (via its C ABI) and NumPy agree without LAMMPS in between."""
     lib = _capi()
@@ -100,6 +106,7 @@ def test_header_normal_force_equals_numpy():
         np.testing.assert_allclose(out, F.normal_force(h, d1 / 2, d2 / 2, "jkr+vdw", GLASS), rtol=1e-9)
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("d1,d2", PAIRS)
 def test_vdw_contact_off_header_and_lammps_equal_numpy(d1, d2):
     """vdw_contact off: the C ABI, the LAMMPS pair style and NumPy agree to 1e-9 over the
@@ -107,7 +114,7 @@ def test_vdw_contact_off_header_and_lammps_equal_numpy(d1, d2):
     lib = _capi()
     h = np.ascontiguousarray(tb.force_grid(d1, d2, GLASS))
     out = np.empty_like(h)
-    lib.pp_normal_force(_params(vdw_contact_off=1), len(h), np.full_like(h, d1 / 2),
+    lib.pp_normal_force(_params(vdw_contact="off"), len(h), np.full_like(h, d1 / 2),
                         np.full_like(h, d2 / 2), h, np.zeros_like(h), out)
     off = F.normal_force(h, d1 / 2, d2 / 2, "jkr+vdw", GLASS, vdw_contact="off")
     np.testing.assert_allclose(out, off, rtol=1e-9)
@@ -122,6 +129,7 @@ def test_vdw_contact_off_header_and_lammps_equal_numpy(d1, d2):
                                rtol=1e-14)
 
 
+@pytest.mark.lammps
 def test_vdw_contact_off_pulloff_is_the_larger_of_jkr_and_the_clamp():
     """With the Hamaker force across a gap only, pulling an adhered pair apart meets two
     separate maxima: JKR's on the contact branch (set II's pull-off) and the Hamaker
@@ -154,6 +162,7 @@ set type 1 density 2500
 """
 
 
+@pytest.mark.lammps
 def test_hertz_equals_native_lammps_granular():
     """Model none with A_n = 0 is the Hertz force, which LAMMPS's own GRANULAR package
     (pair_style granular, hertz/material) computes independently: equal to 1e-12."""
@@ -187,6 +196,7 @@ run 0
     np.testing.assert_allclose(ours, 4 / 3 * e_star * np.sqrt(r_eff * xi) * xi, rtol=1e-12)
 
 
+@pytest.mark.lammps
 def test_pulloff_force_quasistatic():
     """Pulling an adhered pair apart in small displacement steps from equilibrium: the
     largest tension LAMMPS meets equals the NumPy model's pull-off force within 1 %."""
@@ -203,6 +213,7 @@ def test_pulloff_force_quasistatic():
 
 # -------------------------------------------------------------- dynamics ----
 
+@pytest.mark.lammps
 def test_restitution_at_reference_velocity():
     """A_n derived from e = 0.9 (two 10 um spheres at 1 m/s): LAMMPS measures e within 1 %
     at the Eq. 13 step."""
@@ -211,6 +222,7 @@ def test_restitution_at_reference_velocity():
     assert res.e_measured == pytest.approx(collision.DEFAULT_RESTITUTION, rel=1e-2)
 
 
+@pytest.mark.lammps
 def test_elastic_collision_conserves_kinetic_energy():
     """A_n = 0, no attraction: Hertz is conservative, so KE after = KE before to 1e-6
     (velocity Verlet at T_col/400; its energy error scales as dt^2)."""
@@ -221,6 +233,7 @@ def test_elastic_collision_conserves_kinetic_energy():
         assert abs(res.ke_ratio - 1.0) < 1e-6
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("d1,d2", PAIRS)
 def test_capture_comes_to_rest_at_deposition_step(d1, d2):
     """Released at rest 20 nm apart, the pair is pulled into contact and comes to rest at
@@ -284,6 +297,7 @@ fix load mover addforce {-fn_load:.17g} {ft_load:.17g} 0.0
     return np.array(ys), np.array(vs), np.array(ts), np.array(zs), mass, ft_load, fn_load, overlap0
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("form", ["displacement", "incremental"])
 def test_contact_sticks_below_coulomb_limit(form):
     """F_T = 0.8 mu F_N: after the loading transient (which may slip a little) the contact
@@ -298,6 +312,7 @@ def test_contact_sticks_below_coulomb_limit(form):
     assert z[-1] == pytest.approx(ft / kt, rel=2e-2)
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("form", ["displacement", "incremental"])
 def test_contact_slides_at_coulomb_limit(form):
     """F_T = 1.2 mu F_N: the contact slides; the particle accelerates at
@@ -327,6 +342,8 @@ def _oblique(tmp_path, name, *extra, nprocs=1):
     return json.loads(out.read_text())
 
 
+@pytest.mark.lammps
+@pytest.mark.mpi
 def test_history_independent_of_reneighbouring_and_ranks(tmp_path):
     """An adhesive oblique impact whose contact drifts through the rank boundary: the same
     trajectory (to 1e-12 relative) and the same tangential history with re-neighbouring
@@ -349,6 +366,7 @@ def test_history_independent_of_reneighbouring_and_ranks(tmp_path):
         np.testing.assert_allclose(other["springs_j"], ref["springs_j"], rtol=1e-9, atol=1e-30)
 
 
+@pytest.mark.lammps
 def test_history_across_a_periodic_boundary_computed_once(tmp_path):
     """The same impact next to the periodic boundary, so that for 4 us the contact is
     between an atom and the periodic image of the other.  ghost_pairs once (the pair
@@ -374,6 +392,7 @@ def test_history_across_a_periodic_boundary_computed_once(tmp_path):
     np.testing.assert_allclose(once["zeta_series_m"], centre["zeta_series_m"], rtol=1e-7, atol=1e-20)
 
 
+@pytest.mark.lammps
 def test_history_survives_restart(tmp_path):
     """write_restart / read_restart keep the tangential displacement exactly, and the
     restarted run ends where the uninterrupted one does (1e-7: LAMMPS restarts the
@@ -388,43 +407,69 @@ def test_history_survives_restart(tmp_path):
 
 # ------------------------------------------------------------ bad input ----
 
-@pytest.mark.parametrize("keyword,value,name", [
-    ("poisson", "0.6", "poisson"), ("poisson", "0", "poisson"), ("dmin", "2e-6", "dmax"),
-    ("youngs", "-1", "youngs"), ("model", "hertz", "hertz"), ("vdw_contact", "maybe", "vdw_contact"),
+@pytest.mark.lammps
+@pytest.mark.parametrize("keyword,value,pattern", [
+    ("poisson", "0.6", r"\bpoisson = 0\.6(?![\d.])"), ("poisson", "0", r"\bpoisson = 0(?![\d.e])"),
+    # dmin >= dmax: either side of the violated inequality, with its value
+    ("dmin", "2e-6", r"\b(dmin = 2e-06|dmax = 1e-06)\b"),
+    ("youngs", "-1", r"\byoungs = -1(?![\d.e])"), ("model", "hertz", r"\bmodel 'hertz'"),
+    ("vdw_contact", "maybe", r"\bvdw_contact 'maybe'"),
 ])
-def test_pair_style_rejects_bad_parameters(keyword, value, name):
+def test_pair_style_rejects_bad_parameters(keyword, value, pattern):
+    """A bad pair_style value is refused by a message that names the parameter and its
+    value.  Only the message's first line counts: LAMMPS appends the input line, which
+    carries the keyword and the value whatever the message says."""
     lmp = new_lammps()
     lmp.commands_string("units si\natom_style sphere\nregion b block 0 1 0 1 0 1\ncreate_box 1 b")
-    with pytest.raises(Exception, match=name):
+    with pytest.raises(Exception) as refused:
         lmp.command(f"pair_style powder {keyword} {value}")
     lmp.close()
+    message = str(refused.value).splitlines()[0]
+    assert re.search(pattern, message), message
 
 
-@pytest.mark.parametrize("argv,name", [
-    (["forces", "--d1", "0", "--d2", "4", "--csv", "x.csv"], "d1"),
-    (["forces", "--d1", "-4", "--d2", "4", "--csv", "x.csv"], "d1"),
-    (["forces", "--model", "lj", "--d1", "4", "--d2", "4", "--csv", "x.csv"], "model"),
-    (["restitution", "--d", "4", "--v", "1", "--restitution", "1.5"], "restitution"),
-    (["restitution", "--d", "4", "--v", "1", "--restitution", "0"], "restitution"),
-    (["capture", "--d1", "4", "--d2", "4", "--material", "nonexistent.csv"], "nonexistent"),
-    (["forces", "--vdw-contact", "maybe", "--d1", "4", "--d2", "4", "--csv", "x.csv"], "vdw-contact"),
-    (["run", "--sample", "i", "--vdw-contact", "sometimes"], "vdw-contact"),
-    (["run", "--sample", "i", "--material", "nonexistent.csv"], "nonexistent.csv"),
+@pytest.mark.parametrize("argv,pattern", [
+    (["forces", "--d1", "0", "--d2", "4", "--csv", "x.csv"], r"\bd1='?0'?(?![\d.])"),
+    (["forces", "--d1", "-4", "--d2", "4", "--csv", "x.csv"], r"\bd1='?-4'?(?![\d.])"),
+    (["forces", "--model", "lj", "--d1", "4", "--d2", "4", "--csv", "x.csv"], r"--model: invalid choice: 'lj'"),
+    (["restitution", "--d", "4", "--v", "1", "--restitution", "1.5"], r"restitution( e)?=1\.5(?![\d.])"),
+    (["restitution", "--d", "4", "--v", "1", "--restitution", "0"], r"restitution( e)?=0(\.0)?(?![\d.])"),
+    (["capture", "--d1", "4", "--d2", "4", "--material", "nonexistent.csv"], r"nonexistent\.csv does not exist"),
+    (["forces", "--vdw-contact", "maybe", "--d1", "4", "--d2", "4", "--csv", "x.csv"],
+     r"--vdw-contact: invalid choice: 'maybe'"),
+    (["run", "--sample", "i", "--vdw-contact", "sometimes"], r"--vdw-contact: invalid choice: 'sometimes'"),
+    (["run", "--sample", "i", "--material", "nonexistent.csv"], r"nonexistent\.csv does not exist"),
 ])
-def test_cli_rejects_bad_input(tmp_path, argv, name):
-    res = subprocess.run([sys.executable, "-m", "powderpack.cli", *argv], cwd=tmp_path,
-                         capture_output=True, text=True, timeout=120)
-    assert res.returncode == 2
-    assert name in res.stderr
+def test_cli_rejects_bad_input(tmp_path, monkeypatch, capsys, argv, pattern):
+    """Exit status 2 and an error line that names the parameter and the bad value.  Only
+    the last line of stderr counts: the usage above it names every option of the
+    subcommand, so it would match any option's name.  In process (powderpack.cli.main),
+    before anything starts LAMMPS."""
+    from powderpack.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    try:
+        status = main(argv)
+    except SystemExit as exc:    # argparse's own errors
+        status = exc.code
+    assert status == 2
+    error = capsys.readouterr().err.strip().splitlines()[-1]
+    assert error.startswith(f"powderpack {argv[0]}: error:") and re.search(pattern, error), error
+    assert not (tmp_path / "x.csv").exists()
 
 
 def test_material_rejects_bad_values():
+    """Poisson's ratio outside (0, 0.5) and D_min above D_max are refused, naming the
+    parameter with the value given (2e-6 m against D_max = 1e-6 m)."""
     from analysis.material import ParameterError
-    for field, value in [("poisson", 0.5), ("poisson", -0.1), ("d_min_m", 2e-6)]:
-        with pytest.raises(ParameterError, match=field.split("_")[0]):
+    for field, value, pattern in [("poisson", 0.5, r"\bpoisson=0\.5(?![\d.])"),
+                                  ("poisson", -0.1, r"\bpoisson=-0\.1(?![\d.])"),
+                                  ("d_min_m", 2e-6, r"\bd_min_m=2e-06\b")]:
+        with pytest.raises(ParameterError, match=pattern):
             GLASS.replace(**{field: value})
 
 
+@pytest.mark.lammps
 def test_cli_forces_numpy_and_lammps_tables_agree(tmp_path):
     """`powderpack forces` writes h_m,fn_N with >= 400 rows; both engines agree (1e-9)."""
     tables = {}
@@ -446,6 +491,7 @@ def test_cli_forces_numpy_and_lammps_tables_agree(tmp_path):
 
 # ------------------------------- the Mindlin spring's energy from nowhere ----
 
+@pytest.mark.lammps
 def test_header_spring_stiffening_energy_equals_numpy():
     """One step, header (C ABI) against NumPy: |zeta|^2 (k_t(xi) - k_t(xi - xidot dt)) / 2
     to 1e-12, loading and unloading; zero at first touch with zeta = 0 and for dt = 0."""
@@ -491,6 +537,7 @@ def _driven_cycle(form):
     return zeta, r_eff, legs
 
 
+@pytest.mark.lammps
 def test_mindlin_displacement_form_gains_energy_over_a_closed_cycle():
     """Eq. 5 with k_t ~ sqrt(xi) and a stored displacement zeta is not conservative. Round
     the driven cycle (_driven_cycle) the springs gain |zeta|^2 K sqrt(R_eff) (sqrt(xi1) -
@@ -516,6 +563,7 @@ def test_mindlin_displacement_form_gains_energy_over_a_closed_cycle():
     assert e_d[2] == 0.0 and e_d[1] < 1e-3 * closed_form
 
 
+@pytest.mark.lammps
 def test_incremental_form_gains_nothing_over_the_same_cycle():
     """The incremental form (history = elastic force F_s, F_s += -k_t v_t dt, scaled by
     k_t(xi)/k_t(xi_before) on unloading) round the same cycle: F_s = k0 zeta after the
@@ -538,6 +586,7 @@ def test_incremental_form_gains_nothing_over_the_same_cycle():
     assert e_d[1] == pytest.approx(f_d**2 / (2 * k0), rel=1e-3)
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("form", ["displacement", "incremental"])
 def test_header_tangential_step_equals_numpy(form):
     """tangential_step of the header (C ABI) against analysis.forces.tangential_step, for
@@ -562,8 +611,7 @@ def test_header_tangential_step_equals_numpy(form):
     dp = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
     lib.pp_tangential_step.argtypes = [dp, ctypes.c_int, dp, dp, dp, dp, dp, ctypes.c_double,
                                        dp, dp, dp, np.ctypeslib.ndpointer(dtype=np.int32)]
-    params = _params()
-    params[7], params[11] = a_n, {"displacement": 0, "incremental": 1}[form]
+    params = _params(damping_time_s=a_n, tangential_form=form)
     got_h, got_f = np.ascontiguousarray(hist, dtype=float), np.zeros((n, 3))
     ledger, sliding = np.zeros((n, 3)), np.zeros(n, dtype=np.int32)
     lib.pp_tangential_step(params, n, r_eff, xi, rate, fn, np.ascontiguousarray(vt), dt,
@@ -626,6 +674,7 @@ timestep {step_factor * collision.damping_limited_dt(r, damping, mat)!r}
         lmp.close()
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("step_factor,stable", [(1.0, True), (2.0, True), (3.0, False)])
 def test_damping_bound_keeps_a_lattice_of_fines_stable(step_factor, stable):
     """The damping bound takes 12 contacts and c dt/m = 1, half of Verlet's limit 2, with
@@ -689,6 +738,7 @@ set atom 3 vx -1.5e3
     return lmp
 
 
+@pytest.mark.lammps
 def test_the_run_after_a_checkpoint_rebuilds_the_neighbour_list(tmp_path):
     """Newton's third law across a checkpoint: the pressed pair's forces are equal and
     opposite (to 1e-9 of their Hertz force, Eq. 2, about 0.1 mN) in the chunk right after

@@ -6,7 +6,8 @@
 #   yade -j1 -n -x yade_scripts/collision.py rest  D_UM         # sphere at rest on the floor: overlap
 #   yade -j1 -n -x yade_scripts/collision.py slide D_UM V_M_S   # spheres sliding across the period
 #
-# Material: glass (data/glass.csv values) at Y = 63 GPa x YOUNGS_SCALE (env, default 1/200).
+# Material: glass (data/glass.csv, read by analysis.material) at Y x YOUNGS_SCALE (env,
+# default 1/200).
 import json
 import math
 import os
@@ -14,14 +15,17 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(sys.argv[0]))
 sys.path.insert(0, HERE)
+sys.path.insert(1, os.path.dirname(HERE))    # the repository, for analysis.material (stdlib only)
 
 import numpy as np  # noqa: E402
 
 import ppyade  # noqa: E402
+from analysis.material import GLASS  # noqa: E402
 
 SCALE = float(os.environ.get("YOUNGS_SCALE", 1 / 200))
-PARAMS = {"friction": 0.5, "density_kg_m3": 2500.0, "youngs_pa": 63e9 * SCALE, "poisson": 0.24,
-          "gravity_m_s2": 0.0, "restitution": 0.9, "surface_energy_j_m2": 0.05}
+PARAMS = {"friction": GLASS.friction, "density_kg_m3": GLASS.density_kg_m3,
+          "youngs_pa": GLASS.youngs_pa * SCALE, "poisson": GLASS.poisson, "gravity_m_s2": 0.0,
+          "restitution": 0.9, "surface_energy_j_m2": GLASS.surface_energy_j_m2}
 
 
 def scene(diameters, positions, lx, zhi, params=PARAMS, law="hm", dt=None):

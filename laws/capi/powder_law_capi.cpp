@@ -1,29 +1,46 @@
 /* C ABI over powder_law.h, so that tests can call the engine-free C++ law from
- * Python (ctypes) without LAMMPS.  params[] = {Y, nu, mu, gamma, A_H, D_min, D_max,
- * A_n, model (0 none, 1 jkr, 2 jkr+vdw), tension_damping (0 allow, 1 clip),
- * friction_normal (0 ve, 1 total), tangential_form (0 displacement, 1 incremental),
- * vdw_contact (0 on, 1 off)}. */
+ * Python (ctypes) without LAMMPS.  params[] holds the parameters of powder_parameters.h
+ * in its order, a switch as the index of its choice; pp_parameter_table describes them. */
 #include "powder_law.h"
+#include "powder_parameters.h"
+
+#include <string>
 
 using namespace powderpack;
 
-static LawConstants constants_from(const double *p)
+static Material material_from(const double *params)
 {
   Material m;
-  m.youngs_pa = p[0];
-  m.poisson = p[1];
-  m.friction = p[2];
-  m.surface_energy_j_m2 = p[3];
-  m.hamaker_j = p[4];
-  m.d_min_m = p[5];
-  m.d_max_m = p[6];
-  m.damping_time_s = p[7];
-  m.model = static_cast<Model>(static_cast<int>(p[8]));
-  m.tension_damping = static_cast<TensionDamping>(static_cast<int>(p[9]));
-  m.friction_normal = static_cast<FrictionNormal>(static_cast<int>(p[10]));
-  m.tangential_form = static_cast<TangentialForm>(static_cast<int>(p[11]));
-  m.vdw_contact = static_cast<VdwContact>(static_cast<int>(p[12]));
-  return make_constants(m);
+  for (int k = 0; k < kParameterCount; k++) kParameters[k].set(m, params[k]);
+  return m;
+}
+
+static LawConstants constants_from(const double *params)
+{
+  return make_constants(material_from(params));
+}
+
+static std::string json_text(const char *s) { return std::string("\"") + s + "\""; }
+
+static std::string json_number(double x)
+{
+  return std::isfinite(x) ? number_text(x) : std::string("null");
+}
+
+/* {"keyword": ..., "default": ..., "choices": [...]} or, for a number, its range */
+static std::string parameter_json(const Parameter &p, const Material &defaults)
+{
+  std::string out = "{\"keyword\": " + json_text(p.keyword) + ", \"default\": ";
+  if (p.is_switch()) {
+    out += json_text(p.choices.names[p.get_choice(defaults)]) + ", \"choices\": [";
+    for (int k = 0; k < p.choices.count; k++) out += (k ? ", " : "") + json_text(p.choices.names[k]);
+    return out + "]}";
+  }
+  const Range &r = p.range;
+  return out + json_number(defaults.*p.number) + ", \"low\": " + json_number(r.low) +
+         ", \"low_inclusive\": " + (r.low_inclusive ? "true" : "false") +
+         ", \"high\": " + json_number(r.high) +
+         ", \"above\": " + (r.above_keyword ? json_text(r.above_keyword) : "null") + "}";
 }
 
 extern "C" {
@@ -86,17 +103,24 @@ double pp_collision_time(const double *params, double m_eff, double r_eff, doubl
   return collision_time(constants_from(params), m_eff, r_eff, v);
 }
 
+/* the keyword of the first parameter outside its range, or NULL */
 const char *pp_invalid_parameter(const double *params)
 {
-  Material m;
-  m.youngs_pa = params[0];
-  m.poisson = params[1];
-  m.friction = params[2];
-  m.surface_energy_j_m2 = params[3];
-  m.hamaker_j = params[4];
-  m.d_min_m = params[5];
-  m.d_max_m = params[6];
-  m.damping_time_s = params[7];
-  return invalid_parameter(m);
+  const Parameter *bad = first_invalid(material_from(params));
+  return bad ? bad->keyword : nullptr;
+}
+
+/* the parameter table as JSON: a list in params[] order, each entry with its keyword
+ * and default, and a switch's choices or a number's range (high null: no bound) */
+const char *pp_parameter_table(void)
+{
+  static const std::string table = [] {
+    const Material defaults;
+    std::string out = "[";
+    for (int k = 0; k < kParameterCount; k++)
+      out += (k ? ", " : "") + parameter_json(kParameters[k], defaults);
+    return out + "]";
+  }();
+  return table.c_str();
 }
 }

@@ -22,7 +22,6 @@
 using namespace LAMMPS_NS;
 using powderpack::FrictionNormal;
 using powderpack::Model;
-using powderpack::TensionDamping;
 
 static const char *kHistoryId = "POWDER_HISTORY";
 
@@ -55,76 +54,50 @@ void PairPowder::allocate()
     for (int j = 0; j < n; j++) setflag[i][j] = 0;
 }
 
+// an engine setting beside the law's parameters: index 1 (once) computes a pair with a
+// periodic image of an owned atom once, index 0 (twice) from both sides
+static const char *const kGhostPairsNames[] = {"twice", "once"};
+static const powderpack::Choices kGhostPairs{kGhostPairsNames, 2};
+
 void PairPowder::settings(int narg, char **arg)
 {
   powderpack::Material m;
-  int iarg = 0;
-  while (iarg < narg) {
-    const std::string key = arg[iarg];
+  for (int iarg = 0; iarg < narg; iarg += 2) {
+    const char *key = arg[iarg];
     if (iarg + 1 >= narg) error->all(FLERR, "pair_style powder: keyword {} needs a value", key);
-    const char *val = arg[iarg + 1];
-    if (key == "model") {
-      const std::string v = val;
-      if (v == "none") m.model = Model::None;
-      else if (v == "jkr") m.model = Model::Jkr;
-      else if (v == "jkr+vdw") m.model = Model::JkrVdw;
-      else error->all(FLERR, "pair_style powder: unknown model '{}' (none, jkr, jkr+vdw)", v);
-    } else if (key == "tension_damping") {
-      const std::string v = val;
-      if (v == "allow") m.tension_damping = TensionDamping::Allow;
-      else if (v == "clip") m.tension_damping = TensionDamping::Clip;
-      else error->all(FLERR, "pair_style powder: tension_damping '{}' is not allow or clip", v);
-    } else if (key == "ghost_pairs") {
-      const std::string v = val;
-      if (v == "once") ghost_pairs_once_ = true;
-      else if (v == "twice") ghost_pairs_once_ = false;
-      else error->all(FLERR, "pair_style powder: ghost_pairs '{}' is not once or twice", v);
-    } else if (key == "tangential_form") {
-      const std::string v = val;
-      if (v == "displacement") m.tangential_form = powderpack::TangentialForm::Displacement;
-      else if (v == "incremental") m.tangential_form = powderpack::TangentialForm::Incremental;
-      else error->all(FLERR, "pair_style powder: tangential_form '{}' is not displacement or "
-                      "incremental", v);
-    } else if (key == "vdw_contact") {
-      const std::string v = val;
-      if (v == "on") m.vdw_contact = powderpack::VdwContact::On;
-      else if (v == "off") m.vdw_contact = powderpack::VdwContact::Off;
-      else error->all(FLERR, "pair_style powder: vdw_contact '{}' is not on or off", v);
-    } else if (key == "friction_normal") {
-      const std::string v = val;
-      if (v == "ve") m.friction_normal = FrictionNormal::Viscoelastic;
-      else if (v == "total") m.friction_normal = FrictionNormal::Total;
-      else error->all(FLERR, "pair_style powder: friction_normal '{}' is not ve or total", v);
-    } else {
-      const double x = utils::numeric(FLERR, val, false, lmp);
-      if (key == "youngs") m.youngs_pa = x;
-      else if (key == "poisson") m.poisson = x;
-      else if (key == "friction") m.friction = x;
-      else if (key == "surface_energy") m.surface_energy_j_m2 = x;
-      else if (key == "hamaker") m.hamaker_j = x;
-      else if (key == "dmin") m.d_min_m = x;
-      else if (key == "dmax") m.d_max_m = x;
-      else if (key == "damping_time") m.damping_time_s = x;
-      else error->all(FLERR, "pair_style powder: unknown keyword '{}'", key);
+    const char *text = arg[iarg + 1];
+    if (strcmp(key, "ghost_pairs") == 0) {
+      ghost_pairs_once_ = (read_choice(key, kGhostPairs, text) == 1);
+      continue;
     }
-    iarg += 2;
+    const powderpack::Parameter *p = powderpack::find_parameter(key);
+    if (!p)
+      error->all(FLERR, "pair_style powder: unknown keyword '{}' (known: {}, ghost_pairs)", key,
+                 powderpack::keyword_list());
+    p->set(m, p->is_switch() ? read_choice(key, p->choices, text) : read_number(key, text));
   }
-  if (const char *bad = powderpack::invalid_parameter(m)) {
-    double v = 0.0;
-    const std::string b = bad;
-    if (b == "youngs") v = m.youngs_pa;
-    else if (b == "poisson") v = m.poisson;
-    else if (b == "friction") v = m.friction;
-    else if (b == "surface_energy") v = m.surface_energy_j_m2;
-    else if (b == "hamaker") v = m.hamaker_j;
-    else if (b == "dmin") v = m.d_min_m;
-    else if (b == "dmax") v = m.d_max_m;
-    else if (b == "damping_time") v = m.damping_time_s;
-    error->all(FLERR, "pair_style powder: bad parameter {} = {} (poisson in (0,0.5), dmin < dmax, "
-               "youngs > 0, others >= 0)", b, v);
-  }
+  if (const powderpack::Parameter *bad = powderpack::first_invalid(m))
+    error->all(FLERR, "pair_style powder: parameter {} = {} {}", bad->keyword, bad->value(m),
+               bad->range.text(m));
   material_ = m;
   law_ = powderpack::make_constants(m);
+}
+
+double PairPowder::read_number(const char *keyword, const char *text)
+{
+  if (!utils::is_double(text))
+    error->all(FLERR, "pair_style powder: {} '{}' is not a number", keyword, text);
+  return utils::numeric(FLERR, text, false, lmp);
+}
+
+int PairPowder::read_choice(const char *keyword, const powderpack::Choices &choices,
+                            const char *text)
+{
+  const int k = choices.index_of(text);
+  if (k < 0)
+    error->all(FLERR, "pair_style powder: {} '{}' is not one of {}", keyword, text,
+               choices.list());
+  return k;
 }
 
 void PairPowder::coeff(int narg, char **arg)

@@ -3,12 +3,11 @@
  * walks the neighbour list, keeps the per-contact tangential displacement (through
  * FixPowderHistory) and applies forces and torques.
  *
- *   pair_style powder [model none|jkr|jkr+vdw] [youngs Pa] [poisson nu] [friction mu]
- *                     [surface_energy J/m^2] [hamaker J] [dmin m] [dmax m]
- *                     [damping_time s] [tension_damping allow|clip]
- *                     [friction_normal ve|total] [tangential_form displacement|incremental]
- *                     [ghost_pairs once|twice]
+ *   pair_style powder [keyword value] ... [ghost_pairs once|twice]
  *   pair_coeff * *
+ *
+ * The keywords, their ranges and choices are the table of ../powder_parameters.h (SI
+ * units); a keyword left out keeps its default.
  *
  * One material for all atom types.  Uses a half, size-based, newton-off neighbour
  * list: a pair across a processor (or periodic) boundary is computed on both sides,
@@ -29,6 +28,7 @@
 #include "atom.h"
 #include "pair.h"
 #include "../powder_law.h"
+#include "../powder_parameters.h"
 
 namespace LAMMPS_NS {
 
@@ -76,6 +76,9 @@ class PairPowder : public Pair {
   double spring_energy_j_ = 0.0;    // of the last force computation
   double slide_loss_j_ = 0.0;
   void allocate();
+  // the value of `text`, or an error naming `keyword`
+  double read_number(const char *keyword, const char *text);
+  int read_choice(const char *keyword, const powderpack::Choices &choices, const char *text);
 };
 
 }    // namespace LAMMPS_NS

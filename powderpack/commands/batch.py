@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import csv
+import functools
 import io
 import json
 import math
@@ -22,14 +23,17 @@ import time
 from pathlib import Path
 
 from analysis.material import ADHESION_SCALING, ParameterError
+from analysis.parameters import SWITCHES
 from analysis.psd import PSD_SHAPES
-from powderpack.commands.run import RUN_OPTIONS, SAMPLES
+from powderpack.commands.run import RUN_OPTIONS, preset_names, sample_names
 
-CHOICES = {"model": ("none", "jkr", "jkr+vdw"), "preset": ("paper", "quick"),
-           "tension-damping": ("allow", "clip"), "friction-normal": ("ve", "total"),
-           "tangential-form": ("displacement", "incremental"), "vdw-contact": ("on", "off"),
-           "adhesion-scaling": ADHESION_SCALING,
-           "sample": SAMPLES, "psd-shape": tuple(PSD_SHAPES)}
+
+@functools.lru_cache(maxsize=None)
+def column_choices() -> dict[str, tuple[str, ...]]:
+    """The allowed values of each column that takes a name."""
+    return {**{switch.option: switch.choices for switch in SWITCHES},
+            "preset": preset_names(), "adhesion-scaling": ADHESION_SCALING,
+            "sample": sample_names(), "psd-shape": tuple(PSD_SHAPES)}
 
 
 def read_table(path: Path, overrides: list[str] = ()) -> list[dict]:
@@ -68,9 +72,10 @@ def read_table(path: Path, overrides: list[str] = ()) -> list[dict]:
                 raise ParameterError(f"{path}: row {k}, column {col!r}: {text!r} is not a {typ.__name__}")
             if typ is float and not (math.isfinite(value) and value > 0):
                 raise ParameterError(f"{path}: row {k}, column {col!r}: {text!r} must be a positive number")
-            if key in CHOICES and value not in CHOICES[key]:
+            choices = column_choices().get(key)
+            if choices and value not in choices:
                 raise ParameterError(f"{path}: row {k}, column {col!r}: unknown value {text!r} "
-                                     f"(choose from {', '.join(CHOICES[key])})")
+                                     f"(choose from {', '.join(choices)})")
             row[key] = value
         if "sample" not in row and "psd-file" not in row:
             raise ParameterError(f"{path}: row {k} names neither a sample nor a psd-file")
@@ -112,9 +117,11 @@ def _apply_overrides(lines: list[str], overrides) -> list[str]:
 
 
 def default_name(row: dict) -> str:
+    from powderpack.deposit import RunConfig
+
     src = row.get("sample") or Path(row.get("psd-file", "psd")).stem
-    parts = [src, row.get("model", "jkr+vdw").replace("+", ""), row.get("preset", "quick"),
-             f"s{row.get('seed', 1)}"]
+    parts = [src, row.get("model", RunConfig.model).replace("+", ""),
+             row.get("preset", RunConfig.preset), f"s{row.get('seed', RunConfig.seed)}"]
     for key in ("stiffness-scale", "box-factor", "bed-depth-factor"):
         if key in row:
             parts.append(f"{key.split('-')[0]}{row[key]:g}")

@@ -1,19 +1,35 @@
 """`powderpack run`: one deposition (see powderpack.deposit)."""
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
 
 from analysis.material import ParameterError
+from analysis.parameters import SWITCHES
 
-SAMPLES = tuple("abcdefghi")
+
+@functools.lru_cache(maxsize=None)
+def sample_names() -> tuple[str, ...]:
+    """The samples of data/samples.csv."""
+    from analysis.psd import load_samples
+
+    return tuple(load_samples().index)
+
+
+@functools.lru_cache(maxsize=None)
+def preset_names() -> tuple[str, ...]:
+    """The presets of powderpack.deposit.PRESETS."""
+    from powderpack.deposit import PRESETS
+
+    return tuple(PRESETS)
+
 
 # option name -> (type, help); shared with `batch`, whose table columns are these names
 RUN_OPTIONS = {
-    "sample": (str, "sample a-i of data/samples.csv"),
+    "sample": (str, "a sample of data/samples.csv"),
     "psd-file": (str, "a PSD table (CSV: d_um with q3 or Q3) instead of a sample"),
-    "model": (str, "none | jkr | jkr+vdw (sets I, II, III)"),
-    "preset": (str, "paper | quick"),
+    "preset": (str, "run settings besides the physics (powderpack.deposit.PRESETS)"),
     "seed": (int, "random seed of sizes and placement"),
     "stiffness-scale": (float, "Y used = scale * Y (overrides the preset)"),
     "adhesion-scaling": (str, "how gamma, A_H, D_min follow the stiffness scale S: none | energy "
@@ -22,13 +38,8 @@ RUN_OPTIONS = {
     "box-factor": (float, "Lx = Ly = factor * <d> (overrides the preset)"),
     "bed-depth-factor": (float, "settled bed deeper than factor * <d> (overrides the preset)"),
     "restitution": (float, "e at the reference impact (1 m/s, 10 um), sets A_n"),
-    "tension-damping": (str, "allow | clip"),
-    "friction-normal": (str, "ve | total"),
-    "vdw-contact": (str, "on (Hamaker force also between touching particles, clamped at D_min) "
-                         "| off (across a gap only)"),
+    **{switch.option: (str, switch.doc) for switch in SWITCHES},
     "material": (str, "material table (parameter,symbol,value,unit); default data/glass.csv"),
-    "tangential-form": (str, "displacement (Eq. 5 as written) | incremental (the elastic force "
-                              "itself: k_t changes never add energy)"),
     "d-cut-um": (float, "lower truncation of the PSD (um); default d1"),
     "psd-shape": (str, "exact (the four published numbers, may be U-shaped) | unimodal "
                        "(single-peaked, misses <d> by 0.5-3.3 %%)"),
@@ -43,23 +54,19 @@ RUN_OPTIONS = {
 def add_run_options(p, required_sample=False):
     from analysis.material import ADHESION_SCALING, DEFAULT_ADHESION_SCALING
     from analysis.psd import PSD_SHAPES
-    from powderpack.lammps_input import (FRICTION_NORMAL, MODELS, TANGENTIAL_FORM, TENSION_DAMPING,
-                                         VDW_CONTACT)
+    from powderpack.cli import add_switch_options
+    from powderpack.deposit import RunConfig
 
     src = p.add_mutually_exclusive_group(required=required_sample)
-    src.add_argument("--sample", choices=SAMPLES, help=RUN_OPTIONS["sample"][1])
+    src.add_argument("--sample", choices=sample_names(), help=RUN_OPTIONS["sample"][1])
     src.add_argument("--psd-file", help=RUN_OPTIONS["psd-file"][1])
-    p.add_argument("--model", choices=MODELS, default="jkr+vdw", help=RUN_OPTIONS["model"][1])
-    p.add_argument("--preset", choices=("paper", "quick"), default="quick")
+    add_switch_options(p)
+    p.add_argument("--preset", choices=preset_names(), default=RunConfig.preset,
+                   help=RUN_OPTIONS["preset"][1])
     p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--tension-damping", choices=TENSION_DAMPING, default="allow")
-    p.add_argument("--friction-normal", choices=FRICTION_NORMAL, default="ve")
-    p.add_argument("--vdw-contact", choices=VDW_CONTACT, default="on", help=RUN_OPTIONS["vdw-contact"][1])
     p.add_argument("--material", default=None, help=RUN_OPTIONS["material"][1])
     p.add_argument("--adhesion-scaling", choices=ADHESION_SCALING, default=DEFAULT_ADHESION_SCALING,
                    help=RUN_OPTIONS["adhesion-scaling"][1])
-    p.add_argument("--tangential-form", choices=TANGENTIAL_FORM, default="displacement",
-                   help=RUN_OPTIONS["tangential-form"][1])
     p.add_argument("--psd-shape", choices=tuple(PSD_SHAPES), default="exact",
                    help=RUN_OPTIONS["psd-shape"][1])
     p.add_argument("--force-dt", action="store_true",
@@ -75,7 +82,7 @@ def config_from_args(args):
     from powderpack.deposit import RunConfig
 
     if args.sample is None and args.psd_file is None:
-        raise ParameterError("give --sample {a..i} or --psd-file FILE")
+        raise ParameterError(f"give --sample {{{','.join(sample_names())}}} or --psd-file FILE")
     if args.material is not None and not Path(args.material).is_file():
         raise ParameterError(f"material file {args.material} does not exist")
     material = GLASS if args.material is None else load_material(args.material)

@@ -4,8 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from analysis.material import ParameterError
-
-MODELS = ("none", "jkr", "jkr+vdw")
+from analysis.parameters import MODELS
 
 
 def add_parser(sub):
