@@ -19,7 +19,7 @@ OUT ?= runs/$(basename $(notdir $(STUDY)))
 RESULTS ?= results/quick/results.csv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all venv plugin test study structure figures report bench clean capture-check convergence paper-cost quick-cost psd-shape tangential-form yade sensitivity validate-stiffness
+.PHONY: all venv plugin test test-fast study structure figures report bench clean capture-check convergence paper-cost quick-cost psd-shape tangential-form yade sensitivity validate-stiffness fine-box
 
 all: test
 
@@ -40,6 +40,11 @@ plugin: $(PLUGIN)
 
 test: $(PLUGIN)
 	$(PY) -m pytest -q -rs
+
+# the NumPy-only tier, under a minute: no LAMMPS, MPI or YADE, no slow test (markers in
+# pyproject.toml); needs no plugin build
+test-fast: $(VENV)/.installed
+	$(PY) -m pytest -q -rs -m "not lammps and not mpi and not yade and not slow"
 
 # the table is printed even when some rows failed or were interrupted; the exit status tells
 study: $(PLUGIN)

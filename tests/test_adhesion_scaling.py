@@ -21,9 +21,11 @@ UM = 1e-6
 SCALES = (0.05, 0.005, 0.001)
 
 
-@pytest.fixture(scope="module", autouse=True)
-def plugin():
-    return ensure_plugin()
+@pytest.fixture(autouse=True)
+def plugin(request):
+    """The plugin, built if stale, before each test that needs it (marked lammps)."""
+    if request.node.get_closest_marker("lammps"):
+        return ensure_plugin()
 
 
 def _law(mat, model):
@@ -61,6 +63,7 @@ def test_scaled_material_follows_the_rule():
         scaled_material(GLASS, -1.0, "energy")
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("d_um", [2.0, 20.0, 52.0])
 def test_jkr_head_on_restitution_is_independent_of_the_scale(d_um):
     """Set II, head-on, v = 0.01-1 m/s: with 'energy' e(v) at S = 0.05, 0.005, 0.001 equals
@@ -75,6 +78,7 @@ def test_jkr_head_on_restitution_is_independent_of_the_scale(d_um):
             assert got.e_normal == pytest.approx(ref.e_normal, abs=1e-6), (d_um, v, s)
 
 
+@pytest.mark.lammps
 def test_jkr_oblique_restitution_and_spin_are_independent_of_the_scale():
     """Set II, oblique (sliding speed half the approach speed: friction and rolling on),
     d = 20 and 52 um: e_n, e_t and the outgoing spin at S = 0.001-0.05 within 5e-3 of the
@@ -105,6 +109,7 @@ def _sticking_velocity(d_m, scale, rule, model, dt_fraction=50.0, lo=0.005, hi=1
     return math.sqrt(lo * hi)
 
 
+@pytest.mark.lammps
 def test_jkr_sticking_velocity_is_independent_of_the_scale_and_drifts_without_scaling():
     """Set II, d = 20 um: the sticking velocity at S = 0.001 with 'energy' equals the real
     Y's within 1 % (bisection to 0.2 %); with the adhesion kept it rises about S^(-1/3)
@@ -115,6 +120,8 @@ def test_jkr_sticking_velocity_is_independent_of_the_scale_and_drifts_without_sc
     assert _sticking_velocity(20 * UM, 0.001, "none", "jkr", hi=10.0) > 5 * ref
 
 
+@pytest.mark.lammps
+@pytest.mark.slow
 def test_jkr_vdw_restitution_with_the_similar_rule():
     """Set III, head-on, from beyond D_max back to beyond it: with 'similar' e(v) at S =
     0.05-0.001 lies within 0.005 of the real Y's (measured 0.0026), with 'none' the pair sticks where it

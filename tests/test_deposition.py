@@ -48,6 +48,8 @@ def test_setup_protocol():
     assert float(collision.equilibrium_overlap(d / 2, d / 2, "jkr+vdw", softer)) > 0.01 * d
 
 
+@pytest.mark.lammps
+@pytest.mark.slow
 def test_small_deposition_relaxes(tmp_path):
     """A <= 300-particle jkr+vdw deposition (Y/10^4 to keep it short) relaxes within its
     time limit and packs in a physically sane range (between the loosest cohesive packings
@@ -95,6 +97,7 @@ def test_box_too_small_for_periodic_images(tmp_path):
     assert not (tmp_path / "tiny").exists()
 
 
+@pytest.mark.lammps
 def test_blow_up_stops_and_keeps_the_failed_state(tmp_path):
     """A forced step 40x above Eq. 13 makes contacts explode: the run stops with an error
     (runaway kinetic energy or lost atoms), writes no result.json, and leaves
@@ -193,6 +196,7 @@ timestep 1e-6
     return np.array(track), counts
 
 
+@pytest.mark.lammps
 def test_the_lid_keeps_a_particle_thrown_out_of_the_column():
     """Without the lid a particle thrown above the box top is lost and the run dies
     ("Lost atoms").  With it the particle stays in the box,
@@ -309,6 +313,8 @@ def test_batch_row_command_with_mpi_ranks(tmp_path):
     assert res.returncode != 0 and "--ranks=0" in res.stderr and not (tmp_path / "out").exists()
 
 
+@pytest.mark.lammps
+@pytest.mark.slow
 def test_batch_skips_finished_rows(tmp_path):
     """A rerun of a batch does not redo rows whose result.json exists (and does not touch
     them); results.csv collects every finished row; a failing row is recorded with its
@@ -341,6 +347,7 @@ def test_batch_skips_finished_rows(tmp_path):
     assert "2 already finished, 1 to run" in res.stdout
 
 
+@pytest.mark.lammps
 def test_batch_dry_run_prints_the_cost_and_runs_nothing(tmp_path):
     """--dry-run prints, per row, the particles, time step, steps and core-hours, and the
     total; it starts no run and writes nothing. The steps are the expected relaxation time

@@ -121,6 +121,8 @@ def sandbox(tmp_path_factory):
     return work, bin_dir
 
 
+@pytest.mark.lammps
+@pytest.mark.slow
 @pytest.mark.parametrize("k", range(len(QUICK)))
 def test_readme_quick_block_runs(k, sandbox):
     """Each quick block runs under bash -e, in seconds, and writes only into the sandbox."""
@@ -206,6 +208,7 @@ def test_readme_summary_lists_every_subcommand():
     assert not missing, f"README.md's command summary lacks: {missing}"
 
 
+@pytest.mark.slow
 def test_readme_commands_and_options_exist():
     subs = set(_subcommands())
     bad = []

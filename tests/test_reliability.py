@@ -23,6 +23,8 @@ def _run(args, **kw):
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **kw)
 
 
+@pytest.mark.lammps
+@pytest.mark.slow
 def test_sigterm_checkpoint_and_resume(tmp_path):
     """A small deposition stopped by SIGTERM halfway (about 1.5 of its ~3 fall times) writes
     a checkpoint and exits 3; `run --resume` continues it to relaxation with the same

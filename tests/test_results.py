@@ -8,7 +8,9 @@ tiny synthetic deposition (tests/data/run_small: 30 spheres, start / during / fi
 from __future__ import annotations
 
 import argparse
+import ast
 import json
+import pkgutil
 import shutil
 import subprocess
 import sys
@@ -337,10 +339,71 @@ def test_fit_command(capsys):
         assert err.startswith("powderpack fit: error:") and msg in err
 
 
-def test_analysis_never_imports_lammps():
-    code = ("import sys, analysis.fit, analysis.figures, analysis.report; "
-            "sys.exit(1 if any(m.split('.')[0] == 'lammps' for m in sys.modules) else 0)")
-    assert subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT).returncode == 0
+# ---------------------------------------------------------------------------
+# the import graph of analysis/
+# ---------------------------------------------------------------------------
+# what the NumPy twin of the law and the post-processing never reach: the engine, the
+# driver, MPI, and the compiled law (loaded through ctypes)
+ENGINE = ("lammps", "powderpack", "mpi4py", "ctypes")
+
+
+def _analysis_modules():
+    """(name, source file) of the analysis package and every module in it, found by
+    walking the package (a new module is covered without being listed here)."""
+    import analysis
+
+    found = [("analysis", analysis.__file__)]
+    for info in pkgutil.walk_packages(analysis.__path__, "analysis."):
+        found.append((info.name, info.module_finder.find_spec(info.name).origin))
+    return sorted(found)
+
+
+def _imported_names(name, path):
+    """Every module an import statement of the module's source names, wherever the
+    statement stands (module level or inside a function), relative imports resolved; an
+    import by computed name (importlib.import_module, __import__) or NumPy's ctypes loader
+    is returned as <...>, since its target is not in the statement."""
+    tree = ast.parse(Path(path).read_text(encoding="utf-8"), path)
+    package = name if Path(path).name == "__init__.py" else name.rpartition(".")[0]
+    names = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names += [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = package.rsplit(".", node.level - 1)[0] if node.level else ""
+            names.append(".".join(part for part in (base, node.module) if part))
+        elif isinstance(node, ast.Attribute) and node.attr in ("import_module", "ctypeslib"):
+            names.append(f"<{node.attr}>")
+        elif isinstance(node, ast.Name) and node.id == "__import__":
+            names.append("<__import__>")
+    return names
+
+
+def test_analysis_import_graph_reaches_no_engine():
+    """analysis/ (the NumPy twin of the law, the sampling, the measurement and the
+    post-processing) stands without LAMMPS and the C++: no import statement of any of its
+    modules, at module level or inside a function, names lammps, powderpack, mpi4py or
+    ctypes, and none imports by a computed name.  The source is read rather than run
+    because this project's engine imports are lazy (inside functions): a module can reach
+    LAMMPS without loading it at import, and only its statements show that.  A fresh
+    interpreter that imports every module then holds none of those packages and has mapped
+    no library of build/laws (the plugin, the law's C ABI)."""
+    modules = _analysis_modules()
+    assert {"analysis.forces", "analysis.collision", "analysis.packing", "analysis.report"} <= {
+        m for m, _ in modules}
+    bad = [f"{m}: {n}" for m, path in modules for n in _imported_names(m, path)
+           if n.startswith("<") or n.split(".")[0] in ENGINE]
+    assert not bad, "analysis reaches the engine:\n" + "\n".join(bad)
+    code = ("import importlib, json, sys\n"
+            f"for m in {[m for m, _ in modules]!r}:\n    importlib.import_module(m)\n"
+            "try:\n    maps = open('/proc/self/maps').read()\n"
+            "except OSError:\n    maps = ''\n"
+            "print(json.dumps({'modules': sorted(sys.modules), 'maps': maps}))")
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, capture_output=True,
+                         text=True, check=True, timeout=300).stdout
+    loaded = json.loads(out)
+    assert not [m for m in loaded["modules"] if m.split(".")[0] in ("lammps", "powderpack", "mpi4py")]
+    assert str(REPO_ROOT / "build" / "laws") not in loaded["maps"]
 
 
 def _convergence_table(tmp_path):
@@ -426,7 +489,10 @@ def test_quick_scales_given_for_samples_the_quick_table_lacks(tmp_path):
     the bad item named when S is not in (0, 1] or contradicts the table.  The Makefile's
     value is the quick rule's (powderpack.deposit.auto_stiffness_scale) for a's committed
     convergence particles, whose smallest is 1.05 um: there Y/20 is the stiffest scale
-    at which the smallest pair's adhesive overlap stays within 1 % of d."""
+    at which the smallest pair's adhesive overlap stays within 1 % of d.  This part reads
+    the committed results/convergence on purpose: it checks the repository's own data
+    (the Makefile's value against the committed run, the report's row for a from the
+    committed table), not the code on an input of its own."""
     import re
 
     from analysis.convergence import parse_quick_scales, quick_scales_from

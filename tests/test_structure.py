@@ -1,6 +1,9 @@
 """Tests of the structure of packings (analysis.structure, ``powderpack structure``) on
 structures whose answer is known: lattices, an uncorrelated gas, a hand-made contact graph,
-and a committed bed.
+and a committed bed.  The command's tests take the small committed run tests/data/run_small
+(30 spheres) as input; the committed-bed tests and the report's structure section read
+results/quick on purpose: they check the repository's results, not the code on an input
+of its own.
 
 Every physical assertion states its reference value and why the tolerance is what it is.
 """
@@ -9,8 +12,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
-import subprocess
-import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,6 +23,7 @@ from analysis.structure import (bed_structure, contact_motifs, coordination, loc
 from powderpack.cli import main as cli_main
 
 QUICK = REPO_ROOT / "results" / "quick"
+RUN_SMALL = Path(__file__).resolve().parent / "data" / "run_small"
 OVERLAP = 1e-7    # relative overlap given to touching lattice spheres, so that xi > 0
 
 
@@ -172,7 +175,8 @@ def committed():
 
 
 def test_committed_bed_within_bounds(committed):
-    """Sample i, quick preset.  Set I (friction mu = 0.5, no adhesion): the mean Z of the
+    """Sample i, quick preset, the committed runs (a check of the repository's results).
+    Set I (friction mu = 0.5, no adhesion): the mean Z of the
     window lies between the frictional jamming limit 4 (Song, Wang, Makse, Nature 453, 629,
     2008) and the isostatic frictionless 6 plus 0.5 for the polydisperse bed's large spheres
     (5.00 measured); under 5 % rattlers (0.7 %).  The radical-cell packing fraction of the
@@ -198,14 +202,15 @@ def test_committed_bed_within_bounds(committed):
 
 def test_command_writes_structure_json(tmp_path, capsys):
     """``powderpack structure DIR --json`` prints one object per run with the two headline
-    numbers and writes structure.json beside result.json."""
-    run = tmp_path / "i_none"
-    run.mkdir()
-    for name in ("final.dump", "result.json"):
-        shutil.copy(QUICK / "i_none_quick_s1" / name, run / name)
+    numbers and writes structure.json beside the dump: tests/data/run_small (30 spheres,
+    no result.json, so D_max is the material's and the labels are empty), every sphere
+    counted once."""
+    run = tmp_path / "small"
+    shutil.copytree(RUN_SMALL, run)
     assert cli_main(["structure", str(run), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert len(out) == 1 and {"mean_coordination", "voronoi_phi_mean"} <= set(out[0])
+    assert out[0]["n_particles"] == 30 and out[0]["sample"] is None
     saved = json.loads((run / "structure.json").read_text())
     assert saved["mean_coordination"] == out[0]["mean_coordination"]
 
@@ -213,8 +218,8 @@ def test_command_writes_structure_json(tmp_path, capsys):
 def test_bad_or_truncated_dump_exit_2_naming_the_file(tmp_path, capsys):
     """A dump cut inside its first frame, a file that is not a dump, a folder without
     final.dump and a bad window: exit status 2 and a message naming the file or value."""
-    lines = (QUICK / "i_none_quick_s1" / "final.dump").read_text().splitlines()
-    cases = {"truncated": "\n".join(lines[:40]) + "\n", "garbage": "not a dump\n"}
+    lines = (RUN_SMALL / "final.dump").read_text().splitlines()    # 9 header lines, 30 atoms
+    cases = {"truncated": "\n".join(lines[:20]) + "\n", "garbage": "not a dump\n"}
     for name, text in cases.items():
         run = tmp_path / name
         run.mkdir()
@@ -241,15 +246,10 @@ def test_bed_structure_rejects_bad_input():
         bed_structure(pos, rad, box, box, 1e-3, window=(0.7, 0.3))
 
 
-def test_structure_imports_neither_lammps_nor_powderpack():
-    code = ("import sys, analysis.structure; "
-            "sys.exit(1 if any(m.split('.')[0] in ('lammps', 'powderpack') for m in sys.modules) else 0)")
-    assert subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT).returncode == 0
-
-
 def test_report_structure_section(tmp_path):
     """The report's structure table lists every quick run that has a structure.json, with
-    its mean Z to two decimals, and the reading compares sets I and III."""
+    its mean Z to two decimals, and the reading compares sets I and III.  Made from the
+    committed results/quick on purpose: the report of the repository's own data."""
     from analysis import report
 
     results = QUICK / "results.csv"

@@ -58,6 +58,7 @@ def result_line(proc) -> dict:
 
 # ----------------------------------------------------- without YADE ----
 
+@pytest.mark.slow
 def test_damping_ratio_matches_thornton_fit():
     """beta_n from our solution of YADE's damped-Hertz ODE agrees with the fit of
     Thornton et al. (2013, Eqs. B6-B7) that YADE itself uses for `en`, to 0.2 % over
@@ -101,6 +102,7 @@ def small_particles(tmp_path_factory):
     return out
 
 
+@pytest.mark.lammps
 def test_particles_are_those_of_the_lammps_run(small_particles, tmp_path):
     """`powderpack particles` writes, character for character, the particles.data that
     `powderpack run` starts from with the same options (a run to 10 us, one check
@@ -142,6 +144,8 @@ def test_dump_is_measured_as_a_lammps_dump(tmp_path):
 
 # -------------------------------------------------------- with YADE ----
 
+@pytest.mark.yade
+@pytest.mark.slow
 @needs_yade
 @pytest.mark.parametrize("d_um,v", [(10.0, 1.0), (50.0, 0.1)])
 def test_yade_head_on_restitution_and_stiffness(d_um, v):
@@ -157,6 +161,8 @@ def test_yade_head_on_restitution_and_stiffness(d_um, v):
     assert r["kso"] == pytest.approx(4 * y / (2 * (1 + nu)) / (2 - nu) * math.sqrt(reff), rel=1e-9)
 
 
+@pytest.mark.yade
+@pytest.mark.slow
 @needs_yade
 def test_yade_floor_restitution_and_static_overlap():
     """The floor box: a 10 um sphere hitting it at 1 m/s rebounds with e within 1 % of
@@ -168,6 +174,8 @@ def test_yade_floor_restitution_and_static_overlap():
     assert r["overlap_m"] == pytest.approx(r["overlap_ours_m"], rel=0.01)
 
 
+@pytest.mark.yade
+@pytest.mark.slow
 @needs_yade
 def test_yade_floor_holds_across_the_period():
     """Spheres sliding (friction 0) across the periodic x and y boundaries and the seams
@@ -212,6 +220,9 @@ def surface_height(dump) -> float:
     return float(lower[k] + 0.5 * dz + (profile[k] - half) / (profile[k] - profile[k + 1]) * dz)
 
 
+@pytest.mark.yade
+@pytest.mark.lammps
+@pytest.mark.slow
 @needs_yade
 def test_yade_small_deposition_is_sane_and_near_lammps(small_particles, tmp_path):
     """A 189-particle YADE deposition (law hm) relaxes before the time limit; nothing is
@@ -267,6 +278,8 @@ def test_yade_small_deposition_is_sane_and_near_lammps(small_particles, tmp_path
     assert surface_height(out / "final.dump") == pytest.approx(surface_height(lmp / "final.dump"), rel=0.04)
 
 
+@pytest.mark.yade
+@pytest.mark.slow
 @needs_yade
 def test_yade_resume_continues_the_same_run(small_particles, tmp_path):
     """A row stopped at 6 ms (stop_at_s; as by a signal or the wall limit: a checkpoint,
@@ -297,6 +310,8 @@ def test_yade_resume_continues_the_same_run(small_particles, tmp_path):
     assert dev.max() < 1e-9 * 2 * a["radii"].min()
 
 
+@pytest.mark.yade
+@pytest.mark.slow
 @needs_yade
 @pytest.mark.skipif(YADE_BATCH is None, reason="yade-batch is not installed (`make yade`)")
 def test_yade_batch_runs_a_table_and_skips_finished_rows(small_particles, tmp_path):
