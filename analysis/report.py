@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from analysis.atomic_write import write_text_atomic
 from analysis.figures import FIGURE_STEMS
 from analysis.fit import MODELS, PHI_INF_DEFAULT, fit_experiment, fit_results, read_results
 from analysis.material import ParameterError
@@ -733,9 +734,7 @@ def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPE
     md = splice_generated(old, render_markdown(blocks), GENERATED_BEGIN, GENERATED_END)
     for path, text in ((out_md, md),
                        (out_html, render_html(blocks, blocks[0][2]))):
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
+        write_text_atomic(path, text)
     return out_md, out_html
 
 

@@ -46,6 +46,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from analysis.atomic_write import write_text_atomic
 from analysis.material import Material, ParameterError
 from analysis.packing import airborne_mask, bed_lift, floor_contacts, read_lammps_dump
 
@@ -559,10 +560,7 @@ def structure_of_run(run_dir, window=(0.3, 0.7)) -> dict:
 def write_structure(result: dict, run_dir) -> Path:
     """Write a :func:`structure_of_run` result to ``run_dir/structure.json`` (atomically)."""
     path = Path(run_dir) / STRUCTURE_FILE
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(result, indent=1) + "\n")
-    tmp.replace(path)
-    return path
+    return write_text_atomic(path, json.dumps(result, indent=1) + "\n")
 
 
 def read_structure(run_dir) -> dict | None:

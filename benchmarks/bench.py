@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis.atomic_write import write_csv_atomic
 from analysis.material import REPO_ROOT
 from powderpack import deposit
 from powderpack.engine import LAMMPS_VERSION, new_lammps
@@ -328,17 +329,7 @@ def replace_rows(path, new_rows, keep):
         with open(out, newline="") as fh:
             kept = [r for r in csv.DictReader(fh) if keep(r)]
     fields = list(kept[0]) if kept else list(new_rows[0])
-    write_rows(out, [{k: r.get(k, "") for k in fields} for r in kept + new_rows])
-
-
-def write_rows(path, rows):
-    out = Path(path)
-    tmp = out.with_name(out.name + ".tmp")
-    with open(tmp, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(tmp, out)
+    write_csv_atomic(out, [{k: r.get(k, "") for k in fields} for r in kept + new_rows], fields)
 
 
 if __name__ == "__main__":

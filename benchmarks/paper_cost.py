@@ -32,6 +32,7 @@ import numpy as np
 
 
 from powderpack import deposit
+from powderpack.deposit import instance
 from powderpack.engine import LAMMPS_VERSION, new_lammps
 from powderpack.lammps_input import neighbor_skin_m
 
@@ -69,7 +70,7 @@ def preset_bed(sample: str, model: str = "jkr+vdw", seed: int = 1, steps: int = 
     deposit.write_data_file(out / "p.data", s)
     skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
     lmp = new_lammps()
-    lmp.commands_string(deposit._lammps_setup(s, f"read_data {out / 'p.data'}", skin))
+    lmp.commands_string(instance.lammps_setup(s, f"read_data {out / 'p.data'}", skin))
     lmp.command("run 10")
     t0 = time.time()
     lmp.command(f"run {steps} pre no post no")

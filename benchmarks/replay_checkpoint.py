@@ -27,18 +27,19 @@ import numpy as np
 
 from analysis import packing
 from powderpack import deposit
+from powderpack.deposit import checkpoint, instance
 from powderpack.engine import ChunkRunner, new_lammps
 from powderpack.lammps_input import neighbor_skin_m
 
 
 def _lammps_from_checkpoint(run_dir: Path, log: str):
     saved = json.loads((run_dir / "checkpoint.json").read_text())
-    cfg = deposit._config_from_json(saved["config"])
+    cfg = checkpoint.config_from_json(saved["config"])
     cfg.dt_s = saved["dt_s"]
     s = deposit.prepare(cfg)
     skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
     lmp = new_lammps(log=log)
-    lmp.commands_string(deposit._lammps_setup(s, f"read_restart {run_dir / 'checkpoint.restart'}", skin))
+    lmp.commands_string(instance.lammps_setup(s, f"read_restart {run_dir / 'checkpoint.restart'}", skin))
     return lmp, s, int(saved["state"]["steps"])
 
 

@@ -12,6 +12,7 @@ import math
 import sys
 from pathlib import Path
 
+from analysis.atomic_write import atomic_open
 from analysis.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, GLASS_CSV, Material,
                                ParameterError, load_material, plain, scaled_material)
 
@@ -126,10 +127,9 @@ def _forces_run(args) -> int:
         fn = npforces.normal_force(h, 0.5 * d1, 0.5 * d2, law.model, mat,
                                    vdw_contact=law.vdw_contact)
     fn = fn + 0.0    # no negative zeros in the table
-    tmp = out.with_name(out.name + ".tmp")
-    np.savetxt(tmp, np.column_stack([h, fn]), delimiter=",", header="h_m,fn_N", comments="",
-               fmt="%.17g")
-    tmp.replace(out)
+    with atomic_open(out) as fh:
+        np.savetxt(fh, np.column_stack([h, fn]), delimiter=",", header="h_m,fn_N", comments="",
+                   fmt="%.17g")
     print(f"wrote {len(h)} points ({args.engine}, model {law.model}) to {out}")
     return 0
 

@@ -12,6 +12,7 @@ import pytest
 from analysis import packing
 from analysis.material import ParameterError
 from powderpack import deposit, placement
+from powderpack.deposit import checkpoint, setup
 from powderpack.commands import batch
 
 
@@ -88,6 +89,26 @@ def test_small_deposition_relaxes(tmp_path):
         deposit.run(_small(stiffness_scale=1e-4), tmp_path / "run", progress=False)
 
 
+def test_setup_takes_the_capture_step_it_is_given():
+    """setup.prepare starts no LAMMPS: the capture check is the function passed in, called
+    once for the smallest pair with jkr+vdw, and its step is used when it is the smaller;
+    without one an adhesive configuration that asks for the check is refused."""
+    calls = []
+
+    def capture_step(d1_m, d2_m, mat, law, dt_start_s):
+        calls.append((d1_m, d2_m, law.model, dt_start_s))
+        return 0.5 * dt_start_s, []
+
+    cfg = _small(model="jkr")
+    s = setup.prepare(cfg, capture_step=capture_step)
+    d_small = float(s.diameters_m.min())
+    assert calls == [(d_small, d_small, "jkr+vdw", min(s.dt_eq13_s, s.dt_damping_s))]
+    assert s.dt_s == s.dt_capture_s == 0.5 * calls[0][3]
+    with pytest.raises(ParameterError, match="capture_step"):
+        setup.prepare(_small(model="jkr"))
+    assert setup.prepare(_small(model="none")).dt_capture_s is None
+
+
 def test_box_too_small_for_periodic_images(tmp_path):
     """A box narrower than 2 (d_max + range) would let two particles touch directly and
     through a periodic image (one history record per partner cannot hold both): refused
@@ -119,44 +140,15 @@ def test_blow_up_stops_and_keeps_the_failed_state(tmp_path):
     assert len(list((tmp_path / "boom").glob("failure_step*.dump"))) == 1
 
 
-def test_frozen_packing_compares_rows_measured_in_the_bed_frame():
-    """Rows [t, phi, z_max, ke, ke_bulk, bed_lift]: three within 1e-3 in Phi and z_max
-    (relative) freeze the packing; rows without the bed_lift column were measured from
-    the floor and are not compared with the bed-frame ones."""
-    pre = deposit.PRESETS["quick"]
-    rows = [[t, 0.2342 + 1e-4 * k, 59.49e-6, 1e-16, 1e-16, 5e-7] for k, t in enumerate((1, 2, 3))]
-    assert deposit._packing_frozen(rows, pre)
-    assert not deposit._packing_frozen([r[:5] for r in rows[:1]] + rows[1:], pre)
-    moved = [r.copy() for r in rows]
-    moved[2][2] *= 1.002    # z_max up 0.2 %
-    assert not deposit._packing_frozen(moved, pre)
-    assert not deposit._packing_frozen(rows[:2], pre)
-
-
-def test_frozen_contacts_allow_a_hopping_cake():
-    """Rows [t, n_contacts, n_changed] every half fall time: a network of 2585 contacts
-    (sample a at Y*0.01) that changes by at most 1e-3 of them (2) over each of the last two
-    half falls is frozen, whatever Phi does; 3 changes, an unknown count (-1, the first
-    row after a resume from an older checkpoint) or no contacts at all are not."""
-    pre = deposit.PRESETS["quick"]
-    rows = [[1.0, 2568, 14], [1.5, 2585, 2], [2.0, 2585, 0]]
-    assert deposit._contacts_frozen(rows, pre)
-    assert not deposit._contacts_frozen(rows[:1], pre)
-    assert not deposit._contacts_frozen(rows[:2], pre)    # 14 changes in the first half
-    assert not deposit._contacts_frozen(rows[:2] + [[2.0, 2585, 3]], pre)
-    assert not deposit._contacts_frozen([rows[0], [1.5, 2585, -1], rows[2]], pre)
-    assert not deposit._contacts_frozen([[1.5, 0, 0], [2.0, 0, 0]], pre)
-
-
 def test_contact_network_round_trips_through_the_checkpoint():
     """checkpoint.json keeps the last network on one line; both that and the list of pairs
     an earlier checkpoint holds read back as the same (M, 2) array."""
     net = np.array([[0, 5], [0, 7], [3, 1116]])
-    line = deposit._network_to_state(net)
+    line = checkpoint.network_to_state(net)
     assert line == "0 5 0 7 3 1116" and json.dumps({"c": line}, indent=1).count("\n") == 2
     for stored in (line, net.tolist()):
-        np.testing.assert_array_equal(deposit._network_from_state(stored), net)
-    assert deposit._network_from_state("").shape == (0, 2)
+        np.testing.assert_array_equal(checkpoint.network_from_state(stored), net)
+    assert checkpoint.network_from_state("").shape == (0, 2)
 
 
 def _thrown_up(lid: bool):

@@ -762,7 +762,7 @@ def test_remeasure_keeps_the_first_measurement(tmp_path, capsys):
                "z_max_m": every["eq11"]["z_max_m"], "code_version": "old"}
         (d / "result.json").write_text(json.dumps(res))
         rows.append(dict(res, name=name))
-    from powderpack.commands.batch import write_csv_atomic
+    from analysis.atomic_write import write_csv_atomic
     write_csv_atomic(results / "results.csv", rows)
     ap = argparse.ArgumentParser(prog="powderpack")
     remeasure.add_parser(ap.add_subparsers(dest="command"))

@@ -21,8 +21,9 @@
 # fall time; after the fall time, (1) kinetic energy (translation + rotation) of all but
 # the 1 % most energetic particles < ke_relative N m_mean g <d> at three consecutive
 # checks, or (2) Phi and z_max changing by < 1e-3 over a fall time (three samples half a
-# fall time apart, after two fall times) with the kinetic energy not growing; or the
-# time limit (relaxed: false).  Phi is analysis/packing.py (Eq. 11), as for LAMMPS.
+# fall time apart, in the bed's own frame, after two fall times) with the kinetic energy
+# not growing; or the time limit (relaxed: false).  The criteria are analysis/relaxation.py
+# and Phi is analysis/packing.py (Eq. 11), as for LAMMPS (NumPy only, both).
 #
 # Rerunning a row continues from its checkpoint; a finished row (result.json) is skipped.
 import math
@@ -40,7 +41,8 @@ import json  # noqa: E402
 import numpy as np  # noqa: E402
 
 import ppyade  # noqa: E402
-from analysis import packing  # noqa: E402  (NumPy only)
+from analysis import packing, relaxation  # noqa: E402  (NumPy only)
+from analysis.atomic_write import replacing, write_csv_atomic, write_json_atomic  # noqa: E402
 from yade import utils  # noqa: E402
 
 utils.readParamsFromTable(particles="results/yade/particles/i_quick_s1", law="hm",
@@ -63,21 +65,8 @@ def fmt_time(s):
     return f"{s:.0f} s" if s < 120 else (f"{s / 60:.1f} min" if s < 7200 else f"{s / 3600:.1f} h")
 
 
-def packing_frozen(history, tol):
-    """history rows [t, phi, z_max, ke, ke_bulk] every half fall time: the rule of
-    powderpack.deposit._packing_frozen, restated because this script runs in YADE's
-    Python, which cannot import powderpack.deposit (it loads SciPy and the LAMMPS driver)."""
-    if len(history) < 3:
-        return False
-    last = np.array(history[-3:], dtype=float)
-    dz = np.ptp(last[:, 2]) / last[:, 2].mean()
-    return bool(np.ptp(last[:, 1]) < tol and dz < tol and last[-1, 4] <= 1.5 * last[0, 4])
-
-
 def collect_results(parent):
     """Rewrite parent/results.csv from every parent/*/result.json (one row a run)."""
-    import csv
-
     rows = []
     for name in sorted(os.listdir(parent)):
         f = os.path.join(parent, name, "result.json")
@@ -86,17 +75,8 @@ def collect_results(parent):
                 r = json.load(fh)
             r.pop("phi_history", None)
             rows.append(r)
-    if not rows:
-        return
-    keys = list(rows[0])
-    for r in rows[1:]:
-        keys += [k for k in r if k not in keys]
-    tmp = os.path.join(parent, "results.csv.tmp")
-    with open(tmp, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(tmp, os.path.join(parent, "results.csv"))
+    if rows:
+        write_csv_atomic(os.path.join(parent, "results.csv"), rows)
 
 
 def main():
@@ -118,8 +98,8 @@ def main():
     g = params["gravity_m_s2"]
     radii = 0.5 * data["diameters"]
     masses = params["density_kg_m3"] * 4.0 / 3.0 * math.pi * radii ** 3
-    ke_target = params["ke_relative"] * float(masses.mean()) * n * g * params["mean_d_m"]
-    n_rattlers = max(1, int(math.ceil(params["rattler_fraction"] * n)))
+    ke_target = relaxation.ke_target_j(params["ke_relative"], masses, g, params["mean_d_m"])
+    n_rattlers = relaxation.n_rattlers(params["rattler_fraction"], n)
     lx, ly = data["lx"], data["ly"]
     ckpt, ckjson = os.path.join(out, "checkpoint.yade.gz"), os.path.join(out, "checkpoint.json")
 
@@ -152,9 +132,9 @@ def main():
     wall_start, wall_base = time.time(), float(state["wall_before_s"])
 
     def checkpoint():
-        O.save(ckpt + ".tmp.gz")
-        os.replace(ckpt + ".tmp.gz", ckpt)
-        ppyade.write_json_atomic(ckjson, {
+        with replacing(ckpt, suffix=".tmp.gz") as tmp:    # YADE compresses a *.gz
+            O.save(str(tmp))
+        write_json_atomic(ckjson, {
             "state": dict(state, wall_before_s=wall_base + time.time() - wall_start),
             "written": time.strftime("%Y-%m-%d %H:%M:%S"), "iter": O.iter, "time_s": O.time,
             "contacts": sum(1 for i in O.interactions if i.isReal)})
@@ -168,7 +148,7 @@ def main():
         O.run(chunk, True)
         t = O.time
         pos, vel, ang, rad, mass = ppyade.sphere_state(O, n, z0)
-        per = ppyade.kinetic_energies(vel, ang, rad, mass)
+        per = relaxation.kinetic_energies(vel, ang, rad, mass)
         ke = float(per.sum())
         if not (np.isfinite(pos).all() and np.isfinite(per).all()):
             raise RuntimeError(f"step {O.iter}: NaN position/velocity: dt too large?")
@@ -183,18 +163,16 @@ def main():
             if missed:
                 raise RuntimeError(f"step {O.iter}: the collider missed {len(missed)} overlapping "
                                    f"pair(s), e.g. bodies {missed[0][:2]} overlapping by {missed[0][2]:.3g} m")
-        ke_bulk = float(np.partition(per, n - n_rattlers - 1)[: n - n_rattlers].sum())
-        if t > fall and ke_bulk < ke_target:
-            state["below"] += 1
-            if state["below"] >= 3:
-                relaxed, relaxed_by = True, "kinetic energy"
-                break
-        else:
-            state["below"] = 0
-        if len(state["phi_history"]) < int(t / (0.5 * fall)):
-            ph = packing.bed_packing(pos, rad, lx, ly)["eq11"]    # particles in flight left out
-            state["phi_history"].append([t, float(ph["phi_mean"]), float(ph["z_max_m"]), ke, ke_bulk])
-            if t > 2.0 * fall and packing_frozen(state["phi_history"], params["frozen_tolerance"]):
+        ke_bulk = relaxation.bulk_kinetic_energy(per, n_rattlers)
+        state["below"] = relaxation.checks_below(state["below"], t, fall, ke_bulk, ke_target)
+        if state["below"] >= relaxation.KE_CHECKS:
+            relaxed, relaxed_by = True, "kinetic energy"
+            break
+        if relaxation.history_due(len(state["phi_history"]), t, fall):
+            bed_now = packing.bed_packing(pos, rad, lx, ly)    # particles in flight left out
+            state["phi_history"].append(relaxation.packing_row(t, bed_now, ke, ke_bulk))
+            if (relaxation.frozen_rules_apply(t, fall)
+                    and relaxation.packing_frozen(state["phi_history"], params["frozen_tolerance"])):
                 relaxed, relaxed_by = True, "frozen packing"
                 break
         wall = wall_base + time.time() - wall_start
@@ -246,7 +224,7 @@ def main():
         "yade_law": "Ip2_FrictMat_FrictMat_MindlinPhys + Law2_ScGeom_MindlinPhys_Mindlin"
                     + (" (includeAdhesion, DMT)" if P.law == "hm+dmt" else ""),
     }
-    ppyade.write_json_atomic(os.path.join(out, "result.json"), result)
+    write_json_atomic(os.path.join(out, "result.json"), result)
     if os.path.exists(ckpt):    # a finished row needs no checkpoint (and it is large)
         os.remove(ckpt)
     if os.path.exists(ckjson):

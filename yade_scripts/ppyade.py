@@ -25,11 +25,11 @@ Law2_ScGeom_MindlinPhys_Mindlin), checked in tests/test_yade.py:
 """
 from __future__ import annotations
 
-import json
 import math
-import os
 
 import numpy as np
+
+from analysis.atomic_write import atomic_open
 
 SQRT2 = math.sqrt(2.0)
 
@@ -64,22 +64,13 @@ def read_data_file(path) -> dict:
 def write_dump(path, step, lx, ly, zhi, ids, radii, pos, vel):
     """LAMMPS text dump (`id type radius x y z vx vy vz`), as `powderpack run` writes it,
     so analysis.packing.read_lammps_dump / `powderpack phi` measure it unchanged."""
-    tmp = str(path) + ".tmp"
-    with open(tmp, "w") as fh:
+    with atomic_open(path) as fh:
         fh.write(f"ITEM: TIMESTEP\n{int(step)}\nITEM: NUMBER OF ATOMS\n{len(ids)}\n")
         fh.write(f"ITEM: BOX BOUNDS pp pp fm\n0 {lx:.17g}\n0 {ly:.17g}\n0 {zhi:.17g}\n")
         fh.write("ITEM: ATOMS id type radius x y z vx vy vz\n")
         for i, r, x, v in zip(ids, radii, pos, vel):
             fh.write(f"{int(i)} 1 {r:.17g} {x[0]:.17g} {x[1]:.17g} {x[2]:.17g} "
                      f"{v[0]:.17g} {v[1]:.17g} {v[2]:.17g}\n")
-    os.replace(tmp, path)
-
-
-def write_json_atomic(path, data):
-    tmp = str(path) + ".tmp"
-    with open(tmp, "w") as fh:
-        json.dump(data, fh, indent=1)
-    os.replace(tmp, path)
 
 
 # ------------------------------------------------- damping <-> e ----
@@ -283,11 +274,6 @@ def sphere_state(O, n: int, z0: float = 0.0):
     pos[:, 1] = np.mod(pos[:, 1], size[1])
     pos[:, 2] -= z0
     return pos, vel, ang, rad, mass
-
-
-def kinetic_energies(vel, ang, rad, mass):
-    """per-particle translation + rotation kinetic energy (J), solid spheres"""
-    return 0.5 * mass * (vel * vel).sum(axis=1) + 0.2 * mass * rad * rad * (ang * ang).sum(axis=1)
 
 
 def yade_version() -> str:

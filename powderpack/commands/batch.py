@@ -22,6 +22,7 @@ import threading
 import time
 from pathlib import Path
 
+from analysis.atomic_write import write_csv_atomic
 from analysis.material import ADHESION_SCALING, ParameterError
 from analysis.parameters import SWITCHES
 from analysis.psd import PSD_SHAPES
@@ -166,21 +167,6 @@ def collect(out: Path, rows: list[dict]) -> list[dict]:
             r["name"] = row["name"]
             results.append(r)
     return results
-
-
-def write_csv_atomic(path: Path, records: list[dict]):
-    keys = []
-    for r in records:
-        for k in r:
-            if k not in keys:
-                keys.append(k)
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
-        w.writeheader()
-        for r in records:
-            w.writerow(r)
-    os.replace(tmp, path)
 
 
 def add_parser(sub):

@@ -18,6 +18,7 @@ import sys
 import time
 from pathlib import Path
 
+from analysis.atomic_write import write_json_atomic
 from analysis.material import ParameterError
 from analysis.packing import phi_of_dump
 
@@ -57,9 +58,7 @@ def remeasure_run(run_dir: Path, version: str, dry_run: bool = False) -> dict:
         result.update(new)
     result.update(n_airborne=ph["n_airborne"], z_top_all_m=float(ph["z_top_all_m"]),
                   remeasured_by=f"{version} {time.strftime('%Y-%m-%d')}")
-    from powderpack.deposit import _write_json_atomic
-
-    _write_json_atomic(res_file, result)
+    write_json_atomic(res_file, result)
     return out
 
 
@@ -68,7 +67,8 @@ def rebuild_results_csv(results_dir: Path):
     rows and their order: a batch table by its ``name`` column (``batch.collect``), a
     table without one (YADE's) from the sorted folders, as yade_scripts/deposit.py
     collects it (no names, no ``phi_history``)."""
-    from powderpack.commands.batch import collect, write_csv_atomic
+    from analysis.atomic_write import write_csv_atomic
+    from powderpack.commands.batch import collect
 
     table = results_dir / "results.csv"
     names = None

@@ -1,0 +1,299 @@
+"""Set-up of one deposition, before any LAMMPS instance: the sizes (mass fractions follow
+q3), the random non-overlapping placement at Phi(0) = 0.2 in a periodic Lx x Ly column,
+the material at the stiffness used and the time step (Eq. 13, the damping bound and the
+capture check).
+
+Pure: the capture check is a two-particle LAMMPS run, so it is passed in
+(``prepare(capture_step=...)``); powderpack.deposit.prepare passes
+powderpack.two_body.capture_time_step.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+
+from analysis import collision, psd as psdmod
+from analysis.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, GLASS, Material,
+                               ParameterError, plain, scaled_material)
+from powderpack import placement
+from powderpack.lammps_input import LawSettings, interaction_range_m
+
+UM = 1e-6
+PHI_RCP = 0.64    # random close packing: sizes the bed so it is deep enough at any Phi
+
+
+@dataclasses.dataclass(frozen=True)
+class Preset:
+    """Run settings that are not physics parameters of the material.
+
+    box_factor: Lx = Ly = box_factor <d>;  bed_depth_factor: the solid volume is
+    PHI_RCP * bed_depth_factor <d> Lx Ly, so the settled bed is deeper than
+    bed_depth_factor <d> at any Phi <= PHI_RCP;  stiffness_scale: Y used = scale * Y
+    (None: the automatic rule of `auto_stiffness_scale`);
+    ke_relative: relaxed when the kinetic energy (translation + rotation) of all but the
+    rattler_fraction most energetic particles is < ke_relative * N m_mean g <d>, at three
+    consecutive checks after the fall time (rattlers: loose particles under an adhesive
+    arch or bouncing on the non-adhesive floor, whose e(v) -> 1 as v -> 0, keep moving
+    long after the packing is fixed; their number is reported);
+    frozen_tolerance: after two fall times, also relaxed when over a whole fall time Phi
+    and z_max of the bed change by less than this (relative for z_max), or when at most
+    this fraction of the contacts is made or broken per half fall time;
+    time_limit_falls: stop after this many free-fall times of the column top (RunConfig's
+    time_limit_falls or time_limit_s override it).
+    """
+
+    name: str
+    box_factor: float
+    bed_depth_factor: float
+    stiffness_scale: float | None
+    phi0: float = 0.2
+    ke_relative: float = 1e-6
+    rattler_fraction: float = 0.01
+    frozen_tolerance: float = 1e-3
+    time_limit_falls: float = 20.0
+    dt_fraction: float = 50.0
+
+
+PRESETS = {
+    # STUDY.md protocol, Y = 63 GPa
+    "paper": Preset("paper", box_factor=12.0, bed_depth_factor=30.0, stiffness_scale=1.0),
+    # the embedded default of `make study` (docs/protocol.md, "Presets").  Its time limit is
+    # 5 fall times: the quick and convergence runs that relax do so by 3.74, and a bed that
+    # does not (a hopping cake of sample a) would run 20 for nothing
+    "quick": Preset("quick", box_factor=6.0, bed_depth_factor=10.0, stiffness_scale=None,
+                    time_limit_falls=5.0),
+}
+
+
+def _check_positive(name: str, value):
+    if value is not None and not (value > 0 and math.isfinite(value)):
+        raise ParameterError(f"{name}={plain(value)!r} must be a positive number")
+
+
+def check_time_limits(limit_s, limit_falls, names=("time_limit_s", "time_limit_falls")):
+    """Each limit positive if given, and at most one of them (seconds or fall times)."""
+    for name, value in zip(names, (limit_s, limit_falls)):
+        _check_positive(name, value)
+    if limit_s is not None and limit_falls is not None:
+        raise ParameterError(f"{names[0]}={plain(limit_s)!r} and {names[1]}={plain(limit_falls)!r}: "
+                             "give one time limit, not both")
+
+
+@dataclasses.dataclass
+class RunConfig:
+    sample: str | None = "i"
+    psd_file: str | None = None
+    model: str = "jkr+vdw"
+    preset: str = "quick"
+    seed: int = 1
+    stiffness_scale: float | None = None
+    box_factor: float | None = None
+    bed_depth_factor: float | None = None
+    restitution: float = collision.DEFAULT_RESTITUTION
+    tension_damping: str = "allow"
+    friction_normal: str = "ve"
+    tangential_form: str = "displacement"    # Eq. 5 as the paper writes it; or incremental
+    vdw_contact: str = "on"                  # Hamaker force between touching particles too
+    adhesion_scaling: str = DEFAULT_ADHESION_SCALING    # how gamma, A_H, D_min follow Y' = S Y
+    d_cut_um: float | None = None
+    psd_shape: str = "exact"    # analysis.psd.PSD_SHAPES: exact | unimodal (samples only)
+    time_limit_s: float | None = None
+    time_limit_falls: float | None = None    # the limit in fall times; not with time_limit_s
+    ke_relative: float | None = None
+    dt_s: float | None = None
+    capture_check: bool = True
+    force_dt: bool = False      # accept a time step above T_col/20 (numerically unsafe)
+    snapshots: int = 12
+    material: Material = GLASS
+    material_file: str | None = None         # where `material` was read from (None: data/glass.csv)
+
+    def validate(self):
+        if self.preset not in PRESETS:
+            raise ParameterError(f"unknown preset {self.preset!r} (choose from {', '.join(PRESETS)})")
+        if (self.sample is None) == (self.psd_file is None):
+            raise ParameterError("give exactly one of --sample or --psd-file")
+        for name in ("stiffness_scale", "box_factor", "bed_depth_factor", "ke_relative", "dt_s",
+                     "d_cut_um"):
+            _check_positive(name, getattr(self, name))
+        check_time_limits(self.time_limit_s, self.time_limit_falls)
+        psdmod.shape_options(self.psd_shape)
+        if self.adhesion_scaling not in ADHESION_SCALING:
+            raise ParameterError(f"adhesion_scaling={self.adhesion_scaling!r} is unknown "
+                                 f"(choose from {', '.join(ADHESION_SCALING)})")
+        if self.psd_file is not None and self.psd_shape != "exact":
+            raise ParameterError(f"psd_shape={self.psd_shape!r} applies to --sample only: "
+                                 "a PSD file is used as it is")
+        if not (0 < self.restitution <= 1):
+            raise ParameterError(f"restitution={plain(self.restitution)!r} must lie in (0, 1]")
+        if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            raise ParameterError(f"seed={self.seed!r} must be a non-negative integer")
+        LawSettings(model=self.model, tension_damping=self.tension_damping,
+                    friction_normal=self.friction_normal, tangential_form=self.tangential_form,
+                    vdw_contact=self.vdw_contact)
+
+    def resolved_preset(self) -> Preset:
+        p = PRESETS[self.preset]
+        changes = {k: getattr(self, k) for k in ("stiffness_scale", "box_factor", "bed_depth_factor")
+                   if getattr(self, k) is not None}
+        for k in ("ke_relative", "time_limit_falls"):
+            if getattr(self, k) is not None:
+                changes[k] = getattr(self, k)
+        return dataclasses.replace(p, **changes)
+
+
+MAX_SOFTENING = 1000.0          # quick preset: Y is never reduced by more than this
+MAX_OVERLAP_FRACTION = 0.01     # ... nor so far that the smallest pair's adhesive overlap > 1 % of d
+
+
+def auto_stiffness_scale(d_small_m: float, mat: Material,
+                         adhesion_scaling: str = DEFAULT_ADHESION_SCALING) -> float:
+    """Quick-preset rule: the smallest Y/S (S from the 1-2-5 series, S <= MAX_SOFTENING) at
+    which two of the smallest particles, adhered at rest (jkr+vdw equilibrium), overlap by
+    at most MAX_OVERLAP_FRACTION of their diameter, with the adhesion scaled by the rule
+    (analysis.material.scaled_material).  Softening raises the adhesive overlap, roughly
+    as S^(-2/3) with the adhesion kept and as S^(-2/5) with it scaled; this bounds the
+    overlap.  The same S is used for all three models of a sample, so they stay comparable."""
+    series = [s * 10.0 ** k for k in range(4) for s in (1.0, 2.0, 5.0)]
+    for softening in sorted((x for x in series if x <= MAX_SOFTENING), reverse=True):
+        trial = scaled_material(mat, 1.0 / softening, adhesion_scaling)
+        xi = float(collision.equilibrium_overlap(d_small_m / 2, d_small_m / 2, "jkr+vdw", trial))
+        if xi <= MAX_OVERLAP_FRACTION * d_small_m:
+            return 1.0 / softening
+    return 1.0
+
+
+# ------------------------------------------------------------ set-up ----
+
+@dataclasses.dataclass
+class Setup:
+    config: RunConfig
+    preset: Preset
+    psd: psdmod.PSD
+    material: Material          # with the stiffness actually used
+    law: LawSettings
+    mean_d_m: float
+    lx_m: float
+    diameters_m: np.ndarray
+    positions_m: np.ndarray
+    fill_height_m: float
+    dt_eq13_s: float
+    dt_capture_s: float | None
+    dt_damping_s: float
+    dt_s: float
+    fall_time_s: float
+
+
+def build_psd(cfg: RunConfig) -> psdmod.PSD:
+    cut = None if cfg.d_cut_um is None else cfg.d_cut_um * UM
+    if cfg.sample is not None:
+        return psdmod.reconstruct(cfg.sample, d_cut_m=cut, **psdmod.shape_options(cfg.psd_shape))
+    table = psdmod.read_psd_csv(cfg.psd_file)
+    return table.truncated(cut) if cut is not None else table
+
+
+def _column(cfg: RunConfig, preset: Preset, rng: np.random.Generator):
+    """The PSD, <d> (m, of the untruncated sample), Lx (m), the (N,) diameters (m), their
+    (N, 3) positions (m) and the fill height (m) of the poured column."""
+    dist = build_psd(cfg)
+    mean_d = float(dist.untruncated().mean_d_m)    # the sample's <d>, not the truncated one
+    lx = preset.box_factor * mean_d
+    solid_volume = PHI_RCP * preset.bed_depth_factor * mean_d * lx * lx
+    diameters = psdmod.sample_diameters(dist, total_solid_volume_m3=solid_volume, rng=rng)
+    # a pair must not touch twice, directly and through a periodic image: the contact
+    # history is kept per partner atom and could not tell the two contacts apart
+    reach = 2.0 * (float(diameters.max()) + interaction_range_m(cfg.material, LawSettings(model=cfg.model)))
+    if lx < reach:
+        raise ParameterError(
+            f"box_factor={preset.box_factor:g}: Lx = {lx / UM:.1f} um is smaller than "
+            f"2 (d_max + interaction range) = {reach / UM:.1f} um, so two particles could touch "
+            f"directly and through a periodic image; use box_factor >= {reach / mean_d:.2f}")
+    positions, fill_height = placement.random_placement(diameters, lx, lx, phi0=preset.phi0, rng=rng)
+    return dist, mean_d, lx, diameters, positions, fill_height
+
+
+def _material_and_law(cfg: RunConfig, preset: Preset, d_small_m: float):
+    """The preset with its stiffness scale resolved, the material at that stiffness and the
+    law with the damping time A_n (s) that gives cfg.restitution at the reference impact."""
+    # reduced stiffness: Y -> S Y, the adhesion scaled by cfg.adhesion_scaling (docs/model.md)
+    if preset.stiffness_scale is None:
+        preset = dataclasses.replace(
+            preset, stiffness_scale=auto_stiffness_scale(d_small_m, cfg.material, cfg.adhesion_scaling))
+    mat = scaled_material(cfg.material, preset.stiffness_scale, cfg.adhesion_scaling)
+    damping = float(collision.damping_time_from_restitution(
+        cfg.restitution, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S,
+        mat, cfg.tension_damping))
+    law = LawSettings(model=cfg.model, damping_time_s=damping, tension_damping=cfg.tension_damping,
+                      friction_normal=cfg.friction_normal, tangential_form=cfg.tangential_form,
+                      vdw_contact=cfg.vdw_contact)
+    return preset, mat, law
+
+
+def _time_steps(cfg: RunConfig, preset: Preset, d_small: float, mat: Material, law: LawSettings,
+                capture_step):
+    """(dt_eq13, dt_damping, dt_capture or None, dt) in s for the smallest diameter d_small (m)."""
+    from powderpack.two_body import REFERENCE_IMPACT_M_S, pair_collision_time
+
+    t_col = pair_collision_time(d_small, d_small, mat, REFERENCE_IMPACT_M_S)    # Eq. 13
+    dt_eq13 = t_col / preset.dt_fraction
+    # explicit-damping stability of the smallest particle, adhered to 12 neighbours
+    # (Eq. 2, Eq. 5; analysis.collision.damping_limited_dt): binds for samples a, b at quick
+    dt_damping = collision.damping_limited_dt(d_small / 2, law.damping_time_s, mat)
+    dt_capture = None
+    if cfg.dt_s is not None:
+        dt = cfg.dt_s
+    else:
+        dt = min(dt_eq13, dt_damping)
+        if cfg.capture_check and cfg.model != "none":
+            if capture_step is None:
+                raise ParameterError("capture_check=True needs a capture_step (e.g. "
+                                     "powderpack.two_body.capture_time_step), or capture_check=False")
+            # the capture from 20 nm needs the Hamaker pull: run it with jkr+vdw for both
+            # adhesive models, so sets II and III share one time step
+            capture_law = dataclasses.replace(law, model="jkr+vdw")
+            dt_capture, _ = capture_step(d_small, d_small, mat, capture_law, dt_start_s=dt)
+            dt = min(dt, dt_capture)
+    if dt > t_col / 20 and not cfg.force_dt:
+        raise ParameterError(f"time step dt={dt:.4g} s exceeds T_col/20 = {t_col / 20:.4g} s of the "
+                             f"smallest pair (d = {d_small / UM:.3g} um); --force-dt to run anyway")
+    return dt_eq13, dt_damping, dt_capture, dt
+
+
+def prepare(cfg: RunConfig, capture_step=None, log=print) -> Setup:
+    """Everything before LAMMPS starts: sizes, placement, material, time step.
+
+    capture_step: the capture check, a function like powderpack.two_body.capture_time_step,
+    (d1_m, d2_m, mat, law, dt_start_s=) -> (dt_s, details), called when cfg.capture_check
+    is on, the model adhesive and no dt_s given; None refuses such a configuration."""
+    cfg.validate()
+    preset = cfg.resolved_preset()
+    rng = np.random.default_rng(cfg.seed)
+    dist, mean_d, lx, diameters, positions, fill_height = _column(cfg, preset, rng)
+    d_small = float(diameters.min())
+    preset, mat, law = _material_and_law(cfg, preset, d_small)
+    dt_eq13, dt_damping, dt_capture, dt = _time_steps(cfg, preset, d_small, mat, law, capture_step)
+    fall_time = math.sqrt(2 * fill_height / mat.gravity_m_s2)
+    return Setup(cfg, preset, dist, mat, law, mean_d, lx, diameters, positions, fill_height,
+                 dt_eq13, dt_capture, dt_damping, dt, fall_time)
+
+
+def effective_time_limit_s(cfg: RunConfig, s: Setup) -> float:
+    """Simulated-time limit (s): time_limit_s, else the (resolved) preset's fall times."""
+    if cfg.time_limit_s is not None:
+        return cfg.time_limit_s
+    return s.preset.time_limit_falls * s.fall_time_s
+
+
+def write_data_file(path: Path, s: Setup):
+    """LAMMPS data file (atom_style sphere: id type diameter density x y z)."""
+    n = len(s.diameters_m)
+    zhi = 1.05 * s.fill_height_m + s.diameters_m.max()
+    with open(path, "w") as fh:
+        fh.write(f"powderpack particles: sample {s.config.sample or s.config.psd_file} seed {s.config.seed}\n\n")
+        fh.write(f"{n} atoms\n1 atom types\n\n")
+        fh.write(f"0 {s.lx_m:.17g} xlo xhi\n0 {s.lx_m:.17g} ylo yhi\n0 {zhi:.17g} zlo zhi\n\nAtoms # sphere\n\n")
+        rho = s.material.density_kg_m3
+        for k, (d, x) in enumerate(zip(s.diameters_m, s.positions_m), start=1):
+            fh.write(f"{k} 1 {d:.17g} {rho:.17g} {x[0]:.17g} {x[1]:.17g} {x[2]:.17g}\n")
