@@ -119,11 +119,11 @@ def _options(parser: argparse.ArgumentParser) -> dict:
 
 
 def test_cli_and_batch_switches_come_from_the_table():
-    from powderpack import cli
+    from powderpack.commands import law_options
     from powderpack.commands import batch, run
 
     law, deposition = argparse.ArgumentParser(), argparse.ArgumentParser()
-    cli.add_law_options(law)
+    law_options.add_law_options(law)
     run.add_run_options(deposition)
     for parser in (law, deposition):
         options = _options(parser)

@@ -54,7 +54,7 @@ RUN_OPTIONS = {
 def add_run_options(p, required_sample=False):
     from analysis.material import ADHESION_SCALING, DEFAULT_ADHESION_SCALING
     from analysis.psd import PSD_SHAPES
-    from powderpack.cli import add_switch_options
+    from powderpack.commands.law_options import add_switch_options
     from powderpack.deposit import RunConfig
 
     src = p.add_mutually_exclusive_group(required=required_sample)
