@@ -65,12 +65,12 @@ structure: $(VENV)/.installed
 	$(VENV)/bin/powderpack structure $(STRUCTURE_RUNS) >/dev/null
 
 figures: $(VENV)/.installed structure
-	$(PY) -m analysis.figures --results $(RESULTS) --out figures \
+	$(PY) -m analysis.post.figures --results $(RESULTS) --out figures \
 	  $(if $(wildcard $(CONVERGENCE)),--convergence $(CONVERGENCE)) --quick-scales '$(QUICK_SCALES)'
-	$(PY) -m analysis.figures_structure --out figures
+	$(PY) -m analysis.post.figures_structure --out figures
 
 report: figures
-	$(PY) -m analysis.report --results $(RESULTS) --out docs/results.md --figures figures \
+	$(PY) -m analysis.post.report --results $(RESULTS) --out docs/results.md --figures figures \
 	  --convergence $(CONVERGENCE) --quick-scales '$(QUICK_SCALES)'
 
 # the time-step capture check of STUDY.md for two pairs (equal fines; fine on coarse)
@@ -116,7 +116,7 @@ tangential-form: $(PLUGIN)
 # 3 seeds, samples i, e, d in the small box (resumable; the cost is printed first)
 sensitivity: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/sensitivity.csv $(BATCH_OPTS) --out results/sensitivity
-	$(PY) -m analysis.sensitivity --results results/sensitivity/results.csv \
+	$(PY) -m analysis.post.sensitivity --results results/sensitivity/results.csv \
 	  --out results/sensitivity/summary.csv --figure figures/fig_sensitivity.png \
 	  --markdown docs/results.md
 
@@ -124,7 +124,7 @@ sensitivity: $(PLUGIN)
 # (the sensitivity table's default cell) kept; paired per seed (resumable)
 validate-stiffness: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/stiffness_validation.csv $(BATCH_OPTS) --out results/stiffness_validation
-	$(PY) -m analysis.sensitivity --reference realY --choices realY,similar,default \
+	$(PY) -m analysis.post.sensitivity --reference realY --choices realY,similar,default \
 	  --results results/stiffness_validation/results.csv \
 	  $(if $(wildcard results/sensitivity/results.csv),--results results/sensitivity/results.csv) \
 	  --out results/stiffness_validation/summary.csv --figure figures/fig_stiffness_validation.png \

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.atomic_write import write_csv_atomic
-from analysis.material import REPO_ROOT
+from analysis.paths import REPO_ROOT
 from powderpack import deposit
 from powderpack.engine import LAMMPS_VERSION, new_lammps
 from powderpack.lammps_input import (HEADER, LawSettings, neighbor_commands, neighbor_skin_m,
@@ -153,7 +153,7 @@ def bed_model(style: str) -> str:
 
 
 def _style_commands(style: str, res: dict, ghost_pairs: str = "once") -> str:
-    from analysis.material import GLASS
+    from analysis.model.material import GLASS
 
     mat = GLASS.replace(youngs_pa=res["youngs_pa"])
     E, nu, mu, gamma = mat.youngs_pa, mat.poisson, mat.friction, mat.surface_energy_j_m2
@@ -181,7 +181,7 @@ def setup_bed(lmp, bed: Path, res: dict, style: str, replicate=(1, 1), plain: bo
     deposition (newton off, size collections); plain=True gives the LAMMPS defaults
     instead (newton on, one bin size, ghost pairs from both sides), to measure what those
     settings gain."""
-    from analysis.material import GLASS
+    from analysis.model.material import GLASS
 
     mat = GLASS.replace(youngs_pa=res["youngs_pa"])
     # one neighbour setting for all: the skin our jkr+vdw needs

@@ -26,7 +26,7 @@ import sys
 import time
 from pathlib import Path
 
-from analysis.material import REPO_ROOT
+from analysis.paths import REPO_ROOT
 
 sys.path.insert(0, str(REPO_ROOT))    # run as a script, like bench.py
 from benchmarks.bench import BENCH, build_bed, machine, replace_rows, time_style  # noqa: E402

@@ -2,7 +2,7 @@
 
 For each sample of data/samples.csv: a d1 fine snapping into adhesive contact (jkr+vdw)
 with a d50 particle, at the quick preset's stiffness and at the real Y: the energy
-released (analysis.collision.snap_in_energy, J), the relative speed it would give the pair
+released (analysis.model.collision.snap_in_energy, J), the relative speed it would give the pair
 undamped (m/s), and that speed over the free-fall speed sqrt(2 g 22.5 <d>) of a quick column
 (fill height about 22.5 <d> for a 10 <d> bed at Phi(0) = 0.2).  Usage:
 
@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from analysis import collision, forces as F
-from analysis.material import GLASS
-from analysis.psd import load_samples
+from analysis.model import collision, forces as F
+from analysis.model.material import GLASS
+from analysis.sample.psd import load_samples
 from powderpack.deposit import auto_stiffness_scale
 
 FILL_HEIGHT_PER_MEAN_D = 22.5    # a 10 <d> bed at Phi ~ 0.45 poured from Phi(0) = 0.2

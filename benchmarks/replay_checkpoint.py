@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import packing
+from analysis.sample import packing
 from powderpack import deposit
 from powderpack.deposit import checkpoint, instance
 from powderpack.engine import ChunkRunner, new_lammps

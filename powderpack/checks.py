@@ -17,8 +17,8 @@ import sys
 
 import numpy as np
 
-from analysis import collision
-from analysis.material import GLASS
+from analysis.model import collision
+from analysis.model.material import GLASS
 from powderpack.engine import new_lammps
 from powderpack.lammps_input import LawSettings, header, neighbor_skin_m, pair_style_command
 

@@ -10,7 +10,7 @@ import argparse
 import importlib
 import sys
 
-from analysis.material import ParameterError
+from analysis.errors import ParameterError
 
 
 def build_parser() -> argparse.ArgumentParser:

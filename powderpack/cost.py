@@ -16,7 +16,7 @@ import json
 import math
 from pathlib import Path
 
-from analysis.material import REPO_ROOT
+from analysis.paths import REPO_ROOT
 
 # used only where no finished run of any model is known (a fresh study folder)
 FALLBACK_CORE_S_PER_PARTICLE_STEP = 2.0e-7

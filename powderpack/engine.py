@@ -12,7 +12,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from analysis.material import REPO_ROOT
+from analysis.paths import REPO_ROOT
 
 PLUGIN_PATH = Path(os.environ.get("POWDERPACK_PLUGIN", REPO_ROOT / "build" / "laws" / "powderpack.so"))
 LAW_CAPI_PATH = PLUGIN_PATH.parent / "libpowderlaw.so"

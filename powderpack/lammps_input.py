@@ -4,15 +4,15 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from analysis import parameters
-from analysis.material import Material
+from analysis.model import parameters
+from analysis.model.material import Material
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
 @parameters.declare_fields(parameters.LAW)
 class LawSettings:
     """Everything the pair style needs besides the material: the law parameters of
-    analysis.parameters (the damping time A_n, s; the model set I, II, III of STUDY.md;
+    analysis.model.parameters (the damping time A_n, s; the model set I, II, III of STUDY.md;
     the open modelling choices), with their defaults and ranges there."""
 
     def __post_init__(self):
@@ -20,7 +20,7 @@ class LawSettings:
 
 
 def pair_style_command(mat: Material, law: LawSettings) -> str:
-    """``pair_style powder`` with every parameter of analysis.parameters spelled out
+    """``pair_style powder`` with every parameter of analysis.model.parameters spelled out
     (numbers %.17g: no rounding)."""
     values = parameters.pair_style_values(mat, law)
     return "pair_style powder " + " ".join(f"{keyword} {text}" for keyword, text in values)
@@ -92,7 +92,7 @@ HEADER = header()
 # d_max; the centre is reflected there).  Without it a particle thrown up out of the bed
 # is lost and the run dies ("Lost atoms").  Particles do get thrown that high: a quick
 # h jkr bed has particles at up to 0.43 m/s, 2.6 times the fastest free-fall speed of the
-# column (docs/notes; the snap-in energy of analysis.collision.snap_in_energy, x34 at
+# column (docs/notes; the snap-in energy of analysis.model.collision.snap_in_energy, x34 at
 # Y/200 with the adhesion kept, is enough for that).
 # Above the lid such a particle would fly on and come back down through it at the speed
 # it went up with; the lid sends it back sooner with that speed (to g dt |v| per

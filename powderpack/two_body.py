@@ -15,8 +15,9 @@ import math
 
 import numpy as np
 
-from analysis import forces as npforces
-from analysis.material import GLASS, Material, ParameterError
+from analysis.errors import ParameterError
+from analysis.model import forces as npforces
+from analysis.model.material import GLASS, Material
 from powderpack.engine import new_lammps
 from powderpack.lammps_input import LawSettings, header, neighbor_skin_m, pair_style_command
 

@@ -1,5 +1,5 @@
 """Softening that keeps the contact physics: collisions at Y' = S Y with the adhesion scaled
-(analysis.material.scaled_material) against the same collisions at the real Y.
+(analysis.model.material.scaled_material) against the same collisions at the real Y.
 
 Hertz + Eq. 2 + JKR are self-similar under Y -> S Y, gamma -> S^(2/5) gamma, A_n -> S^(-2/5)
 A_n (the preset's A_n, re-derived for e = 0.9 at the reference impact, is exactly that):
@@ -11,8 +11,8 @@ import math
 
 import pytest
 
-from analysis import collision
-from analysis.material import GLASS, scaled_material
+from analysis.model import collision
+from analysis.model.material import GLASS, scaled_material
 from powderpack.engine import ensure_plugin
 from powderpack.lammps_input import LawSettings
 from powderpack.two_body import oblique_collision

@@ -9,9 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analysis import packing
-from analysis.material import ParameterError
-from powderpack import deposit, placement
+from analysis.errors import ParameterError
+from analysis.sample import packing
+from analysis.sample import placement
+from powderpack import deposit
 from powderpack.deposit import checkpoint, setup
 from powderpack.commands import batch
 
@@ -40,7 +41,7 @@ def test_setup_protocol():
     np.testing.assert_array_equal(again.positions_m, s.positions_m)
     # quick softens Y by the automatic rule: the smallest pair's adhesive overlap at
     # rest stays <= 1 % of its diameter, and one softening step more would break that
-    from analysis import collision
+    from analysis.model import collision
     d = float(s.diameters_m.min())
     assert s.material.youngs_pa == pytest.approx(63e9 * deposit.auto_stiffness_scale(d, s.config.material))
     xi = float(collision.equilibrium_overlap(d / 2, d / 2, "jkr+vdw", s.material))
@@ -157,7 +158,7 @@ def _thrown_up(lid: bool):
     lid or not; returns [(z, vz)] every 100 steps of 1 us, until it is back below its
     start (before it reaches the floor, where this step would be far too long), and the
     atom counts."""
-    from analysis.material import GLASS
+    from analysis.model.material import GLASS
     from powderpack.engine import new_lammps
     from powderpack.lammps_input import HEADER, LID, LawSettings, pair_style_command
 
@@ -238,7 +239,7 @@ def test_time_limit_in_fall_times():
 
 def test_damping_bound_sets_the_step_of_sample_a():
     """The time step is the smallest of Eq. 13, the capture check and the damping bound
-    (analysis.collision.damping_limited_dt).  For sample a at the quick stiffness (Y 0.05,
+    (analysis.model.collision.damping_limited_dt).  For sample a at the quick stiffness (Y 0.05,
     1.05 um fines) the damping bound is 2.06x below Eq. 13 and sets dt; for sample i it is
     25x above and Eq. 13 sets dt.  A user's --dt-s is taken as given."""
     a = deposit.prepare(deposit.RunConfig(sample="a", model="jkr+vdw", preset="quick",

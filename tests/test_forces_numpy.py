@@ -1,4 +1,4 @@
-"""Physics tests of the NumPy reference force law (analysis.forces, analysis.collision).
+"""Physics tests of the NumPy reference force law (analysis.model.forces, analysis.model.collision).
 
 Every tolerance carries its reason.  All quantities SI; STUDY.md equation numbers cited.
 """
@@ -11,8 +11,9 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 from scipy.special import beta as beta_fn
 
-from analysis import collision, forces
-from analysis.material import GLASS, ParameterError
+from analysis.errors import ParameterError
+from analysis.model import collision, forces
+from analysis.model.material import GLASS
 
 MAT = GLASS
 NU = MAT.poisson
@@ -314,7 +315,7 @@ def _dimensionless_jkr_tension(sigma):
     """-F/(pi gamma R_eff) of set II at sigma = R xi / a0^2: 8 alpha^(3/2) - (16/3) sigma^(3/2).
 
     Follows from Eqs. 2, 4, 6, 8 with a = a0 alpha (F_JKR(a0) = -8 pi gamma R_eff); alpha
-    from numpy.roots of the scaled Eq. 8, independently of analysis.forces.
+    from numpy.roots of the scaled Eq. 8, independently of analysis.model.forces.
     """
     out = []
     for s in np.atleast_1d(sigma):
@@ -441,7 +442,7 @@ def test_damping_step_ratio_flags_the_soft_bench_bed():
     bench bed's settings (Y 1e-4, 1.05 um fines) six adhesive contacts pass the stability
     limit c dt/m = 2 (that bed loses atoms when adhesion is switched on); at the quick
     preset's settings for sample i it is below 0.05."""
-    from analysis import collision
+    from analysis.model import collision
     soft = GLASS.replace(youngs_pa=6.3e6)
     r = 1.0511527e-6 / 2
     out = collision.damping_step_ratio(r, 2.3771e-08, 2.6084e-09, soft)
@@ -454,13 +455,13 @@ def test_damping_step_ratio_flags_the_soft_bench_bed():
 
 
 def test_damping_limited_dt_is_the_step_at_the_limit():
-    """The damping bound on dt (analysis.collision.damping_limited_dt): at the bound, the
+    """The damping bound on dt (analysis.model.collision.damping_limited_dt): at the bound, the
     larger of the two ratios for 12 adhered neighbours equals the limit 1 (half of Verlet's
     c dt/m = 2), since the ratio is linear in dt.  At the quick preset's sample a settings
     (Y 0.05, 1.05 um fines, A_n 1.98 ns) it binds at 0.105 ns, 2.06x below the 0.217 ns of
     Eq. 13; for sample i (Y 0.005, 25.3 um fines, A_n 4.97 ns) it is 0.325 us, 25x above
     the 13.1 ns used, so the committed quick runs did not need it."""
-    from analysis import collision
+    from analysis.model import collision
     mat_a = GLASS.replace(youngs_pa=63e9 * 0.05)
     r_a, tau_a = 1.0500539e-6 / 2, 1.9790707e-09
     dt = collision.damping_limited_dt(r_a, tau_a, mat_a)
@@ -475,7 +476,7 @@ def test_damping_limited_dt_is_the_step_at_the_limit():
 def test_error_messages_print_numpy_numbers_plainly():
     """A NumPy scalar in a message reads as the number (r1_m=-1e-06), not as its repr
     (np.float64(-1e-06)): the messages are for people."""
-    from analysis import collision
+    from analysis.model import collision
 
     with pytest.raises(ValueError) as bad_radius:
         forces.normal_force(0.0, np.float64(-1e-6), 1e-6, "none", MAT)

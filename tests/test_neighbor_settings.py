@@ -10,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from analysis import collision
-from analysis.material import GLASS
+from analysis.model import collision
+from analysis.model.material import GLASS
 from powderpack.engine import ensure_plugin, new_lammps
 from powderpack.lammps_input import (HEADER, LawSettings, neighbor_commands, neighbor_skin_m,
                                      pair_style_command, size_collections)

@@ -1,4 +1,4 @@
-"""The law's parameter table (analysis/parameters.py) against the C++ one
+"""The law's parameter table (analysis/model/parameters.py) against the C++ one
 (laws/powder_parameters.h, through the C ABI) and against what is derived from it."""
 from __future__ import annotations
 
@@ -12,8 +12,10 @@ import math
 import numpy as np
 import pytest
 
-from analysis import parameters as P
-from analysis.material import DATA_DIR, GLASS, Material, ParameterError
+from analysis.errors import ParameterError
+from analysis.model import parameters as P
+from analysis.model.material import GLASS, Material
+from analysis.paths import DATA_DIR
 from powderpack.lammps_input import LawSettings, pair_style_command
 
 
@@ -145,7 +147,7 @@ def test_run_config_defaults_are_the_table_defaults():
 
 
 def test_samples_and_presets_have_one_source():
-    from analysis.psd import load_samples
+    from analysis.sample.psd import load_samples
     from powderpack.commands import batch, run
     from powderpack.deposit import PRESETS
 

@@ -12,10 +12,11 @@ import sys
 import numpy as np
 import pytest
 
-from analysis import collision
-from analysis import forces as F
-from analysis.material import GLASS, REPO_ROOT
-from analysis.parameters import MODELS, abi_vector
+from analysis.model import collision
+from analysis.model import forces as F
+from analysis.model.material import GLASS
+from analysis.model.parameters import MODELS, abi_vector
+from analysis.paths import REPO_ROOT
 from powderpack.engine import LAW_CAPI_PATH, ensure_plugin, new_lammps
 from powderpack.lammps_input import LawSettings, pair_style_command
 from powderpack import two_body as tb
@@ -461,7 +462,7 @@ def test_cli_rejects_bad_input(tmp_path, monkeypatch, capsys, argv, pattern):
 def test_material_rejects_bad_values():
     """Poisson's ratio outside (0, 0.5) and D_min above D_max are refused, naming the
     parameter with the value given (2e-6 m against D_max = 1e-6 m)."""
-    from analysis.material import ParameterError
+    from analysis.errors import ParameterError
     for field, value, pattern in [("poisson", 0.5, r"\bpoisson=0\.5(?![\d.])"),
                                   ("poisson", -0.1, r"\bpoisson=-0\.1(?![\d.])"),
                                   ("d_min_m", 2e-6, r"\bd_min_m=2e-06\b")]:
@@ -589,7 +590,7 @@ def test_incremental_form_gains_nothing_over_the_same_cycle():
 @pytest.mark.lammps
 @pytest.mark.parametrize("form", ["displacement", "incremental"])
 def test_header_tangential_step_equals_numpy(form):
-    """tangential_step of the header (C ABI) against analysis.forces.tangential_step, for
+    """tangential_step of the header (C ABI) against analysis.model.forces.tangential_step, for
     200 random contacts (loading and unloading, sticking and sliding, damped), to 1e-10
     in history, force and each ledger term; the same contacts slide."""
     rng = np.random.default_rng(11)
@@ -632,7 +633,7 @@ def _fine_lattice_spin_energy(step_factor: float, steps: int = 3000) -> tuple[fl
     """Rotational energy (J) at the start and after ``steps`` of a periodic FCC lattice of
     sample a's smallest fines (r = 0.525 um, quick stiffness Y 0.05, jkr+vdw), every sphere
     held by 12 equal neighbours at the equilibrium overlap, spun at random (~100 rad/s);
-    the step is ``step_factor`` times the damping bound (analysis.collision.damping_limited_dt)."""
+    the step is ``step_factor`` times the damping bound (analysis.model.collision.damping_limited_dt)."""
     r = 1.0500539e-6 / 2
     mat = GLASS.replace(youngs_pa=GLASS.youngs_pa * 0.05)
     damping = float(collision.damping_time_from_restitution(

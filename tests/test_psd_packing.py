@@ -18,15 +18,15 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy import integrate, special, stats
 
-from analysis.material import ParameterError
-from analysis.packing import (packing_fraction, packing_fraction_exact, phi_of_dump,
-                              read_lammps_dump, sphere_slab_volume)
-from analysis.psd import (UM, shape_options, load_samples, number_mean_volume_m3, psd_from_table,
-                          psd_summary, read_psd_csv, reconstruct, sample_diameters)
+from analysis.errors import ParameterError
+from analysis.sample.packing import (packing_fraction, packing_fraction_exact, phi_of_dump,
+                                     read_lammps_dump, sphere_slab_volume)
+from analysis.sample.psd import (UM, shape_options, load_samples, number_mean_volume_m3, psd_from_table,
+                                 psd_summary, read_psd_csv, reconstruct, sample_diameters)
 from powderpack.commands import contacts as contacts_cmd
 from powderpack.commands import phi as phi_cmd
 from powderpack.commands import psd as psd_cmd
-from powderpack.placement import check_no_overlaps, random_placement
+from analysis.sample.placement import check_no_overlaps, random_placement
 
 PI6 = math.pi / 6.0
 SAMPLES = list("abcdefghi")
@@ -250,7 +250,7 @@ def test_reconstruction_sample_f_documented_compromise():
     # least-squares compromise misses d50 by +5.6 % and <d> by -7.0 %; guard those
     # documented numbers (reconstruct takes the two-fraction blend instead,
     # tests/test_psd_two_fractions.py)
-    from analysis.psd import fit_psd, load_samples
+    from analysis.sample.psd import fit_psd, load_samples
 
     row = load_samples().loc["f"]
     s = psd_summary(fit_psd(*(row[k] * UM for k in ("d1_3_um", "d50_3_um", "d99_3_um", "mean_d_um")),
@@ -601,8 +601,8 @@ def _bed_with_visitors(R=1e-5):
 
 
 def test_airborne_only_the_particle_in_flight(monkeypatch):
-    from analysis import packing
-    from analysis.packing import airborne_mask
+    from analysis.sample import packing
+    from analysis.sample.packing import airborne_mask
 
     pos, rad, L, hollow = _bed_with_visitors()
     mask = airborne_mask(pos, rad, L, L)
@@ -629,7 +629,7 @@ def test_contact_network_and_its_changes(monkeypatch):
     side-by-side contacts, A, D and E rest on 4 spheres each, C and B touch nothing: 44.
     A rigid motion of the whole bed (a hop and a slide across the periodic boundary)
     changes no contact; lifting A by 1 % of R breaks its 4."""
-    from analysis.packing import bed_packing, contact_changes, contact_pairs
+    from analysis.sample.packing import bed_packing, contact_changes, contact_pairs
 
     R = 1e-5
     pos, rad, L, hollow = _bed_with_visitors(R)
@@ -657,7 +657,7 @@ def test_contacts_of_dumps_follow_atom_ids(tmp_path):
     second is the bed slid by (0.3 R, 7.1 R - L, 0.5 R) and written in reverse ID order,
     so no contact changes and the mean shift is that slide; in the third A is lifted by
     1 % of R, which breaks its 4 contacts.  Dumps with other IDs are refused (exit 2)."""
-    from analysis.packing import contacts_of_dumps
+    from analysis.sample.packing import contacts_of_dumps
 
     R = 1e-5
     pos, rad, L, hollow = _bed_with_visitors(R)
@@ -682,7 +682,7 @@ def test_contacts_of_dumps_follow_atom_ids(tmp_path):
 
 
 def test_bed_packing_leaves_out_particles_in_flight(tmp_path):
-    from analysis.packing import bed_packing
+    from analysis.sample.packing import bed_packing
 
     R = 1e-5
     pos, rad, L, hollow = _bed_with_visitors(R)
@@ -700,7 +700,7 @@ def test_bed_packing_leaves_out_particles_in_flight(tmp_path):
 
 
 def test_floor_contacts_count_the_layer_on_the_floor():
-    from analysis.packing import bed_packing, floor_contacts
+    from analysis.sample.packing import bed_packing, floor_contacts
 
     R = 1e-5
     pos, rad, L, hollow = _bed_with_visitors(R)
@@ -719,7 +719,7 @@ def test_floor_contacts_count_the_layer_on_the_floor():
 def test_bed_lift_measures_a_hopping_cake_from_its_own_bottom(monkeypatch):
     """A rigid cake caught in mid-hop (sample a, docs/notes/2026-12-17-hopping-cake.md) has the packing it has at rest:
     Eq. 11 in the bed's frame must not depend on how high it hovers."""
-    from analysis.packing import bed_lift, bed_packing
+    from analysis.sample.packing import bed_lift, bed_packing
 
     R = 1e-5
     pos, rad, L, hollow = _bed_with_visitors(R)

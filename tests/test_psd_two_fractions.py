@@ -1,10 +1,10 @@
-"""Sample f as a blend of two fractions (analysis.psd.fit_two_fractions)."""
+"""Sample f as a blend of two fractions (analysis.sample.psd.fit_two_fractions)."""
 import math
 
 import numpy as np
 import pytest
 
-from analysis import psd
+from analysis.sample import psd
 
 UM = 1e-6
 F = {"d1": 2.87, "d50": 24.47, "d99": 44.94, "mean": 27.21}    # data/samples.csv, um

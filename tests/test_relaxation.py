@@ -1,10 +1,10 @@
-"""The relaxation criteria of analysis.relaxation (NumPy only; LAMMPS and YADE
+"""The relaxation criteria of analysis.sample.relaxation (NumPy only; LAMMPS and YADE
 depositions use them)."""
 from __future__ import annotations
 
 import numpy as np
 
-from analysis import relaxation
+from analysis.sample import relaxation
 from powderpack.deposit import PRESETS
 
 
@@ -54,12 +54,12 @@ def test_frozen_contacts_allow_a_hopping_cake():
 
 
 def test_relaxation_needs_numpy_only():
-    """YADE's Python imports analysis.relaxation: it must not pull in SciPy, LAMMPS or
+    """YADE's Python imports analysis.sample.relaxation: it must not pull in SciPy, LAMMPS or
     powderpack (the import graph, checked in a fresh interpreter)."""
     import subprocess
     import sys
 
-    code = ("import sys, analysis.relaxation, analysis.atomic_write; "
+    code = ("import sys, analysis.sample.relaxation, analysis.atomic_write; "
             "print(sorted(m for m in sys.modules if m.split('.')[0] in "
             "('scipy', 'lammps', 'powderpack', 'matplotlib')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -11,7 +11,7 @@ import time
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from analysis.material import ParameterError
+from analysis.errors import ParameterError
 from powderpack.commands import batch
 
 SMALL = ["--sample", "i", "--model", "jkr+vdw", "--preset", "quick", "--seed", "3",

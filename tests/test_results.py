@@ -1,5 +1,5 @@
-"""Tests of the results layer: the Eq. 12 fit (analysis.fit), the figures
-(analysis.figures), the report (analysis.report) and ``powderpack fit``.
+"""Tests of the results layer: the Eq. 12 fit (analysis.post.fit), the figures
+(analysis.post.figures), the report (analysis.post.report) and ``powderpack fit``.
 
 No LAMMPS: the figures and the report are made from a small committed, synthetic results
 table (tests/data/results_small.csv, 3 models x 4 samples, one run not relaxed) and a
@@ -20,10 +20,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import figures, report
-from analysis.fit import eq12, fit_eq12, fit_experiment, fit_results, read_results
-from analysis.material import REPO_ROOT, ParameterError
-from analysis.psd import load_samples
+from analysis.errors import ParameterError
+from analysis.paths import REPO_ROOT
+from analysis.post import figures, report
+from analysis.post.fit import eq12, fit_eq12, fit_experiment, fit_results, read_results
+from analysis.sample.psd import load_samples
 from powderpack.commands import fit as fit_cmd
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -306,7 +307,7 @@ def test_report(figure_dir, tmp_path):
                                  figures_dir=tmp_path / "none", paper_cost=tmp_path / "x.json")
     text = md2.read_text(encoding="utf-8")
     assert "Cost of the paper preset" not in text
-    assert "python -m analysis.figures" in text
+    assert "python -m analysis.post.figures" in text
 
 
 # ---------------------------------------------------------------------------
@@ -371,7 +372,8 @@ def _imported_names(name, path):
             names += [alias.name for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
             base = package.rsplit(".", node.level - 1)[0] if node.level else ""
-            names.append(".".join(part for part in (base, node.module) if part))
+            module = ".".join(part for part in (base, node.module) if part)
+            names += [module, *(f"{module}.{alias.name}" for alias in node.names)]
         elif isinstance(node, ast.Attribute) and node.attr in ("import_module", "ctypeslib"):
             names.append(f"<{node.attr}>")
         elif isinstance(node, ast.Name) and node.id == "__import__":
@@ -389,8 +391,8 @@ def test_analysis_import_graph_reaches_no_engine():
     interpreter that imports every module then holds none of those packages and has mapped
     no library of build/laws (the plugin, the law's C ABI)."""
     modules = _analysis_modules()
-    assert {"analysis.forces", "analysis.collision", "analysis.packing", "analysis.report"} <= {
-        m for m, _ in modules}
+    assert {"analysis.model.forces", "analysis.model.collision", "analysis.sample.packing",
+            "analysis.post.report"} <= {m for m, _ in modules}
     bad = [f"{m}: {n}" for m, path in modules for n in _imported_names(m, path)
            if n.startswith("<") or n.split(".")[0] in ENGINE]
     assert not bad, "analysis reaches the engine:\n" + "\n".join(bad)
@@ -404,6 +406,41 @@ def test_analysis_import_graph_reaches_no_engine():
     loaded = json.loads(out)
     assert not [m for m in loaded["modules"] if m.split(".")[0] in ("lammps", "powderpack", "mpi4py")]
     assert str(REPO_ROOT / "build" / "laws") not in loaded["maps"]
+
+
+# the layers of analysis/ and what each may import of the others (README.md, "Layout")
+LAYERS = {"analysis.model": (), "analysis.sample": ("analysis.model",),
+          "analysis.post": ("analysis.model", "analysis.sample")}
+
+
+def _layer(name):
+    return next((layer for layer in LAYERS if name == layer or name.startswith(layer + ".")), None)
+
+
+def _layer_violations(name, path):
+    """The imports of module ``name`` (source ``path``) that reach a layer above its own."""
+    own = _layer(name)
+    allowed = (own, *LAYERS[own]) if own else ()
+    return [f"{name}: {n}" for n in _imported_names(name, path)
+            if _layer(n) is not None and _layer(n) not in allowed]
+
+
+def test_analysis_layers_import_only_the_layers_below(tmp_path):
+    """model imports nothing of sample or post, sample nothing of post, and the top-level
+    helpers (errors, paths, atomic_write) none of the layers; read from the import
+    statements, wherever they stand.  Every module of analysis/ but those helpers lies in
+    one of the layers, and the check finds a planted upward import in each form."""
+    modules = _analysis_modules()
+    helpers = {"analysis", "analysis.errors", "analysis.paths", "analysis.atomic_write"}
+    assert not [m for m, _ in modules if m not in helpers and _layer(m) is None]
+    bad = [v for m, path in modules for v in _layer_violations(m, path)]
+    assert not bad, "an analysis layer imports a layer above it:\n" + "\n".join(bad)
+    for statement in ("from analysis.post.fit import MODELS", "from analysis import sample",
+                      "import analysis.post.figures", "from ..post import fit"):
+        planted = tmp_path / "planted.py"
+        planted.write_text(f"def f():\n    {statement}\n", encoding="utf-8")
+        assert _layer_violations("analysis.model.planted", planted), statement
+    assert not _layer_violations("analysis.post.planted", planted)
 
 
 def _convergence_table(tmp_path):
@@ -423,7 +460,7 @@ def test_convergence_summary_against_hand_values(tmp_path):
     """Seed mean and scatter and the distance to the stiffest scale, computed by hand:
     at 0.01 the three seeds give mean 0.50, std 0.02; the stiffest (0.1) gives 0.505.
     The box-8 run is kept out of the box-6 comparison; sub-box s.e. = 0.04 / 2."""
-    from analysis.convergence import convergence_summary
+    from analysis.post.convergence import convergence_summary
 
     s = convergence_summary(_convergence_table(tmp_path), {"x": 0.01}).set_index("stiffness_scale")
     assert list(s.index) == [0.01, 0.05, 0.1]
@@ -441,7 +478,7 @@ def test_stiffness_trend_recovers_a_known_line(tmp_path):
     residual; quick at 0.005 then lies b log10(0.005) = -0.023 from Phi_1.  On the
     six-run table (box-8 run left out) the line through (log10 s, Phi) matches
     numpy.polyfit."""
-    from analysis.convergence import stiffness_trend
+    from analysis.post.convergence import stiffness_trend
 
     scales = [0.002, 0.005, 0.005, 0.01, 0.05]
     df = pd.DataFrame({"sample": "y", "stiffness_scale": scales, "box_factor": 6,
@@ -495,9 +532,9 @@ def test_quick_scales_given_for_samples_the_quick_table_lacks(tmp_path):
     committed table), not the code on an input of its own."""
     import re
 
-    from analysis.convergence import parse_quick_scales, quick_scales_from
-    from analysis.material import GLASS
-    from analysis.packing import read_lammps_dump
+    from analysis.model.material import GLASS
+    from analysis.post.convergence import parse_quick_scales, quick_scales_from
+    from analysis.sample.packing import read_lammps_dump
     from powderpack.deposit import auto_stiffness_scale
 
     assert parse_quick_scales("a=0.05, b=0.02") == {"a": 0.05, "b": 0.02}
@@ -530,7 +567,7 @@ def test_tolerance_verdict_at_one_standard_error():
     exceeds it by more than one s.e. (no), -0.005 +- 0.010 is inside (yes; the sign does
     not matter), a NaN s.e. (one run) gives no verdict, and a negative s.e. is refused.
     In stiffness_trend the verdict of an exact line quick - Phi(Y) = -0.023 is "no"."""
-    from analysis.convergence import stiffness_trend, tolerance_verdict
+    from analysis.post.convergence import stiffness_trend, tolerance_verdict
 
     v = tolerance_verdict([0.009, 0.028, -0.005, 0.01], [0.016, 0.007, 0.010, np.nan])
     assert v.tolist() == ["open", "no", "yes", "–"]
@@ -548,7 +585,7 @@ def test_paired_differences_by_hand(tmp_path):
     """Phi(0.05) - Phi(0.01) over the common seeds: only seed 1 was run at both, so one
     pair (0.51 - 0.50 = +0.01, no s.e.); with seeds 2 and 3 added at 0.05 (0.53, 0.47)
     the differences are +0.01, +0.01, -0.01: mean +0.01/3, s.e. std([.01,.01,-.01])/sqrt(3)."""
-    from analysis.convergence import paired_differences
+    from analysis.post.convergence import paired_differences
 
     d = paired_differences(_convergence_table(tmp_path), {"x": 0.01}).set_index("stiffness_scale")
     assert d.loc[0.05, "n_pairs"] == 1 and d.loc[0.05, "mean_difference"] == pytest.approx(0.01)
@@ -565,7 +602,7 @@ def test_paired_differences_by_hand(tmp_path):
 
 def test_convergence_figure_and_report_section(tmp_path):
     """Fig. 4 is written from a small table without LAMMPS, and the report gets its section."""
-    from analysis.convergence import figure_convergence
+    from analysis.post.convergence import figure_convergence
 
     table = _convergence_table(tmp_path)
     png, pdf = figure_convergence(table, tmp_path / "fig4", {"x": 0.01})
@@ -579,7 +616,7 @@ def test_report_settings_read_as_printed():
     """Two runs of sample h made on two CPUs have <d> 44.38 um differing in the 15th digit:
     the report lists one value, not '44.38, 44.38'.  The relaxation line counts the
     criteria that ended the runs (frozen packing, kinetic energy) instead of naming one."""
-    from analysis import report
+    from analysis.post import report
 
     df = pd.DataFrame({"mean_d_um": [44.380000000000003, 44.379999999999995, 52.04]})
     assert report._values(df, "mean_d_um", ".2f") == "44.38, 52.04"

@@ -1,10 +1,10 @@
-"""The model-choice study's arithmetic: paired differences per seed (analysis.sensitivity)."""
+"""The model-choice study's arithmetic: paired differences per seed (analysis.post.sensitivity)."""
 import math
 
 import pandas as pd
 import pytest
 
-from analysis import sensitivity
+from analysis.post import sensitivity
 
 
 def _results(tmp_path, rows):

@@ -1,4 +1,4 @@
-"""Tests of the structure of packings (analysis.structure, ``powderpack structure``) on
+"""Tests of the structure of packings (analysis.sample.structure, ``powderpack structure``) on
 structures whose answer is known: lattices, an uncorrelated gas, a hand-made contact graph,
 and a committed bed.  The command's tests take the small committed run tests/data/run_small
 (30 spheres) as input; the committed-bed tests and the report's structure section read
@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analysis.material import REPO_ROOT
-from analysis.structure import (bed_structure, contact_motifs, coordination, local_packing_fraction,
-                                pair_distribution, pair_gaps, radical_voronoi_volumes, structure_of_run)
+from analysis.paths import REPO_ROOT
+from analysis.sample.structure import (bed_structure, contact_motifs, coordination, local_packing_fraction,
+                                       pair_distribution, pair_gaps, radical_voronoi_volumes, structure_of_run)
 from powderpack.cli import main as cli_main
 
 QUICK = REPO_ROOT / "results" / "quick"
@@ -250,7 +250,7 @@ def test_report_structure_section(tmp_path):
     """The report's structure table lists every quick run that has a structure.json, with
     its mean Z to two decimals, and the reading compares sets I and III.  Made from the
     committed results/quick on purpose: the report of the repository's own data."""
-    from analysis import report
+    from analysis.post import report
 
     results = QUICK / "results.csv"
     blocks = report.build_report(results, figures_dir=tmp_path, report_dir=tmp_path)

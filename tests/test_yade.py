@@ -17,8 +17,9 @@ import sys
 import numpy as np
 import pytest
 
-from analysis import packing
-from analysis.material import GLASS, REPO_ROOT
+from analysis.model.material import GLASS
+from analysis.paths import REPO_ROOT
+from analysis.sample import packing
 from powderpack import deposit
 
 sys.path.insert(0, str(REPO_ROOT / "yade_scripts"))
@@ -125,7 +126,7 @@ def test_particles_are_those_of_the_lammps_run(small_particles, tmp_path):
 
 
 def test_dump_is_measured_as_a_lammps_dump(tmp_path):
-    """ppyade.write_dump is read by analysis.packing like a LAMMPS dump: same particles,
+    """ppyade.write_dump is read by analysis.sample.packing like a LAMMPS dump: same particles,
     same Eq. 11 of the bed as measuring the arrays directly."""
     rng = np.random.default_rng(0)
     n, lx = 200, 1e-4
@@ -198,9 +199,9 @@ def _table(path, rows):
 def surface_height(dump) -> float:
     """Height (m) of a bed's surface from its solid-fraction profile: the highest z at
     which the mean solid fraction of a thin horizontal slice (sphere-slab volumes,
-    analysis.packing.sphere_slab_volume, slices 1/20 of the smallest radius thick) is
+    analysis.sample.packing.sphere_slab_volume, slices 1/20 of the smallest radius thick) is
     half the bed's exact-slab Phi (the Eq. 11 window), interpolated between slice
-    centres.  Particles in flight are left out, as for Phi (analysis.packing.airborne_mask).
+    centres.  Particles in flight are left out, as for Phi (analysis.sample.packing.airborne_mask).
 
     Unlike z_max, the top of the single highest sphere, it is set by a whole layer: one
     sphere covers at most ~13 % of this box's area (the largest, 85 um, in 208 um), so

@@ -21,7 +21,7 @@ sys.path[:0] = [HERE, REPO]
 import numpy as np  # noqa: E402
 
 import ppyade  # noqa: E402
-from analysis import packing  # noqa: E402
+from analysis.sample import packing  # noqa: E402
 
 
 def main(argv):

@@ -6,7 +6,7 @@
 #   yade -j1 -n -x yade_scripts/collision.py rest  D_UM         # sphere at rest on the floor: overlap
 #   yade -j1 -n -x yade_scripts/collision.py slide D_UM V_M_S   # spheres sliding across the period
 #
-# Material: glass (data/glass.csv, read by analysis.material) at Y x YOUNGS_SCALE (env,
+# Material: glass (data/glass.csv, read by analysis.model.material) at Y x YOUNGS_SCALE (env,
 # default 1/200).
 import json
 import math
@@ -15,12 +15,12 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(sys.argv[0]))
 sys.path.insert(0, HERE)
-sys.path.insert(1, os.path.dirname(HERE))    # the repository, for analysis.material (stdlib only)
+sys.path.insert(1, os.path.dirname(HERE))    # the repository, for analysis.model.material (stdlib only)
 
 import numpy as np  # noqa: E402
 
 import ppyade  # noqa: E402
-from analysis.material import GLASS  # noqa: E402
+from analysis.model.material import GLASS  # noqa: E402
 
 SCALE = float(os.environ.get("YOUNGS_SCALE", 1 / 200))
 PARAMS = {"friction": GLASS.friction, "density_kg_m3": GLASS.density_kg_m3,

@@ -74,7 +74,7 @@ def main():
         fh.write("# YADE vs LAMMPS, same particles (quick preset, seed 1)\n\n"
                  "Made by `python3 yade_scripts/compare.py` from results/yade/*/result.json and "
                  "results/quick/*/result.json.  Φ: Eq. 11 of the bed (particles in flight left out, "
-                 "`analysis.packing.bed_packing`; `powderpack remeasure` measures older runs the same "
+                 "`analysis.sample.packing.bed_packing`; `powderpack remeasure` measures older runs the same "
                  "way), mean ± std over the 4 sub-boxes; Φ exact: the sphere-slab intersection in the same window, "
                  "which does not jump when one large sphere's centre crosses the window edge.  "
                  f"Check: |ΔΦ| ≤ {TOLERANCE} for set I, on both measures.\n\n" + text)

@@ -22,8 +22,8 @@
 # the 1 % most energetic particles < ke_relative N m_mean g <d> at three consecutive
 # checks, or (2) Phi and z_max changing by < 1e-3 over a fall time (three samples half a
 # fall time apart, in the bed's own frame, after two fall times) with the kinetic energy
-# not growing; or the time limit (relaxed: false).  The criteria are analysis/relaxation.py
-# and Phi is analysis/packing.py (Eq. 11), as for LAMMPS (NumPy only, both).
+# not growing; or the time limit (relaxed: false).  The criteria are analysis/sample/relaxation.py
+# and Phi is analysis/sample/packing.py (Eq. 11), as for LAMMPS (NumPy only, both).
 #
 # Rerunning a row continues from its checkpoint; a finished row (result.json) is skipped.
 import math
@@ -41,8 +41,8 @@ import json  # noqa: E402
 import numpy as np  # noqa: E402
 
 import ppyade  # noqa: E402
-from analysis import packing, relaxation  # noqa: E402  (NumPy only)
 from analysis.atomic_write import replacing, write_csv_atomic, write_json_atomic  # noqa: E402
+from analysis.sample import packing, relaxation  # noqa: E402  (NumPy only)
 from yade import utils  # noqa: E402
 
 utils.readParamsFromTable(particles="results/yade/particles/i_quick_s1", law="hm",

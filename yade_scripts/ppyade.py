@@ -63,7 +63,7 @@ def read_data_file(path) -> dict:
 
 def write_dump(path, step, lx, ly, zhi, ids, radii, pos, vel):
     """LAMMPS text dump (`id type radius x y z vx vy vz`), as `powderpack run` writes it,
-    so analysis.packing.read_lammps_dump / `powderpack phi` measure it unchanged."""
+    so analysis.sample.packing.read_lammps_dump / `powderpack phi` measure it unchanged."""
     with atomic_open(path) as fh:
         fh.write(f"ITEM: TIMESTEP\n{int(step)}\nITEM: NUMBER OF ATOMS\n{len(ids)}\n")
         fh.write(f"ITEM: BOX BOUNDS pp pp fm\n0 {lx:.17g}\n0 {ly:.17g}\n0 {zhi:.17g}\n")

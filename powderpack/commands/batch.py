@@ -23,9 +23,10 @@ import time
 from pathlib import Path
 
 from analysis.atomic_write import write_csv_atomic
-from analysis.material import ADHESION_SCALING, ParameterError
-from analysis.parameters import SWITCHES
-from analysis.psd import PSD_SHAPES
+from analysis.errors import ParameterError
+from analysis.model.material import ADHESION_SCALING
+from analysis.model.parameters import SWITCHES
+from analysis.sample.psd import PSD_SHAPES
 from powderpack.commands.run import RUN_OPTIONS, preset_names, sample_names
 
 

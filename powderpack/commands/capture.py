@@ -21,7 +21,7 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    from analysis import collision
+    from analysis.model import collision
     from powderpack.two_body import capture, eq13_time_step
 
     mat = material_from_args(args)

@@ -16,8 +16,8 @@ from __future__ import annotations
 import json
 import sys
 
-from analysis.material import ParameterError
-from analysis.packing import contacts_of_dumps
+from analysis.errors import ParameterError
+from analysis.sample.packing import contacts_of_dumps
 
 PROG = "powderpack contacts"
 

@@ -12,7 +12,7 @@ fitted, one point per run at its ``mean_d_um``, weighted by ``1/phi_std`` when a
 ``phi_std > 0``.  ``Phi_inf`` is fixed (default 0.64) unless ``--free-phi-inf``.
 ``--json`` prints ``phi_inf, phi_inf_err, C, C_err, alpha, alpha_err, r, rms, n, determined,
 phi_const, phi_const_err, ...`` (``determined`` false: the data fix only their mean
-``phi_const``, see :mod:`analysis.fit`).
+``phi_const``, see :mod:`analysis.post.fit`).
 """
 from __future__ import annotations
 
@@ -20,14 +20,14 @@ import json
 import math
 import sys
 
-from analysis.material import ParameterError
+from analysis.errors import ParameterError
 
 PROG = "powderpack fit"
 
 
 def add_parser(subparsers):
     """Add the ``fit`` subcommand to an ``argparse`` subparsers object; returns its parser."""
-    from analysis.fit import MODELS, PHI_INF_DEFAULT
+    from analysis.post.fit import MODELS, PHI_INF_DEFAULT
 
     p = subparsers.add_parser("fit", help="fit Eq. 12 (Phi vs <d>) to the experiment or a "
                                           "results table", description=__doc__.split("\n\n")[0])
@@ -51,7 +51,7 @@ def add_parser(subparsers):
 
 
 def _fit(args):
-    from analysis.fit import fit_experiment, fit_results
+    from analysis.post.fit import fit_experiment, fit_results
 
     if not math.isfinite(args.phi_inf):
         raise ParameterError(f"--phi-inf={args.phi_inf!r} must be a finite number")

@@ -4,7 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from analysis.atomic_write import atomic_open
-from analysis.material import ParameterError
+from analysis.errors import ParameterError
 from powderpack.commands.law_options import (UM, add_law_options, law_from_args, material_from_args,
                                              positive_float, refuse_overwrite)
 
@@ -24,7 +24,7 @@ def add_parser(sub):
 def run(args) -> int:
     import numpy as np
 
-    from analysis import forces as npforces
+    from analysis.model import forces as npforces
     from powderpack.two_body import force_grid
 
     mat = material_from_args(args)

@@ -1,13 +1,15 @@
 """Options of the commands that run the force law (forces, restitution, capture) and the
-switches that `run` shares with them: every switch comes from analysis.parameters."""
+switches that `run` shares with them: every switch comes from analysis.model.parameters."""
 from __future__ import annotations
 
 import argparse
 import math
 from pathlib import Path
 
-from analysis.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, GLASS_CSV, Material,
-                               ParameterError, load_material, plain, scaled_material)
+from analysis.errors import ParameterError, plain
+from analysis.model.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, Material,
+                                     load_material, scaled_material)
+from analysis.paths import GLASS_CSV
 
 UM = 1e-6
 
@@ -25,9 +27,9 @@ def positive_float(name):
 
 
 def add_switch_options(p: argparse.ArgumentParser, default_model: str | None = None):
-    """--model, --tension-damping, ...: each switch of analysis.parameters with its choices,
+    """--model, --tension-damping, ...: each switch of analysis.model.parameters with its choices,
     default and description; ``default_model`` replaces the model's default (None: keep)."""
-    from analysis.parameters import SWITCHES
+    from analysis.model.parameters import SWITCHES
 
     for switch in SWITCHES:
         default = default_model if switch.name == "model" and default_model else switch.default
@@ -50,8 +52,8 @@ def add_law_options(p: argparse.ArgumentParser, default_model: str | None = None
 
 
 def law_from_args(args, mat: Material):
-    """(LawSettings, restitution e) from the common options; A_n from e (analysis.collision)."""
-    from analysis import collision
+    """(LawSettings, restitution e) from the common options; A_n from e (analysis.model.collision)."""
+    from analysis.model import collision
     from powderpack.lammps_input import LawSettings
 
     e = collision.DEFAULT_RESTITUTION if args.restitution is None else args.restitution

@@ -12,7 +12,7 @@ import dataclasses
 import json
 from pathlib import Path
 
-from analysis.material import ParameterError
+from analysis.errors import ParameterError
 
 
 def add_parser(sub):

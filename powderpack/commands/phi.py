@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.material import ParameterError
-from analysis.packing import phi_of_dump
+from analysis.errors import ParameterError
+from analysis.sample.packing import phi_of_dump
 
 PROG = "powderpack phi"
 

@@ -5,7 +5,7 @@ Usage::
     powderpack psd --sample a [--truncate-um X] [--json]
     powderpack psd --file my_psd.csv [--truncate-um X] [--json]
 
-``--sample`` fits the log-Johnson-S_B reconstruction (analysis.psd) to the published d1,
+``--sample`` fits the log-Johnson-S_B reconstruction (analysis.sample.psd) to the published d1,
 d50, d99 and <d> of ``data/samples.csv``; ``--file`` reads a tabulated PSD (columns
 ``d_um`` and ``q3`` or ``Q3``).  The fine tail is truncated at ``--truncate-um``
 (default: the sample's d1, i.e. its 1 % mass quantile; 0 disables the truncation) and
@@ -17,8 +17,8 @@ import json
 import math
 import sys
 
-from analysis.material import ParameterError
-from analysis.psd import PSD_SHAPES, UM, psd_summary, read_psd_csv, reconstruct, shape_options
+from analysis.errors import ParameterError
+from analysis.sample.psd import PSD_SHAPES, UM, psd_summary, read_psd_csv, reconstruct, shape_options
 
 PROG = "powderpack psd"
 

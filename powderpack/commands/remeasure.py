@@ -1,5 +1,5 @@
 """``powderpack remeasure DIR [DIR ...]``: measure finished runs again with the current
-definition of the packing fraction (``analysis.packing.bed_packing``), from their
+definition of the packing fraction (``analysis.sample.packing.bed_packing``), from their
 ``final.dump``.
 
 A DIR is a run folder (``result.json`` + ``final.dump``) or a results folder holding run
@@ -19,8 +19,8 @@ import time
 from pathlib import Path
 
 from analysis.atomic_write import write_json_atomic
-from analysis.material import ParameterError
-from analysis.packing import phi_of_dump
+from analysis.errors import ParameterError
+from analysis.sample.packing import phi_of_dump
 
 PROG = "powderpack remeasure"
 MEASURED = ("phi_mean", "phi_std", "phi_exact_mean", "phi_exact_std", "z_max_m")

@@ -19,7 +19,7 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    from analysis import collision
+    from analysis.model import collision
     from powderpack.two_body import head_on_collision
 
     mat = material_from_args(args)

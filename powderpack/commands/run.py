@@ -5,14 +5,14 @@ import functools
 import json
 from pathlib import Path
 
-from analysis.material import ParameterError
-from analysis.parameters import SWITCHES
+from analysis.errors import ParameterError
+from analysis.model.parameters import SWITCHES
 
 
 @functools.lru_cache(maxsize=None)
 def sample_names() -> tuple[str, ...]:
     """The samples of data/samples.csv."""
-    from analysis.psd import load_samples
+    from analysis.sample.psd import load_samples
 
     return tuple(load_samples().index)
 
@@ -52,8 +52,8 @@ RUN_OPTIONS = {
 
 
 def add_run_options(p, required_sample=False):
-    from analysis.material import ADHESION_SCALING, DEFAULT_ADHESION_SCALING
-    from analysis.psd import PSD_SHAPES
+    from analysis.model.material import ADHESION_SCALING, DEFAULT_ADHESION_SCALING
+    from analysis.sample.psd import PSD_SHAPES
     from powderpack.commands.law_options import add_switch_options
     from powderpack.deposit import RunConfig
 
@@ -77,8 +77,8 @@ def add_run_options(p, required_sample=False):
 
 
 def config_from_args(args):
-    from analysis import collision
-    from analysis.material import GLASS, load_material
+    from analysis.model import collision
+    from analysis.model.material import GLASS, load_material
     from powderpack.deposit import RunConfig
 
     if args.sample is None and args.psd_file is None:

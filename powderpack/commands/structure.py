@@ -6,7 +6,7 @@ Usage::
     powderpack structure DIR [DIR ...] [--window 0.3 0.7] [--json] [--no-write]
 
 For each run folder (``final.dump``, and ``result.json`` for D_max and the labels), over
-the Eq. 11 window and over the whole bed (:func:`analysis.structure.bed_structure`):
+the Eq. 11 window and over the whole bed (:func:`analysis.sample.structure.bed_structure`):
 contacts per sphere Z (overlap xi > 0, the floor counted as one contact) and the van der
 Waals partners (gap <= D_max), rattlers (Z <= 1), the local packing fraction of the radical
 Voronoi cells (periodic in x and y, bounded by the floor and the top of the bed) for all
@@ -21,7 +21,7 @@ from __future__ import annotations
 import json
 import sys
 
-from analysis.material import ParameterError
+from analysis.errors import ParameterError
 
 PROG = "powderpack structure"
 
@@ -52,7 +52,7 @@ def _row(res) -> str:
 
 def run(args) -> int:
     """Execute ``powderpack structure``; returns the exit status (2 on bad input)."""
-    from analysis.structure import structure_of_run, write_structure
+    from analysis.sample.structure import structure_of_run, write_structure
 
     lo, hi = args.window
     if not 0.0 <= lo < hi <= 1.0:

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from analysis.material import ParameterError
-from analysis.parameters import MODELS
+from analysis.errors import ParameterError
+from analysis.model.parameters import MODELS
 
 
 def add_parser(sub):
@@ -16,7 +16,7 @@ def add_parser(sub):
 def format_table(results_csv: Path) -> str:
     import pandas as pd
 
-    from analysis.psd import load_samples
+    from analysis.sample.psd import load_samples
 
     path = Path(results_csv)
     if not path.exists():

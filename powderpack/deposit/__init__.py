@@ -14,7 +14,7 @@ progress    the progress line
 record      result.json
 driver      run(): the sequence above
 
-The relaxation criteria are analysis.relaxation (NumPy only; YADE's deposition uses them too).
+The relaxation criteria are analysis.sample.relaxation (NumPy only; YADE's deposition uses them too).
 """
 from powderpack.deposit.checkpoint import Interrupted
 from powderpack.deposit.driver import prepare, run

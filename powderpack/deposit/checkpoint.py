@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from analysis.atomic_write import replacing, write_json_atomic
-from analysis.material import Material, ParameterError
+from analysis.errors import ParameterError
+from analysis.model.material import Material
 from powderpack.deposit.record import code_version
 from powderpack.deposit.setup import RunConfig, Setup, check_time_limits, effective_time_limit_s
 

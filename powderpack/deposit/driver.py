@@ -1,5 +1,5 @@
 """One deposition from start to record: set-up -> LAMMPS instance -> chunks of
-1/200 fall time until a relaxation criterion holds (analysis.relaxation) or the time limit
+1/200 fall time until a relaxation criterion holds (analysis.sample.relaxation) or the time limit
 -> Eq. 11 of the bed -> result.json.  Checkpoints on the way (powderpack.deposit.checkpoint).
 """
 from __future__ import annotations
@@ -9,8 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import forces as npforces, packing, relaxation
-from analysis.material import ParameterError
+from analysis.errors import ParameterError
+from analysis.model import forces as npforces
+from analysis.sample import packing, relaxation
 from powderpack.deposit import checkpoint, instance, setup
 from powderpack.deposit.checkpoint import Checkpointer, Interrupted, WallClock, stop_on_signal
 from powderpack.deposit.progress import ProgressLine
@@ -68,7 +69,7 @@ class Chunks:
         state["max_drift_m_s"] = max(state.get("max_drift_m_s", 0.0), self.drift)
 
     def kinetic_relaxed(self) -> bool:
-        """Criterion 1 of analysis.relaxation after this check."""
+        """Criterion 1 of analysis.sample.relaxation after this check."""
         self.state["below"] = relaxation.checks_below(self.state["below"], self.t, self.s.fall_time_s,
                                                       self.ke_bulk, self.ke_target)
         return self.state["below"] >= relaxation.KE_CHECKS

@@ -11,7 +11,7 @@ import os
 
 import numpy as np
 
-from analysis import relaxation
+from analysis.sample import relaxation
 from powderpack.deposit.setup import Setup
 from powderpack.lammps_input import HEADER, LID, neighbor_commands, neighbor_skin_m, pair_style_command
 
@@ -76,7 +76,7 @@ def bulk_kinetic_energy(lmp, n_excluded: int, masses_kg: np.ndarray,
                         radii_m: np.ndarray) -> tuple[float, float]:
     """Kinetic energy (J, translation + rotation) of all particles but the n_excluded
     most energetic ones, and the horizontal drift (m/s) of the whole bed
-    (analysis.relaxation).  The masses and radii (constant, ID k+1 = entry k) are passed
+    (analysis.sample.relaxation).  The masses and radii (constant, ID k+1 = entry k) are passed
     in, not gathered each check."""
     v, w = gather(lmp, "v", 3), gather(lmp, "omega", 3)
     per_atom = relaxation.kinetic_energies(v, w, radii_m, masses_kg)

@@ -13,9 +13,10 @@ import platform
 import subprocess
 from pathlib import Path
 
-from analysis import collision, psd as psdmod
 from analysis.atomic_write import write_json_atomic
-from analysis.material import REPO_ROOT
+from analysis.model import collision
+from analysis.paths import REPO_ROOT
+from analysis.sample import psd as psdmod
 
 UM = 1e-6
 
@@ -71,7 +72,7 @@ def _run_keys(s, n: int) -> dict:
 
 
 def _packing_keys(bed: dict) -> dict:
-    """Eq. 11 of the bed and the exact Phi (analysis.packing.bed_packing)."""
+    """Eq. 11 of the bed and the exact Phi (analysis.sample.packing.bed_packing)."""
     eq11, exact = bed["eq11"], bed["exact"]
     return {"phi_mean": float(eq11["phi_mean"]), "phi_std": float(eq11["phi_std"]),
             "phi_exact_mean": float(exact["phi_mean"]), "phi_exact_std": float(exact["phi_std"]),
@@ -146,7 +147,7 @@ def _provenance_keys(end: RunEnd, state: dict) -> dict:
 
 def result_record(s, state: dict, bed: dict, end: RunEnd) -> dict:
     """The keys of result.json, in their order, for the set-up s (powderpack.deposit.Setup),
-    the driver's state, the final bed (analysis.packing.bed_packing) and the run's end."""
+    the driver's state, the final bed (analysis.sample.packing.bed_packing) and the run's end."""
     n = len(s.diameters_m)
     return {**_run_keys(s, n), **_packing_keys(bed), **_course_keys(end, state, s.preset, bed),
             **_energy_keys(end, state), **_step_keys(end, s), **_material_keys(s),

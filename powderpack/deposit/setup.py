@@ -15,10 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import collision, psd as psdmod
-from analysis.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, GLASS, Material,
-                               ParameterError, plain, scaled_material)
-from powderpack import placement
+from analysis.errors import ParameterError, plain
+from analysis.model import collision
+from analysis.model.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, GLASS, Material,
+                                     scaled_material)
+from analysis.sample import psd as psdmod
+from analysis.sample import placement
 from powderpack.lammps_input import LawSettings, interaction_range_m
 
 UM = 1e-6
@@ -99,7 +101,7 @@ class RunConfig:
     vdw_contact: str = "on"                  # Hamaker force between touching particles too
     adhesion_scaling: str = DEFAULT_ADHESION_SCALING    # how gamma, A_H, D_min follow Y' = S Y
     d_cut_um: float | None = None
-    psd_shape: str = "exact"    # analysis.psd.PSD_SHAPES: exact | unimodal (samples only)
+    psd_shape: str = "exact"    # analysis.sample.psd.PSD_SHAPES: exact | unimodal (samples only)
     time_limit_s: float | None = None
     time_limit_falls: float | None = None    # the limit in fall times; not with time_limit_s
     ke_relative: float | None = None
@@ -153,7 +155,7 @@ def auto_stiffness_scale(d_small_m: float, mat: Material,
     """Quick-preset rule: the smallest Y/S (S from the 1-2-5 series, S <= MAX_SOFTENING) at
     which two of the smallest particles, adhered at rest (jkr+vdw equilibrium), overlap by
     at most MAX_OVERLAP_FRACTION of their diameter, with the adhesion scaled by the rule
-    (analysis.material.scaled_material).  Softening raises the adhesive overlap, roughly
+    (analysis.model.material.scaled_material).  Softening raises the adhesive overlap, roughly
     as S^(-2/3) with the adhesion kept and as S^(-2/5) with it scaled; this bounds the
     overlap.  The same S is used for all three models of a sample, so they stay comparable."""
     series = [s * 10.0 ** k for k in range(4) for s in (1.0, 2.0, 5.0)]
@@ -239,7 +241,7 @@ def _time_steps(cfg: RunConfig, preset: Preset, d_small: float, mat: Material, l
     t_col = pair_collision_time(d_small, d_small, mat, REFERENCE_IMPACT_M_S)    # Eq. 13
     dt_eq13 = t_col / preset.dt_fraction
     # explicit-damping stability of the smallest particle, adhered to 12 neighbours
-    # (Eq. 2, Eq. 5; analysis.collision.damping_limited_dt): binds for samples a, b at quick
+    # (Eq. 2, Eq. 5; analysis.model.collision.damping_limited_dt): binds for samples a, b at quick
     dt_damping = collision.damping_limited_dt(d_small / 2, law.damping_time_s, mat)
     dt_capture = None
     if cfg.dt_s is not None:

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.material import ParameterError, plain
+from analysis.errors import ParameterError, plain
 
 
 def _prepare(positions_m, radii_m, lx_m, ly_m, window, n_sub, z_floor_m):

@@ -4,7 +4,7 @@ Every entry of PARAMETERS holds the name (the ``pair_style powder`` keyword, and
 dashes the command-line option and batch column), the Python attribute, the symbol of the
 material tables (data/glass.csv), the unit, the default, the allowed range or choices and a
 one-line description.  From this table come the fields, defaults and validation of
-analysis.material.Material and powderpack.lammps_input.LawSettings, the ``pair_style``
+analysis.model.material.Material and powderpack.lammps_input.LawSettings, the ``pair_style``
 command, the command-line options of the switches and the order of the C ABI's parameter
 vector (laws/capi/powder_law_capi.cpp).  The C++ law declares its own table
 (laws/powder_parameters.h), which tests/test_parameters.py holds equal to this one.
@@ -18,7 +18,7 @@ import math
 
 from analysis.errors import ParameterError, plain
 
-MATERIAL = "material"    # a field of analysis.material.Material
+MATERIAL = "material"    # a field of analysis.model.material.Material
 LAW = "law"              # a field of powderpack.lammps_input.LawSettings
 
 

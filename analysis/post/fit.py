@@ -40,8 +40,9 @@ import numpy as np
 import pandas as pd
 from scipy import optimize
 
-from analysis.material import SAMPLES_CSV, ParameterError, plain
-from analysis.parameters import MODELS
+from analysis.errors import ParameterError, plain
+from analysis.model.parameters import MODELS
+from analysis.paths import SAMPLES_CSV
 
 __all__ = ["Eq12Fit", "eq12", "fit_eq12", "fit_experiment", "fit_results", "MODELS",
            "PHI_INF_DEFAULT"]
@@ -323,7 +324,7 @@ def fit_experiment(samples=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
     Parameters
     ----------
     samples : DataFrame, str, Path or None
-        Sample table as from :func:`analysis.psd.load_samples` (columns ``mean_d_um``,
+        Sample table as from :func:`analysis.sample.psd.load_samples` (columns ``mean_d_um``,
         ``phi_exp``), or the path of such a CSV; None: ``data/samples.csv``.
     phi_inf, free_phi_inf
         As in :func:`fit_eq12`.
@@ -335,7 +336,7 @@ def fit_experiment(samples=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
     Eq12Fit
         Unweighted fit (the paper gives no uncertainties), label ``"experiment"``.
     """
-    from analysis.psd import load_samples
+    from analysis.sample.psd import load_samples
 
     if samples is None:
         table = load_samples(SAMPLES_CSV)

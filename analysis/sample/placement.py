@@ -28,7 +28,7 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
-from analysis.material import ParameterError
+from analysis.errors import ParameterError
 
 PHI0_MAX = 0.45
 """Largest accepted initial filling.  Random sequential insertion of equal spheres jams

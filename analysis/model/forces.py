@@ -33,11 +33,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from analysis.material import Material, ParameterError, plain
-from analysis.parameters import MODELS, check
+from analysis.errors import ParameterError, plain
+from analysis.model.material import Material
+from analysis.model.parameters import MODELS, check
 
 # MODELS: the model sets I "none" (Eq. 2, 5), II "jkr" (+ Eq. 6), III "jkr+vdw" (+ item 4),
-# declared with the other switches in analysis.parameters
+# declared with the other switches in analysis.model.parameters
 __all__ = [
     "MODELS",
     "validate_radius",
@@ -222,7 +223,7 @@ def viscoelastic_normal_force(overlap_m, overlap_rate_m_s, r_eff_m, mat: Materia
     mat : Material
     damping_time_s : array_like
         Damping constant A_n, s (>= 0); see
-        :func:`analysis.collision.damping_time_from_restitution`.
+        :func:`analysis.model.collision.damping_time_from_restitution`.
     tension_damping : {"allow", "clip"}
         "allow": Eq. 2 as written (may be attractive while separating);
         "clip": the result is clipped at 0 (never attractive).

@@ -36,9 +36,10 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
-from analysis.material import GLASS, Material, ParameterError, plain
-from analysis import forces
-from analysis.parameters import check
+from analysis.errors import ParameterError, plain
+from analysis.model import forces
+from analysis.model.material import GLASS, Material
+from analysis.model.parameters import check
 
 __all__ = [
     "DEFAULT_RESTITUTION",

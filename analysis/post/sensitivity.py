@@ -13,7 +13,7 @@ sphere-slab Phi, ``phi_exact_mean``), and the mean Phi beside the experiment.
 
 Command line::
 
-    python -m analysis.sensitivity [--results results/sensitivity/results.csv ...] [--reference realY] \
+    python -m analysis.post.sensitivity [--results results/sensitivity/results.csv ...] [--reference realY] \
         --out results/sensitivity/summary.csv --figure figures/fig_sensitivity.png
 """
 from __future__ import annotations
@@ -27,8 +27,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis.material import ParameterError, SAMPLES_CSV
-from analysis.psd import load_samples
+from analysis.errors import ParameterError
+from analysis.paths import SAMPLES_CSV
+from analysis.sample.psd import load_samples
 
 NAME = re.compile(r"^(?P<sample>[a-z])_(?P<choice>[A-Za-z0-9.+-]+)_s(?P<seed>\d+)$")
 REFERENCE = {"default": None, "jkr": "default", "jkr-fn-total": "jkr"}
@@ -164,14 +165,14 @@ def main(argv=None) -> int:
         summary = (paired_differences(runs) if args.reference is None else
                    paired_differences(runs, {args.reference: None}, args.reference))
     except ParameterError as exc:
-        print(f"analysis.sensitivity: {exc}", file=sys.stderr)
+        print(f"analysis.post.sensitivity: {exc}", file=sys.stderr)
         return 2
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     summary.to_csv(args.out, index=False, float_format="%.5f")
     figure(summary, args.figure)
     table = markdown_table(summary)
     if args.markdown:
-        from analysis.report import splice_generated
+        from analysis.post.report import splice_generated
 
         path = Path(args.markdown)
         old = path.read_text(encoding="utf-8") if path.is_file() else ""

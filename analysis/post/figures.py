@@ -12,7 +12,7 @@ and needs no display.
 
 Command line::
 
-    python -m analysis.figures [--results RESULTS.csv] [--run-dir DIR] [--out figures/]
+    python -m analysis.post.figures [--results RESULTS.csv] [--run-dir DIR] [--out figures/]
 
 Units: SI inside (dumps are in metres); micrometres on every axis.
 """
@@ -35,8 +35,8 @@ from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator
 from scipy import special
 
-from analysis.fit import MODELS, PHI_INF_DEFAULT, fit_experiment, fit_results, read_results
-from analysis.material import ParameterError
+from analysis.errors import ParameterError
+from analysis.post.fit import MODELS, PHI_INF_DEFAULT, fit_experiment, fit_results, read_results
 
 __all__ = ["figure_psd", "figure_deposition", "figure_phi", "find_snapshots",
            "default_run_dir", "main", "MODEL_STYLE", "FIGURE_STEMS"]
@@ -84,7 +84,7 @@ def figure_psd(path_stem, samples=None, d_range_um=(0.5, 150.0)):
     """Fig. 1: reconstructed mass density of the sizes of samples a-i (3 x 3 panels).
 
     Each panel shows ``d q3(d) = dQ3/d(ln d)`` of the untruncated reconstruction
-    (:func:`analysis.psd.reconstruct`) on logarithmic axes, the part below the truncation
+    (:func:`analysis.sample.psd.reconstruct`) on logarithmic axes, the part below the truncation
     size (the published ``d1``, where the simulated sizes start) shaded, and the
     published ``d1``, ``d50``, ``d99`` as vertical lines.  The area under the curve over
     an interval of ``ln d`` is the mass fraction in it.
@@ -94,7 +94,7 @@ def figure_psd(path_stem, samples=None, d_range_um=(0.5, 150.0)):
     path_stem : str or Path
         Output path without extension (``.png`` and ``.pdf`` are written).
     samples : DataFrame, optional
-        Sample table as from :func:`analysis.psd.load_samples`; default
+        Sample table as from :func:`analysis.sample.psd.load_samples`; default
         ``data/samples.csv``.
     d_range_um : (float, float)
         Common diameter axis, um.
@@ -104,7 +104,7 @@ def figure_psd(path_stem, samples=None, d_range_um=(0.5, 150.0)):
     (Path, Path)
         The PNG and PDF written.
     """
-    from analysis.psd import load_samples, psd_summary, reconstruct
+    from analysis.sample.psd import load_samples, psd_summary, reconstruct
 
     table = load_samples() if samples is None else samples
     letters = list(table.index)[:9]
@@ -256,7 +256,7 @@ def figure_deposition(run_dir, path_stem, color_by="size"):
     ParameterError
         If the folder holds fewer than two dumps, or ``color_by`` is unknown.
     """
-    from analysis.packing import read_lammps_dump
+    from analysis.sample.packing import read_lammps_dump
 
     if color_by not in ("size", "z"):
         raise ParameterError(f"color_by={color_by!r} must be 'size' or 'z'")
@@ -352,7 +352,7 @@ def figure_phi(results_csv, path_stem, samples=None, phi_inf=PHI_INF_DEFAULT,
     The experiment is drawn as open circles, each model set present in the results as
     filled symbols with error bars ``phi_std`` (std over the four sub-boxes, Eq. 11).
     Runs that hit the time limit before relaxing (``relaxed == False``) get a black
-    dashed ring.  Eq. 12 is fitted (:mod:`analysis.fit`) to the experiment and to set III
+    dashed ring.  Eq. 12 is fitted (:mod:`analysis.post.fit`) to the experiment and to set III
     (when it has >= 3 points) and drawn as lines, the parameters in the legend.
 
     Parameters
@@ -363,15 +363,15 @@ def figure_phi(results_csv, path_stem, samples=None, phi_inf=PHI_INF_DEFAULT,
     path_stem : str or Path
         Output path without extension.
     samples : DataFrame, optional
-        Sample table (:func:`analysis.psd.load_samples`); default ``data/samples.csv``.
+        Sample table (:func:`analysis.sample.psd.load_samples`); default ``data/samples.csv``.
     phi_inf, free_phi_inf
-        Passed to the fits (:func:`analysis.fit.fit_eq12`).
+        Passed to the fits (:func:`analysis.post.fit.fit_eq12`).
 
     Returns
     -------
     (Path, Path)
     """
-    from analysis.psd import load_samples
+    from analysis.sample.psd import load_samples
 
     table = load_samples() if samples is None else samples
     res = None if results_csv is None else read_results(results_csv)
@@ -465,8 +465,8 @@ def default_run_dir(results_csv, sample="i", model="jkr+vdw"):
 
 
 def main(argv=None) -> int:
-    """``python -m analysis.figures``: write Figs. 1-3 into the output folder."""
-    p = argparse.ArgumentParser(prog="python -m analysis.figures",
+    """``python -m analysis.post.figures``: write Figs. 1-3 into the output folder."""
+    p = argparse.ArgumentParser(prog="python -m analysis.post.figures",
                                 description="Figures 1-3 of the study (PNG and PDF).")
     p.add_argument("--results", default=None, help="results.csv of a batch (Figs. 2 and 3)")
     p.add_argument("--run-dir", default=None,
@@ -482,7 +482,7 @@ def main(argv=None) -> int:
                    help="fit Phi_inf too in the Eq. 12 fits of Fig. 3")
     args = p.parse_args(argv)
     out = Path(args.out)
-    prog = "analysis.figures"
+    prog = "analysis.post.figures"
     try:
         for path in figure_psd(out / FIGURE_STEMS["psd"]):
             print(f"wrote {path}")
@@ -499,8 +499,8 @@ def main(argv=None) -> int:
                                free_phi_inf=args.free_phi_inf):
             print(f"wrote {path}")
         if args.convergence:
-            from analysis.convergence import (figure_convergence, parse_quick_scales,
-                                              quick_scales_from)
+            from analysis.post.convergence import (figure_convergence, parse_quick_scales,
+                                                   quick_scales_from)
 
             quick = quick_scales_from(args.results, parse_quick_scales(args.quick_scales))
             for path in figure_convergence(args.convergence, out / FIGURE_STEMS["convergence"], quick):

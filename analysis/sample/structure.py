@@ -28,7 +28,7 @@ For a bed of spheres on a floor at ``z_floor``, periodic in x and y and open at 
   a large network).
 
 The statistics of :func:`bed_structure` are given for the Eq. 11 window
-``H_l < z < H_u`` (``(0.3, 0.7) z_max``, :mod:`analysis.packing`) and for the whole bed,
+``H_l < z < H_u`` (``(0.3, 0.7) z_max``, :mod:`analysis.sample.packing`) and for the whole bed,
 whose surface cells reach up to the plane ``z_top`` and whose floor layer is bounded by
 the floor.  Sizes are split into fines and coarse at the mass median ``d50,3`` of the
 bed's spheres, so each class holds half the solid volume.
@@ -47,8 +47,9 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from analysis.atomic_write import write_text_atomic
-from analysis.material import Material, ParameterError
-from analysis.packing import airborne_mask, bed_lift, floor_contacts, read_lammps_dump
+from analysis.errors import ParameterError
+from analysis.model.material import Material
+from analysis.sample.packing import airborne_mask, bed_lift, floor_contacts, read_lammps_dump
 
 __all__ = ["pair_gaps", "coordination", "coordination_histogram", "radical_voronoi_volumes",
            "local_packing_fraction", "pair_distribution", "contact_motifs", "bed_structure",
@@ -416,7 +417,7 @@ def _mass_median_diameter(rad):
 
 def _settle(pos, rad, lx_m, ly_m, z_floor_m):
     """The bed (airborne spheres left out) lowered onto the floor if it hovers, as in
-    :func:`analysis.packing.bed_packing`: (bed mask, centres (N, 3), lift (m))."""
+    :func:`analysis.sample.packing.bed_packing`: (bed mask, centres (N, 3), lift (m))."""
     bed = ~airborne_mask(pos, rad, lx_m, ly_m, z_floor_m)
     lift = bed_lift(pos[bed], rad[bed], lx_m, ly_m, z_floor_m)
     pos = pos.copy()
@@ -429,8 +430,8 @@ def _settle(pos, rad, lx_m, ly_m, z_floor_m):
 def bed_structure(positions_m, radii_m, lx_m, ly_m, d_max_m, window=(0.3, 0.7), z_floor_m=0.0):
     """Contacts, radical Voronoi local Phi, g(x) and motifs of a settled bed.
 
-    Airborne spheres (:func:`analysis.packing.airborne_mask`) are left out; a bed that
-    hovers is lowered onto the floor first (:func:`analysis.packing.bed_lift`).  The
+    Airborne spheres (:func:`analysis.sample.packing.airborne_mask`) are left out; a bed that
+    hovers is lowered onto the floor first (:func:`analysis.sample.packing.bed_lift`).  The
     window is ``H = z_floor + w (z_max - z_floor)`` for ``w`` in ``window``, ``z_max`` the
     top of the highest sphere of the bed (Eq. 11).
 
@@ -524,7 +525,7 @@ def _run_info(run_dir: Path) -> dict:
 def structure_of_run(run_dir, window=(0.3, 0.7)) -> dict:
     """:func:`bed_structure` of the final state of a run folder (``final.dump``), with
     ``D_max`` and the run's labels from its ``result.json`` (``D_max`` of
-    :class:`analysis.material.Material` when the file has none).
+    :class:`analysis.model.material.Material` when the file has none).
 
     Returns
     -------

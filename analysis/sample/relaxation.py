@@ -77,7 +77,7 @@ def history_due(n_rows: int, t_s: float, fall_time_s: float) -> bool:
 
 def packing_row(t_s: float, bed: dict, ke_j: float, ke_bulk_j: float) -> list:
     """The history row [t, phi, z_max, ke, ke_bulk, bed_lift] (s, -, m, J, J, m) of the bed
-    ``bed`` of analysis.packing.bed_packing (Eq. 11 in the bed's own frame)."""
+    ``bed`` of analysis.sample.packing.bed_packing (Eq. 11 in the bed's own frame)."""
     eq11 = bed["eq11"]
     return [t_s, float(eq11["phi_mean"]), float(eq11["z_max_m"]), ke_j, ke_bulk_j, bed["bed_lift_m"]]
 

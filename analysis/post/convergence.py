@@ -25,8 +25,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from analysis.fit import read_results
-from analysis.material import ParameterError
+from analysis.errors import ParameterError
+from analysis.post.fit import read_results
 
 __all__ = ["convergence_table", "convergence_summary", "stiffness_trend", "paired_differences",
            "tolerance_verdict", "figure_convergence", "TOLERANCE"]
@@ -314,7 +314,7 @@ def figure_convergence(results, path_stem, quick_scales: dict | None = None):
     a factor 1.12 per geometry, so as not to hide the seeds at the same scale); dashed: the line of
     :func:`stiffness_trend`.  The dotted line marks the quick preset's scale.  Returns the
     two paths."""
-    from analysis.figures import _save
+    from analysis.post.figures import _save
     from matplotlib.figure import Figure
     from matplotlib.ticker import NullFormatter
 

@@ -8,12 +8,12 @@
   drawn by :func:`render_spheres` (a NumPy z-buffer of shaded spheres: offscreen, no
   display, no GPU).
 
-The conventions are those of :mod:`analysis.figures`: :class:`matplotlib.figure.Figure`
+The conventions are those of :mod:`analysis.post.figures`: :class:`matplotlib.figure.Figure`
 on the Agg canvas, no ``pyplot``, ``<stem>.png`` (200 dpi) and ``<stem>.pdf``.
 
 Command line::
 
-    python -m analysis.figures_structure [--runs DIR ...] [--out figures/]
+    python -m analysis.post.figures_structure [--runs DIR ...] [--out figures/]
 
 Units: SI inside; micrometres on the axes.
 """
@@ -31,10 +31,11 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from analysis.figures import MODEL_STYLE, _save
-from analysis.material import REPO_ROOT, ParameterError
-from analysis.parameters import MODELS
-from analysis.structure import PHI_BINS, STRUCTURE_FILE, read_structure
+from analysis.errors import ParameterError
+from analysis.model.parameters import MODELS
+from analysis.paths import REPO_ROOT
+from analysis.post.figures import MODEL_STYLE, _save
+from analysis.sample.structure import PHI_BINS, STRUCTURE_FILE, read_structure
 
 __all__ = ["STRUCTURE_STEMS", "RUN_ROOTS", "load_structures", "figure_structure_distributions",
            "figure_coordination_phi", "render_spheres", "figure_beds_3d", "song_phi_of_z", "main"]
@@ -296,7 +297,7 @@ def figure_beds_3d(run_dirs, path_stem, azimuth_deg=-60.0, elevation_deg=20.0):
     -------
     (Path, Path)
     """
-    from analysis.packing import airborne_mask, read_lammps_dump
+    from analysis.sample.packing import airborne_mask, read_lammps_dump
 
     run_dirs = [Path(d) for d in run_dirs]
     if not run_dirs:
@@ -343,8 +344,8 @@ def figure_beds_3d(run_dirs, path_stem, azimuth_deg=-60.0, elevation_deg=20.0):
 # command line
 # ---------------------------------------------------------------------------
 def main(argv=None) -> int:
-    """``python -m analysis.figures_structure``: write Figs. 5, 6 and 2b."""
-    p = argparse.ArgumentParser(prog="python -m analysis.figures_structure",
+    """``python -m analysis.post.figures_structure``: write Figs. 5, 6 and 2b."""
+    p = argparse.ArgumentParser(prog="python -m analysis.post.figures_structure",
                                 description="Figures of the packing structure (PNG and PDF).")
     p.add_argument("--runs", nargs="+", default=[str(r) for r in RUN_ROOTS], metavar="DIR",
                    help="folders holding run folders with structure.json (default: the "
@@ -353,7 +354,7 @@ def main(argv=None) -> int:
     p.add_argument("--sample-3d", default="i", help="sample of the 3-D views (default i)")
     args = p.parse_args(argv)
     out = Path(args.out)
-    prog = "analysis.figures_structure"
+    prog = "analysis.post.figures_structure"
     try:
         structures = load_structures(args.runs)
         for path in figure_structure_distributions(structures, out / STRUCTURE_STEMS["structure"]):

@@ -11,20 +11,16 @@ import dataclasses
 import math
 from pathlib import Path
 
-from analysis import parameters
-from analysis.errors import ParameterError, plain  # noqa: F401  (the package's error type)
-
-REPO_ROOT = Path(__file__).resolve().parent.parent
-DATA_DIR = REPO_ROOT / "data"
-GLASS_CSV = DATA_DIR / "glass.csv"
-SAMPLES_CSV = DATA_DIR / "samples.csv"
+from analysis.errors import ParameterError
+from analysis.model import parameters
+from analysis.paths import GLASS_CSV
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
 @parameters.declare_fields(parameters.MATERIAL)
 class Material:
     """Constants of one particle material and its interaction: the material parameters of
-    analysis.parameters (SI; name, symbol, unit, default and range there), e.g.
+    analysis.model.parameters (SI; name, symbol, unit, default and range there), e.g.
     youngs_pa (Y), surface_energy_j_m2 (gamma), d_min_m (D_min)."""
 
     def __post_init__(self):
@@ -83,7 +79,7 @@ def scaled_material(mat: "Material", stiffness_scale: float,
 
 def load_material(path: str | Path = GLASS_CSV) -> Material:
     """Read a parameter table with columns ``parameter,symbol,value,unit`` (glass.csv); a
-    symbol is that of analysis.parameters, other rows are ignored."""
+    symbol is that of analysis.model.parameters, other rows are ignored."""
     by_symbol = parameters.material_by_symbol()
     values = {}
     with open(path, newline="") as fh:

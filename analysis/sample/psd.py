@@ -80,7 +80,8 @@ import numpy as np
 import pandas as pd
 from scipy import optimize, special
 
-from analysis.material import SAMPLES_CSV, ParameterError, plain
+from analysis.errors import ParameterError, plain
+from analysis.paths import SAMPLES_CSV
 
 UM = 1e-6
 """One micrometre in metres."""

@@ -2,16 +2,16 @@
 
 Command line::
 
-    python -m analysis.report --results RESULTS.csv --out docs/results.md
+    python -m analysis.post.report --results RESULTS.csv --out docs/results.md
         [--figures figures/] [--paper-cost results/paper_cost.json] [--make-figures]
 
 writes the generated part of ``docs/results.md`` and, beside it, ``docs/results.html``,
-which embeds the figure PNGs found in ``--figures`` (Figs. 1-4 of :mod:`analysis.figures`)
+which embeds the figure PNGs found in ``--figures`` (Figs. 1-4 of :mod:`analysis.post.figures`)
 by relative paths.  Where the Markdown file exists and holds the lines
 :data:`GENERATED_BEGIN` and :data:`GENERATED_END`, only the text between them is replaced
 and the hand-written text around them is kept; otherwise the whole file is written.
 Sections: packing fraction per sample and model beside the experiment, the Eq. 12 fits
-(:mod:`analysis.fit`), the figures, the run settings, the provenance, and, when the file
+(:mod:`analysis.post.fit`), the figures, the run settings, the provenance, and, when the file
 exists, "Cost of the paper preset" (its JSON keys as a table).
 
 The HTML is written with the standard library and :meth:`pandas.DataFrame.to_html` only.
@@ -33,9 +33,9 @@ import numpy as np
 import pandas as pd
 
 from analysis.atomic_write import write_text_atomic
-from analysis.figures import FIGURE_STEMS
-from analysis.fit import MODELS, PHI_INF_DEFAULT, fit_experiment, fit_results, read_results
-from analysis.material import ParameterError
+from analysis.errors import ParameterError
+from analysis.post.figures import FIGURE_STEMS
+from analysis.post.fit import MODELS, PHI_INF_DEFAULT, fit_experiment, fit_results, read_results
 
 __all__ = ["build_report", "write_report", "main"]
 
@@ -332,10 +332,10 @@ def _figure_section(figures_dir, report_dir):
             found = True
         else:
             blocks.append(_p(f"{FIGURE_CAPTIONS[key].split('.')[0]}. {key}: not found "
-                             f"({png}); make it with `python -m analysis.figures`."))
+                             f"({png}); make it with `python -m analysis.post.figures`."))
     if not found:
         blocks[1:] = [_p(f"No figures found in {figures_dir}: make them with "
-                         "`python -m analysis.figures --results RESULTS.csv --out "
+                         "`python -m analysis.post.figures --results RESULTS.csv --out "
                          f"{figures_dir}`.")]
     return blocks
 
@@ -358,7 +358,7 @@ def _structure_rows(res, results):
     """(row dict, structure dict) per run of the results table that has a structure.json."""
     if res is None or isinstance(results, pd.DataFrame) or results is None or "name" not in res.columns:
         return []
-    from analysis.structure import read_structure
+    from analysis.sample.structure import read_structure
 
     out = []
     for _, r in res.iterrows():
@@ -429,11 +429,11 @@ def _structure_section(res, results, figures_dir, report_dir):
     pairs = _structure_rows(res, results)
     if not pairs:
         return []
-    from analysis.figures_structure import STRUCTURE_STEMS
+    from analysis.post.figures_structure import STRUCTURE_STEMS
 
     blocks = [_h(2, "Packing structure"),
               _p("From the `structure.json` of each run (`powderpack structure`, "
-                 "`analysis/structure.py`), in the Eq. 11 window: ⟨Z⟩ contacts per sphere "
+                 "`analysis/sample/structure.py`), in the Eq. 11 window: ⟨Z⟩ contacts per sphere "
                  "(overlap ξ > 0); rattlers: Z ≤ 1; local Φ: sphere volume over its cell of "
                  "the radical Voronoi tessellation (periodic in x, y, bounded by the floor and "
                  "the top of the bed), mean and width (standard deviation over the spheres); "
@@ -562,8 +562,8 @@ def _flatten(d, prefix=""):
 def _convergence_section(path, res, extra_quick_scales=None):
     if path is None or not Path(path).is_file():
         return []
-    from analysis.convergence import (TOLERANCE, convergence_summary, convergence_table,
-                                      paired_differences, quick_scales_from, stiffness_trend)
+    from analysis.post.convergence import (TOLERANCE, convergence_summary, convergence_table,
+                                           paired_differences, quick_scales_from, stiffness_trend)
 
     quick = quick_scales_from(res, extra_quick_scales)
     tab = convergence_table(path)
@@ -653,7 +653,7 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
     results : str, Path, DataFrame or None
         Results table of a batch (one row per run), or None for the experiment only.
     figures_dir : str or Path
-        Folder holding ``fig1_psd.png`` etc. (:data:`analysis.figures.FIGURE_STEMS`).
+        Folder holding ``fig1_psd.png`` etc. (:data:`analysis.post.figures.FIGURE_STEMS`).
     report_dir : str or Path
         Folder the report is written to (image paths are relative to it).
     paper_cost : str, Path or None
@@ -666,13 +666,13 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
         Results table of ``studies/convergence.csv``; section skipped if None or absent.
     quick_scales : dict, optional
         ``{sample: stiffness_scale}`` of the quick preset for samples whose quick run is not
-        in ``results`` (see :func:`analysis.convergence.quick_scales_from`).
+        in ``results`` (see :func:`analysis.post.convergence.quick_scales_from`).
 
     Returns
     -------
     list of tuple
     """
-    from analysis.psd import load_samples
+    from analysis.sample.psd import load_samples
 
     table = load_samples() if samples is None else samples
     res = None if results is None else read_results(results)
@@ -739,8 +739,8 @@ def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPE
 
 
 def main(argv=None) -> int:
-    """``python -m analysis.report``: write the Markdown and HTML report."""
-    p = argparse.ArgumentParser(prog="python -m analysis.report",
+    """``python -m analysis.post.report``: write the Markdown and HTML report."""
+    p = argparse.ArgumentParser(prog="python -m analysis.post.report",
                                 description="Markdown + HTML report of a study.")
     p.add_argument("--results", default=None, help="results.csv of a batch")
     p.add_argument("--out", default=str(DEFAULT_OUT),
@@ -758,16 +758,16 @@ def main(argv=None) -> int:
                    help="quick preset's Y_used/Y for samples whose quick run is not in "
                         "--results yet, e.g. a=0.05")
     p.add_argument("--make-figures", action="store_true",
-                   help="make the figures first (python -m analysis.figures)")
+                   help="make the figures first (python -m analysis.post.figures)")
     p.add_argument("--run-dir", default=None, help="run folder for Fig. 2 (--make-figures)")
     args = p.parse_args(argv)
-    prog = "analysis.report"
+    prog = "analysis.post.report"
     try:
-        from analysis.convergence import parse_quick_scales
+        from analysis.post.convergence import parse_quick_scales
 
         extra_quick = parse_quick_scales(args.quick_scales)
         if args.make_figures:
-            from analysis import figures
+            from analysis.post import figures
             argv_f = ["--out", args.figures]
             if args.results:
                 argv_f += ["--results", args.results]

@@ -1,0 +1,9 @@
+"""The model layer: the material and the NumPy twin of the force law.
+
+``parameters`` (every law parameter, declared once), ``material`` (the constants of a
+material and the stiffness-softening rule), ``forces`` (the law itself, the twin of
+``laws/powder_law.h``) and ``collision`` (two-body quantities: restitution, time steps,
+snap-in energy).  It may import analysis.errors and analysis.paths, NumPy and SciPy;
+nothing of analysis.sample or analysis.post, and nothing in analysis imports powderpack,
+lammps or the compiled law (tests/test_results.py checks the import graph).
+"""

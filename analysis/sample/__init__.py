@@ -1,0 +1,8 @@
+"""The sample layer: how a packing is made and measured, engine-free.
+
+``psd`` (the particle size distributions), ``placement`` (the random start), ``packing``
+(Eq. 11, contacts), ``relaxation`` (the end-of-run criteria, shared with YADE) and
+``structure`` (coordination, Voronoi).  It may import analysis.model, analysis.errors,
+analysis.paths and analysis.atomic_write; nothing of analysis.post, and nothing in
+analysis imports powderpack or lammps (tests/test_results.py checks the import graph).
+"""
