@@ -116,7 +116,7 @@ def figure(summary: pd.DataFrame, path, samples_csv=SAMPLES_CSV):
     fig = Figure(figsize=(8.0, 4.2))
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(111)
-    width = 0.8 / max(1, len(samples))
+    width = 0.5 / max(1, len(samples))    # the samples side by side within a choice's slot
     colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
     for k, s in enumerate(samples):
         sub = summary[summary["sample"] == s].set_index("choice")
@@ -125,6 +125,7 @@ def figure(summary: pd.DataFrame, path, samples_csv=SAMPLES_CSV):
                     color=colors[k % 4], label=f"sample {s}", capsize=2)
         ax.axhline(float(exp[s]), color=colors[k % 4], ls="--", lw=1,
                    label=f"sample {s}: experiment {float(exp[s]):.2f}")
+    ax.set_xlim(-0.5, len(choices) - 0.5)
     ax.set_xticks(range(len(choices)))
     ax.set_xticklabels(choices, rotation=30, ha="right")
     ax.set_ylabel("packing fraction Φ (sphere-slab)")
