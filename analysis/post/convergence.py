@@ -314,7 +314,7 @@ def figure_convergence(results, path_stem, quick_scales: dict | None = None):
     a factor 1.12 per geometry, so as not to hide the seeds at the same scale); dashed: the line of
     :func:`stiffness_trend`.  The dotted line marks the quick preset's scale.  Returns the
     two paths."""
-    from analysis.post.figures import _save
+    from analysis.post.canvas import save_figure
     from matplotlib.figure import Figure
     from matplotlib.ticker import NullFormatter
 
@@ -368,5 +368,5 @@ def figure_convergence(results, path_stem, quick_scales: dict | None = None):
     axes[0].set_ylabel(r"packing fraction $\Phi$ (Eq. 11)")
     fig.suptitle("Fig. 4  Quick preset: packing fraction versus stiffness", fontsize=11)
     fig.tight_layout()
-    return _save(fig, path_stem)
+    return save_figure(fig, path_stem)
 

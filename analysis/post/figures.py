@@ -27,7 +27,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import EllipseCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -36,13 +35,13 @@ from matplotlib.ticker import MaxNLocator
 from scipy import special
 
 from analysis.errors import ParameterError
+from analysis.post.canvas import save_figure
 from analysis.post.fit import MODELS, PHI_INF_DEFAULT, fit_experiment, fit_results, read_results
 
 __all__ = ["figure_psd", "figure_deposition", "figure_phi", "find_snapshots",
            "default_run_dir", "main", "MODEL_STYLE", "FIGURE_STEMS"]
 
 UM = 1e-6
-DPI = 200
 UNRELAXED_COLOR = "#d62728"
 
 MODEL_STYLE = {
@@ -55,17 +54,6 @@ MODEL_STYLE = {
 FIGURE_STEMS = {"psd": "fig1_psd", "deposition": "fig2_deposition", "phi": "fig3_phi",
                 "convergence": "fig4_convergence"}
 """File stems written by :func:`main` into the output folder."""
-
-
-def _save(fig: Figure, path_stem) -> tuple[Path, Path]:
-    stem = Path(path_stem)
-    stem.parent.mkdir(parents=True, exist_ok=True)
-    FigureCanvasAgg(fig)
-    png = stem.with_name(stem.name + ".png")
-    pdf = stem.with_name(stem.name + ".pdf")
-    fig.savefig(png, dpi=DPI)
-    fig.savefig(pdf)
-    return png, pdf
 
 
 # ---------------------------------------------------------------------------
@@ -167,7 +155,7 @@ def figure_psd(path_stem, samples=None, d_range_um=(0.5, 150.0)):
                frameon=False)
     fig.suptitle("Fig. 1  Reconstructed volume (mass) size distributions of samples a-i",
                  fontsize=11)
-    return _save(fig, path_stem)
+    return save_figure(fig, path_stem)
 
 
 # ---------------------------------------------------------------------------
@@ -329,7 +317,7 @@ def figure_deposition(run_dir, path_stem, color_by="size"):
     else:
         what = f": {len(frames[-1]['radii'])} particles"
     fig.suptitle(f"Fig. 2  Deposition, side view (x-z){what}", fontsize=10.5)
-    return _save(fig, path_stem)
+    return save_figure(fig, path_stem)
 
 
 # ---------------------------------------------------------------------------
@@ -441,7 +429,7 @@ def figure_phi(results_csv, path_stem, samples=None, phi_inf=PHI_INF_DEFAULT,
     ax.grid(True, lw=0.3, alpha=0.5)
     ax.set_title("Fig. 3  Packing fraction versus particle size", fontsize=11)
     ax.legend(handles=handles, loc="lower right", fontsize=7.8, framealpha=0.9)
-    return _save(fig, path_stem)
+    return save_figure(fig, path_stem)
 
 
 # ---------------------------------------------------------------------------

@@ -34,7 +34,8 @@ from matplotlib.lines import Line2D
 from analysis.errors import ParameterError
 from analysis.model.parameters import MODELS
 from analysis.paths import REPO_ROOT
-from analysis.post.figures import MODEL_STYLE, _save
+from analysis.post.canvas import save_figure
+from analysis.post.figures import MODEL_STYLE
 from analysis.sample.structure import PHI_BINS, STRUCTURE_FILE, read_structure
 
 __all__ = ["STRUCTURE_STEMS", "RUN_ROOTS", "load_structures", "figure_structure_distributions",
@@ -158,7 +159,7 @@ def figure_structure_distributions(structures, path_stem, samples=None):
     axes[-1, 1].set_xlabel(r"local packing fraction $\Phi_i = v_i / V_i$")
     fig.suptitle("Fig. 5  Contacts and local packing in the Eq. 11 window (quick preset)",
                  fontsize=11)
-    return _save(fig, path_stem)
+    return save_figure(fig, path_stem)
 
 
 # ---------------------------------------------------------------------------
@@ -211,7 +212,7 @@ def figure_coordination_phi(structures, path_stem):
     ax.grid(True, lw=0.3, alpha=0.5)
     ax.legend(handles=handles, loc="upper left", fontsize=7.2, framealpha=0.92)
     ax.set_title("Fig. 6  Coordination against packing fraction, every committed run", fontsize=11)
-    return _save(fig, path_stem)
+    return save_figure(fig, path_stem)
 
 
 # ---------------------------------------------------------------------------
@@ -337,7 +338,7 @@ def figure_beds_3d(run_dirs, path_stem, azimuth_deg=-60.0, elevation_deg=20.0):
     cb.set_label("diameter $d$ (µm)")
     fig.suptitle(f"Fig. 2b  Final beds in 3-D (view {azimuth_deg:g}° azimuth, "
                  f"{elevation_deg:g}° elevation, orthographic)", fontsize=10.5)
-    return _save(fig, path_stem)
+    return save_figure(fig, path_stem)
 
 
 # ---------------------------------------------------------------------------

@@ -107,14 +107,14 @@ def markdown_table(summary: pd.DataFrame) -> str:
 def figure(summary: pd.DataFrame, path, samples_csv=SAMPLES_CSV):
     """Phi (sphere-slab, mean over seeds +- s.e.) per choice and sample, with the measured
     Phi of each sample as a dashed line; writes path (PNG) and the PDF beside it."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+
+    from analysis.post.canvas import save_figure
 
     exp = load_samples(samples_csv)["phi_exp"]
     samples = list(dict.fromkeys(summary["sample"]))
     choices = list(dict.fromkeys(summary["choice"]))
-    fig = Figure(figsize=(8.0, 4.2))
-    FigureCanvasAgg(fig)
+    fig = Figure(figsize=(8.0, 4.2), layout="tight")
     ax = fig.add_subplot(111)
     width = 0.5 / max(1, len(samples))    # the samples side by side within a choice's slot
     colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
@@ -131,11 +131,8 @@ def figure(summary: pd.DataFrame, path, samples_csv=SAMPLES_CSV):
     ax.set_ylabel("packing fraction Φ (sphere-slab)")
     ax.set_title("Model choices, one at a time from the defaults (mean of seeds ± s.e.)")
     ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=200)
-    fig.savefig(path.with_suffix(".pdf"))
+    save_figure(fig, path.with_suffix(""))
     return path
 
 
