@@ -53,7 +53,7 @@ study: $(PLUGIN)
 
 CONVERGENCE ?= results/convergence/results.csv
 # the quick preset's Y_used/Y for samples whose quick-study row has not run yet: sample a's
-# quick scale (the rule of powderpack.deposit.auto_stiffness_scale) was run in the
+# quick scale (the rule of analysis.model.presets.auto_stiffness_scale) was run in the
 # convergence study only (studies/convergence.csv, a_S0.05_box5.5)
 QUICK_SCALES ?= a=0.05
 
