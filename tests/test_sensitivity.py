@@ -67,3 +67,11 @@ def test_the_table_is_spliced_into_the_docs_between_its_markers(tmp_path):
     assert "old table" not in text and "+0.030 (one seed)" in text
     assert text.startswith("intro\n") and "middle\n" in text and text.endswith("outro\n")
     assert other in text
+
+
+def test_the_table_says_how_many_runs_of_a_cell_relaxed(tmp_path):
+    """A run that ended at its time limit is counted apart: 1 of 2 relaxed."""
+    rows = [("e_default_s1", 0.44, 0.44, True), ("e_default_s2", 0.46, 0.46, True),
+            ("e_fn-total_s1", 0.50, 0.51, False), ("e_fn-total_s2", 0.52, 0.52, True)]
+    summary = sensitivity.paired_differences(sensitivity.read_runs(_results(tmp_path, rows)))
+    assert "| e | fn-total | 2 | 1 of 2 |" in sensitivity.markdown_table(summary)

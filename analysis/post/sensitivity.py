@@ -66,7 +66,8 @@ def paired_differences(runs: pd.DataFrame, reference: dict | None = None,
     by_key = {(r.sample, r.choice, r.seed): r for r in runs.itertuples()}
     for (sample, choice), group in runs.groupby(["sample", "choice"], sort=False):
         ref = reference.get(choice, default_reference)
-        rec = {"sample": sample, "choice": choice, "reference": ref or "", "n_seeds": len(group)}
+        rec = {"sample": sample, "choice": choice, "reference": ref or "", "n_seeds": len(group),
+               "n_relaxed": int(group["relaxed"].sum())}
         for key in MEASURES:
             rec[f"phi_{key}"] = float(group[key].mean())
             rec[f"phi_{key}_se"] = _se(group[key].to_numpy())
@@ -89,16 +90,18 @@ def _se(x) -> float:
 
 
 def markdown_table(summary: pd.DataFrame) -> str:
-    """The summary as a Markdown table: dPhi (mean +- s.e.) on both measures."""
-    lines = ["| sample | choice | seeds | Phi sphere-slab | dPhi sphere-slab | dPhi Eq. 11 |",
-             "|---|---|---|---|---|---|"]
+    """The summary as a Markdown table: dPhi (mean +- s.e.) on both measures, and how many
+    of the cell's runs relaxed (the others ended at the time limit, 5 fall times)."""
+    lines = ["| sample | choice | seeds | relaxed | Phi sphere-slab | dPhi sphere-slab | dPhi Eq. 11 |",
+             "|---|---|---|---|---|---|---|"]
     def cell(mean, se, reference):
         if not reference:
             return "(reference)"
         return f"{mean:+.3f} ± {se:.3f}" if math.isfinite(se) else f"{mean:+.3f} (one seed)"
 
     for r in summary.itertuples():
-        lines.append(f"| {r.sample} | {r.choice} | {r.n_pairs} | {r.phi_slab:.3f} | "
+        lines.append(f"| {r.sample} | {r.choice} | {r.n_pairs} | {r.n_relaxed} of {r.n_seeds} | "
+                     f"{r.phi_slab:.3f} | "
                      f"{cell(r.dphi_slab, r.dphi_slab_se, r.reference)} | "
                      f"{cell(r.dphi_eq11, r.dphi_eq11_se, r.reference)} |")
     return "\n".join(lines) + "\n"
