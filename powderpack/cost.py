@@ -14,6 +14,7 @@ import dataclasses
 import glob
 import json
 import math
+import statistics
 from pathlib import Path
 
 from analysis.paths import REPO_ROOT
@@ -40,9 +41,15 @@ class Rates:
         return self.relax_falls.get(model, self.relax_falls.get(None, FALLBACK_RELAX_FALLS))
 
 
-def _median(values):
-    v = sorted(values)
-    return None if not v else (v[len(v) // 2] if len(v) % 2 else 0.5 * (v[len(v) // 2 - 1] + v[len(v) // 2]))
+def _result_files(patterns) -> list[Path]:
+    """The result.json files matching the glob patterns (relative to the repository root
+    unless absolute), each once however many patterns match it."""
+    found = {}
+    for pattern in patterns:
+        root = "" if Path(pattern).is_absolute() else str(REPO_ROOT) + "/"
+        for f in glob.glob(root + pattern, recursive=True):
+            found.setdefault(Path(f).resolve(), None)
+    return list(found)
 
 
 def measured_rates(patterns=("results/**/result.json",)) -> Rates:
@@ -50,27 +57,26 @@ def measured_rates(patterns=("results/**/result.json",)) -> Rates:
     repository root unless absolute); runs with no steps or no wall time are skipped."""
     per_step, falls = {}, {}
     n = 0
-    for pattern in patterns:
-        root = "" if Path(pattern).is_absolute() else str(REPO_ROOT) + "/"
-        for f in glob.glob(root + pattern, recursive=True):
-            try:
-                r = json.loads(Path(f).read_text())
-                steps, wall, npart = float(r["steps"]), float(r["wall_s"]), float(r["n_particles"])
-                model = r.get("model")
-            except (OSError, ValueError, KeyError, TypeError):
-                continue
-            if not (steps > 0 and wall > 0 and npart > 0):
-                continue
-            n += 1
-            cores = float(r.get("mpi_ranks") or 1)
-            per_step.setdefault(model, []).append(wall * cores / (npart * steps))
-            if r.get("relaxed") and r.get("fall_time_s"):
-                falls.setdefault(model, []).append(float(r["sim_time_s"]) / float(r["fall_time_s"]))
+    for f in _result_files(patterns):
+        try:
+            r = json.loads(f.read_text())
+            steps, wall, npart = float(r["steps"]), float(r["wall_s"]), float(r["n_particles"])
+            model = r.get("model")
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+        if not (steps > 0 and wall > 0 and npart > 0):
+            continue
+        n += 1
+        cores = float(r.get("mpi_ranks") or 1)
+        per_step.setdefault(model, []).append(wall * cores / (npart * steps))
+        if r.get("relaxed") and r.get("fall_time_s"):
+            falls.setdefault(model, []).append(float(r["sim_time_s"]) / float(r["fall_time_s"]))
+
     def medians(d):
-        out = {k: _median(v) for k, v in d.items() if v}
+        out = {k: statistics.median(v) for k, v in d.items() if v}
         every = [x for v in d.values() for x in v]
         if every:
-            out[None] = _median(every)
+            out[None] = statistics.median(every)
         return out
     return Rates(medians(per_step), medians(falls), n)
 

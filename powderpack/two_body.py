@@ -15,11 +15,12 @@ import math
 
 import numpy as np
 
-from analysis.errors import ParameterError
+from analysis.errors import ParameterError, plain
 from analysis.model import forces as npforces
 from analysis.model.material import GLASS, Material
 from powderpack.engine import new_lammps
-from powderpack.lammps_input import LawSettings, header, neighbor_skin_m, pair_style_command
+from powderpack.lammps_input import (LawSettings, header, interaction_range_m, neighbor_skin_m,
+                                     pair_style_command)
 
 TIME_STEP_FRACTION = 50.0       # Eq. 13: dt = T_col / 50
 REFERENCE_IMPACT_M_S = 1.0      # Eq. 13: v_imp = 1 m/s
@@ -103,6 +104,9 @@ thermo 0
 
     def velocities(self):
         return self._by_tag("v")
+
+    def spins(self):
+        return self._by_tag("omega")
 
     def forces(self):
         return self._by_tag("f")
@@ -298,14 +302,14 @@ def oblique_collision(d_m: float, v_normal_m_s: float, v_tangential_m_s: float, 
     only as dt -> 0)."""
     for name, value in (("v_normal", v_normal_m_s), ("v_tangential", v_tangential_m_s)):
         if not (value >= 0 and math.isfinite(value)):
-            raise ParameterError(f"{name}={value!r}: a speed must be a number >= 0 m/s")
+            raise ParameterError(f"{name}={plain(value)!r}: a speed must be a number >= 0 m/s")
     if not v_normal_m_s > 0:
-        raise ParameterError(f"v_normal={v_normal_m_s!r}: the approach speed must be > 0 m/s")
+        raise ParameterError(f"v_normal={plain(v_normal_m_s)!r}: the approach speed must be > 0 m/s")
     t_col = pair_collision_time(d_m, d_m, mat, v_normal_m_s)
     if not (dt_fraction > 0 and math.isfinite(dt_fraction)):
-        raise ParameterError(f"dt_fraction={dt_fraction!r} must be a positive number")
+        raise ParameterError(f"dt_fraction={plain(dt_fraction)!r} must be a positive number")
     dt_s = t_col / dt_fraction
-    reach = mat.d_max_m if law.model == "jkr+vdw" else 0.0
+    reach = interaction_range_m(mat, law)
     # the first touch 0.3 of a step into the run: away from a step boundary, where round-off
     # would decide in which step the force jump at touch falls
     gap = reach * (1.0 + 1e-6) + 0.3 * v_normal_m_s * dt_s
@@ -329,7 +333,7 @@ def oblique_collision(d_m: float, v_normal_m_s: float, v_tangential_m_s: float, 
         x, v = s.positions(), s.velocities()
         n = (x[1] - x[0]) / np.linalg.norm(x[1] - x[0])
         dv = v[1] - v[0]
-        omega = s._by_tag("omega")
+        omega = s.spins()
     if not separated:
         return ObliqueResult(True, 0.0, math.nan, float(omega[0, 1]), steps, dt_s)
     v_n = float(dv @ n)

@@ -16,7 +16,6 @@ from analysis.model import collision
 from analysis.model import forces as F
 from analysis.model.material import GLASS
 from analysis.model.parameters import MODELS, abi_vector
-from analysis.paths import REPO_ROOT
 from powderpack.engine import LAW_CAPI_PATH, ensure_plugin, new_lammps
 from powderpack.lammps_input import LawSettings, pair_style_command
 from powderpack import two_body as tb
