@@ -27,6 +27,7 @@ import pandas as pd
 
 from analysis.errors import ParameterError
 from analysis.post.fit import read_results
+from analysis.post.paired import paired_difference
 
 __all__ = ["convergence_table", "convergence_summary", "stiffness_trend", "paired_differences",
            "tolerance_verdict", "figure_convergence", "TOLERANCE"]
@@ -253,20 +254,18 @@ def paired_differences(results, quick_scales: dict) -> pd.DataFrame:
         if q is None:
             continue
         box, g = _main_box(g)
-        ref = g[np.isclose(g["stiffness_scale"], q)].set_index("seed")["phi"]
+        quick = g[np.isclose(g["stiffness_scale"], q)]
+        ref = dict(zip(quick["seed"], quick["phi"]))
         for scale, h in g.groupby("stiffness_scale"):
             if np.isclose(scale, q):
                 continue
-            h = h.set_index("seed")["phi"]
-            seeds = sorted(set(h.index) & set(ref.index))
-            if not seeds:
+            diff = paired_difference(dict(zip(h["seed"], h["phi"])), ref)
+            if not diff.n_pairs:
                 continue
-            d = np.array([h[k] - ref[k] for k in seeds])
             rows.append({"sample": sample, "stiffness_scale": scale, "quick_scale": q,
-                         "n_pairs": len(seeds), "seeds": ",".join(map(str, seeds)),
-                         "mean_difference": float(d.mean()),
-                         "difference_se": float(d.std(ddof=1) / np.sqrt(len(d))) if len(d) > 1 else np.nan,
-                         "differences": ",".join(f"{v:+.4f}" for v in d)})
+                         "n_pairs": diff.n_pairs, "seeds": ",".join(map(str, diff.seeds)),
+                         "mean_difference": diff.mean, "difference_se": diff.se,
+                         "differences": ",".join(f"{v:+.4f}" for v in diff.differences)})
     return pd.DataFrame(rows)
 
 

@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.errors import ParameterError
+from analysis.post.paired import paired_difference, standard_error
 from analysis.paths import SAMPLES_CSV
 from analysis.sample.psd import load_samples
 
@@ -63,30 +64,22 @@ def paired_differences(runs: pd.DataFrame, reference: dict | None = None,
     REFERENCE; choices not in it are paired with ``default_reference``)."""
     reference = REFERENCE if reference is None else reference
     out = []
-    by_key = {(r.sample, r.choice, r.seed): r for r in runs.itertuples()}
     for (sample, choice), group in runs.groupby(["sample", "choice"], sort=False):
         ref = reference.get(choice, default_reference)
         rec = {"sample": sample, "choice": choice, "reference": ref or "", "n_seeds": len(group),
                "n_relaxed": int(group["relaxed"].sum())}
+        ref_runs = runs[(runs["sample"] == sample) & (runs["choice"] == ref)]
         for key in MEASURES:
             rec[f"phi_{key}"] = float(group[key].mean())
-            rec[f"phi_{key}_se"] = _se(group[key].to_numpy())
+            rec[f"phi_{key}_se"] = standard_error(group[key])
             if ref is None:
                 rec[f"dphi_{key}"], rec[f"dphi_{key}_se"], rec["n_pairs"] = 0.0, 0.0, len(group)
                 continue
-            diffs = np.array([getattr(r, key) - getattr(by_key[(sample, ref, r.seed)], key)
-                              for r in group.itertuples() if (sample, ref, r.seed) in by_key])
-            rec["n_pairs"] = len(diffs)
-            rec[f"dphi_{key}"] = float(diffs.mean()) if len(diffs) else math.nan
-            rec[f"dphi_{key}_se"] = _se(diffs)
+            diff = paired_difference(dict(zip(group["seed"], group[key])),
+                                     dict(zip(ref_runs["seed"], ref_runs[key])))
+            rec["n_pairs"], rec[f"dphi_{key}"], rec[f"dphi_{key}_se"] = diff.n_pairs, diff.mean, diff.se
         out.append(rec)
     return pd.DataFrame(out)
-
-
-def _se(x) -> float:
-    """Standard error of the mean, s / sqrt(n) (NaN for fewer than two values)."""
-    x = np.asarray(x, dtype=float)
-    return float(x.std(ddof=1) / math.sqrt(len(x))) if len(x) > 1 else math.nan
 
 
 def markdown_table(summary: pd.DataFrame) -> str:
