@@ -5,7 +5,8 @@
  * and what it may be: a Range for a number, the Choices of a switch in the order of its
  * enum.  The order of the table is the order of the C ABI's parameter vector.
  * PairPowder::settings parses its keywords from here, the C ABI fills a Material from
- * here, and tests/test_parameters.py holds this table equal to analysis/model/parameters.py.
+ * here, and tests/laws/test_powder_parameters.py holds this table equal to
+ * analysis/model/parameters.py.
  */
 #ifndef POWDERPACK_POWDER_PARAMETERS_H
 #define POWDERPACK_POWDER_PARAMETERS_H

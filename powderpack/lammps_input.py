@@ -96,5 +96,5 @@ HEADER = header()
 # Y/200 with the adhesion kept, is enough for that).
 # Above the lid such a particle would fly on and come back down through it at the speed
 # it went up with; the lid sends it back sooner with that speed (to g dt |v| per
-# reflection, tests/test_deposition.py).
+# reflection, tests/powderpack/test_lammps_input.py).
 LID = "fix lid all wall/reflect zhi EDGE"

@@ -1,5 +1,5 @@
 # Few-body checks of the YADE scene deposit.py builds (same build_scene, same law), for
-# tests/test_yade.py.  Prints one line "RESULT {json}".
+# tests/yade_scripts/test_collision.py.  Prints one line "RESULT {json}".
 #
 #   yade -j1 -n -x yade_scripts/collision.py pair  D_UM V_M_S   # head-on, two spheres: e, kno, kso
 #   yade -j1 -n -x yade_scripts/collision.py floor D_UM V_M_S   # sphere onto the floor: e

@@ -6,7 +6,7 @@ reader, dump writer, restitution <-> damping ratio) import neither yade, so the
 test suite can check them without YADE.
 
 How our set-I law maps onto YADE's Hertz-Mindlin (Ip2_FrictMat_FrictMat_MindlinPhys +
-Law2_ScGeom_MindlinPhys_Mindlin), checked in tests/test_yade.py:
+Law2_ScGeom_MindlinPhys_Mindlin), checked in tests/yade_scripts/:
 
 * normal stiffness: YADE's kno = 4/3 E* sqrt(R) with E* = Y/(2(1 - nu^2)) for one
   material is our rho_el (Eq. 4); shear kso = 8 G* sqrt(R) = our 4G/(2 - nu) sqrt(R)
@@ -172,9 +172,10 @@ def build_scene(O, data: dict, params: dict, law: dict, dt: float):
     z = 0; spheres in data-file order, so body id k is atom id k+1; the floor's bodies
     follow.  Returns the list of the floor's body ids.
 
-    The floor in YADE 2023.02's periodic cell (each choice tried; tests/test_yade.py
-    checks the one kept): a Wall hangs the collider; a body whose bound (size + 2
-    verletDist) is half the period or more is refused (or trips an assertion), or with
+    The floor in YADE 2023.02's periodic cell (each choice tried;
+    tests/yade_scripts/test_collision.py checks the one kept): a Wall hangs the
+    collider; a body whose bound (size + 2 verletDist) is half the period or more is
+    refused (or trips an assertion), or with
     allowBiggerThanPeriod=True is caught only in part of the cell; a box ten periods
     wide caught every sphere, but in a cell whose largest spheres exceeded half the
     period (the flag lets that through too) the collider then missed sphere-sphere

@@ -5,5 +5,5 @@ material and the stiffness-softening rule), ``forces`` (the law itself, the twin
 ``laws/powder_law.h``) and ``collision`` (two-body quantities: restitution, time steps,
 snap-in energy).  It may import analysis.errors and analysis.paths, NumPy and SciPy;
 nothing of analysis.sample or analysis.post, and nothing in analysis imports powderpack,
-lammps or the compiled law (tests/test_results.py checks the import graph).
+lammps or the compiled law (tests/analysis/test_imports.py checks the import graph).
 """

@@ -7,7 +7,8 @@ one-line description.  From this table come the fields, defaults and validation 
 analysis.model.material.Material and powderpack.lammps_input.LawSettings, the ``pair_style``
 command, the command-line options of the switches and the order of the C ABI's parameter
 vector (laws/capi/powder_law_capi.cpp).  The C++ law declares its own table
-(laws/powder_parameters.h), which tests/test_parameters.py holds equal to this one.
+(laws/powder_parameters.h), which tests/laws/test_powder_parameters.py holds equal to this
+one.
 
 SI units throughout.
 """

@@ -4,5 +4,6 @@
 (Eq. 11, contacts), ``relaxation`` (the end-of-run criteria, shared with YADE) and
 ``structure`` (coordination, Voronoi).  It may import analysis.model, analysis.errors,
 analysis.paths and analysis.atomic_write; nothing of analysis.post, and nothing in
-analysis imports powderpack or lammps (tests/test_results.py checks the import graph).
+analysis imports powderpack or lammps (tests/analysis/test_imports.py checks the import
+graph).
 """

@@ -1,4 +1,5 @@
-"""Interrupted runs resume; bad tables are refused with the file, row and value."""
+"""Checkpoints (powderpack.deposit.checkpoint): the contact network round-trips, and an
+interrupted run resumes."""
 from __future__ import annotations
 
 import json
@@ -8,11 +9,22 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
 
-from analysis.errors import ParameterError
-from powderpack.commands import batch
+from powderpack.deposit import checkpoint
+
+
+def test_contact_network_round_trips_through_the_checkpoint():
+    """checkpoint.json keeps the last network on one line; both that and the list of pairs
+    an earlier checkpoint holds read back as the same (M, 2) array."""
+    net = np.array([[0, 5], [0, 7], [3, 1116]])
+    line = checkpoint.network_to_state(net)
+    assert line == "0 5 0 7 3 1116" and json.dumps({"c": line}, indent=1).count("\n") == 2
+    for stored in (line, net.tolist()):
+        np.testing.assert_array_equal(checkpoint.network_from_state(stored), net)
+    assert checkpoint.network_from_state("").shape == (0, 2)
+
 
 SMALL = ["--sample", "i", "--model", "jkr+vdw", "--preset", "quick", "--seed", "3",
          "--box-factor", "3.5", "--bed-depth-factor", "5", "--stiffness-scale", "1e-4"]
@@ -80,83 +92,3 @@ def test_sigterm_checkpoint_and_resume(tmp_path):
     assert n_cut >= 2 and hist_b[:n_cut] == hist_a[:n_cut] == ck["state"]["phi_history"]
     assert b["steps"] > ck["state"]["steps"]
     assert abs(b["phi_mean"] - a["phi_mean"]) < 0.03
-
-
-# ------------------------------------------------------- parameter tables ----
-
-COLUMNS = ["sample", "model", "preset", "seed", "stiffness_scale", "box_factor"]
-VALUES = {
-    "sample": st.sampled_from(list("abcdefghi")),
-    "model": st.sampled_from(["none", "jkr", "jkr+vdw"]),
-    "preset": st.sampled_from(["quick", "paper"]),
-    "seed": st.integers(0, 10 ** 6).map(str),
-    "stiffness_scale": st.floats(1e-4, 1.0).map(repr),
-    "box_factor": st.floats(2.0, 20.0).map(repr),
-}
-
-
-@st.composite
-def tables(draw):
-    n = draw(st.integers(1, 6))
-    rows = []
-    for k in range(n):
-        row = {c: draw(VALUES[c]) for c in COLUMNS}
-        row["seed"] = str(k)    # unique run names
-        rows.append(row)
-    return rows
-
-
-def _write(path, rows, columns=COLUMNS):
-    path.write_text(",".join(columns) + "\n" + "".join(
-        ",".join(r[c] for c in columns) + "\n" for r in rows))
-
-
-@settings(max_examples=40, deadline=None)
-@given(rows=tables())
-def test_valid_tables_parse(tmp_path_factory, rows):
-    path = tmp_path_factory.mktemp("t") / "t.csv"
-    _write(path, rows)
-    parsed = batch.read_table(path)
-    assert [p["sample"] for p in parsed] == [r["sample"] for r in rows]
-    assert all(isinstance(p["seed"], int) and isinstance(p["stiffness-scale"], float) for p in parsed)
-
-
-@settings(max_examples=40, deadline=None)
-@given(rows=tables(), data=st.data())
-def test_corrupted_tables_name_row_column_and_value(tmp_path_factory, rows, data):
-    k = data.draw(st.integers(0, len(rows) - 1))
-    col = data.draw(st.sampled_from(COLUMNS))
-    bad = data.draw(st.sampled_from({"sample": ["z", "A1"], "model": ["lj", "hertz"],
-                                     "preset": ["fast"], "seed": ["x", "1.5"],
-                                     "stiffness_scale": ["-1", "0", "nan", "abc"],
-                                     "box_factor": ["-3", "inf", "?"]}[col]))
-    rows[k][col] = bad
-    path = tmp_path_factory.mktemp("t") / "t.csv"
-    _write(path, rows)
-    with pytest.raises(ParameterError) as err:
-        batch.read_table(path)
-    msg = str(err.value)
-    assert str(path) in msg and f"row {k + 1}" in msg and col in msg and repr(bad) in msg
-
-
-def test_unknown_column_and_cli_exit_status(tmp_path):
-    path = tmp_path / "t.csv"
-    path.write_text("sample,model,speed\na,none,3\n")
-    res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(path), "--out",
-                          str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
-    assert res.returncode == 2
-    assert "speed" in res.stderr and str(path) in res.stderr
-
-
-def test_every_subcommand_prints_its_help(capsys):
-    """`powderpack CMD --help` exits 0 and names the command for every subcommand: argparse
-    %-formats each help string, so a bare '%' in one crashes `run --help` and
-    `particles --help`."""
-    from powderpack.cli import build_parser, main
-    sub = next(a for a in build_parser()._actions if a.__class__.__name__ == "_SubParsersAction")
-    assert len(sub.choices) >= 12
-    for name in sub.choices:
-        with pytest.raises(SystemExit) as exc:
-            main([name, "--help"])
-        assert exc.value.code == 0, name
-        assert f"powderpack {name}" in capsys.readouterr().out, name

@@ -1,9 +1,7 @@
-"""Tests of the structure of packings (analysis.sample.structure, ``powderpack structure``) on
-structures whose answer is known: lattices, an uncorrelated gas, a hand-made contact graph,
-and a committed bed.  The command's tests take the small committed run tests/data/run_small
-(30 spheres) as input; the committed-bed tests and the report's structure section read
-results/quick on purpose: they check the repository's results, not the code on an input
-of its own.
+"""Tests of the structure of packings (analysis.sample.structure) on structures whose answer
+is known: lattices, an uncorrelated gas, a hand-made contact graph, and a committed bed.
+The committed-bed tests read results/quick on purpose: they check the repository's results,
+not the code on an input of its own.
 
 Every physical assertion states its reference value and why the tolerance is what it is.
 """
@@ -11,19 +9,14 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from analysis.paths import REPO_ROOT
 from analysis.sample.structure import (bed_structure, contact_motifs, coordination, local_packing_fraction,
                                        pair_distribution, pair_gaps, radical_voronoi_volumes, structure_of_run)
-from powderpack.cli import main as cli_main
+from tests.helpers.data import QUICK
 
-QUICK = REPO_ROOT / "results" / "quick"
-RUN_SMALL = Path(__file__).resolve().parent / "data" / "run_small"
 OVERLAP = 1e-7    # relative overlap given to touching lattice spheres, so that xi > 0
 
 
@@ -200,42 +193,9 @@ def test_committed_bed_within_bounds(committed):
         assert c["coarse"]["voronoi_phi_mean"] > c["fines"]["voronoi_phi_mean"]
 
 
-def test_command_writes_structure_json(tmp_path, capsys):
-    """``powderpack structure DIR --json`` prints one object per run with the two headline
-    numbers and writes structure.json beside the dump: tests/data/run_small (30 spheres,
-    no result.json, so D_max is the material's and the labels are empty), every sphere
-    counted once."""
-    run = tmp_path / "small"
-    shutil.copytree(RUN_SMALL, run)
-    assert cli_main(["structure", str(run), "--json"]) == 0
-    out = json.loads(capsys.readouterr().out)
-    assert len(out) == 1 and {"mean_coordination", "voronoi_phi_mean"} <= set(out[0])
-    assert out[0]["n_particles"] == 30 and out[0]["sample"] is None
-    saved = json.loads((run / "structure.json").read_text())
-    assert saved["mean_coordination"] == out[0]["mean_coordination"]
-
-
-def test_bad_or_truncated_dump_exit_2_naming_the_file(tmp_path, capsys):
-    """A dump cut inside its first frame, a file that is not a dump, a folder without
-    final.dump and a bad window: exit status 2 and a message naming the file or value."""
-    lines = (RUN_SMALL / "final.dump").read_text().splitlines()    # 9 header lines, 30 atoms
-    cases = {"truncated": "\n".join(lines[:20]) + "\n", "garbage": "not a dump\n"}
-    for name, text in cases.items():
-        run = tmp_path / name
-        run.mkdir()
-        (run / "final.dump").write_text(text)
-        assert cli_main(["structure", str(run), "--no-write"]) == 2
-        err = capsys.readouterr().err
-        assert err.startswith("powderpack structure: error:") and str(run / "final.dump") in err
-        assert not (run / "structure.json").exists()
-    empty = tmp_path / "empty"
-    empty.mkdir()
-    assert cli_main(["structure", str(empty)]) == 2
-    assert f"{empty}: no final.dump" in capsys.readouterr().err
-    assert cli_main(["structure", str(empty), "--window", "0.7", "0.3"]) == 2
-    assert "--window 0.7 0.3" in capsys.readouterr().err
-
-
+# ---------------------------------------------------------------------------
+# bad input
+# ---------------------------------------------------------------------------
 def test_bed_structure_rejects_bad_input():
     """A non-positive D_max and a reversed window are refused by name."""
     pos, box, _ = lattice([[0, 0, 0]], 2, 2)
@@ -244,18 +204,3 @@ def test_bed_structure_rejects_bad_input():
         bed_structure(pos, rad, box, box, 0.0)
     with pytest.raises(ValueError, match="window"):
         bed_structure(pos, rad, box, box, 1e-3, window=(0.7, 0.3))
-
-
-def test_report_structure_section(tmp_path):
-    """The report's structure table lists every quick run that has a structure.json, with
-    its mean Z to two decimals, and the reading compares sets I and III.  Made from the
-    committed results/quick on purpose: the report of the repository's own data."""
-    from analysis.post import report
-
-    results = QUICK / "results.csv"
-    blocks = report.build_report(results, figures_dir=tmp_path, report_dir=tmp_path)
-    md = report.render_markdown(blocks)
-    assert "## Packing structure" in md
-    st = json.loads((QUICK / "i_jkrvdw_quick_s1" / "structure.json").read_text())
-    assert f"| i | set III (jkr+vdw) | {st['phi_eq11']:.3f} | {st['mean_coordination']:.2f} |" in md
-    assert "adhesion (set III against set I) lowers Φ" in md

@@ -1,5 +1,6 @@
-"""Softening that keeps the contact physics: collisions at Y' = S Y with the adhesion scaled
-(analysis.model.material.scaled_material) against the same collisions at the real Y.
+"""The material (analysis.model.material): bad values are refused, and softening keeps the
+contact physics: collisions at Y' = S Y with the adhesion scaled (scaled_material) against
+the same collisions at the real Y.
 
 Hertz + Eq. 2 + JKR are self-similar under Y -> S Y, gamma -> S^(2/5) gamma, A_n -> S^(-2/5)
 A_n (the preset's A_n, re-derived for e = 0.9 at the reference impact, is exactly that):
@@ -13,19 +14,13 @@ import pytest
 
 from analysis.model import collision
 from analysis.model.material import GLASS, scaled_material
-from powderpack.engine import ensure_plugin
 from powderpack.lammps_input import LawSettings
 from powderpack.two_body import oblique_collision
 
+pytestmark = pytest.mark.usefixtures("plugin")
+
 UM = 1e-6
 SCALES = (0.05, 0.005, 0.001)
-
-
-@pytest.fixture(autouse=True)
-def plugin(request):
-    """The plugin, built if stale, before each test that needs it (marked lammps)."""
-    if request.node.get_closest_marker("lammps"):
-        return ensure_plugin()
 
 
 def _law(mat, model):
@@ -39,6 +34,17 @@ def _law(mat, model):
 def _collide(d_m, v, vt, scale, rule, model, dt_fraction=50.0):
     mat = scaled_material(GLASS, scale, rule)
     return oblique_collision(d_m, v, vt, mat, _law(mat, model), dt_fraction=dt_fraction)
+
+
+def test_material_rejects_bad_values():
+    """Poisson's ratio outside (0, 0.5) and D_min above D_max are refused, naming the
+    parameter with the value given (2e-6 m against D_max = 1e-6 m)."""
+    from analysis.errors import ParameterError
+    for field, value, pattern in [("poisson", 0.5, r"\bpoisson=0\.5(?![\d.])"),
+                                  ("poisson", -0.1, r"\bpoisson=-0\.1(?![\d.])"),
+                                  ("d_min_m", 2e-6, r"\bd_min_m=2e-06\b")]:
+        with pytest.raises(ParameterError, match=pattern):
+            GLASS.replace(**{field: value})
 
 
 def test_scaled_material_follows_the_rule():

@@ -1,0 +1,173 @@
+"""The Eq. 12 fit (analysis.post.fit): parameters recovered from synthetic data, weights,
+the experiment's fit, the fit of a results table (tests/data/results_small.csv), bad input."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.errors import ParameterError
+from analysis.post.fit import eq12, fit_eq12, fit_experiment, fit_results, read_results
+from analysis.sample.psd import load_samples
+from tests.helpers.data import DATA, RESULTS_SMALL
+
+TRUE = {"phi_inf": 0.64, "C": 1.2, "alpha": 1.1}
+
+
+def _synthetic(n=20, noise=0.005, seed=20140827):
+    d = np.geomspace(4.0, 52.0, n)
+    rng = np.random.default_rng(seed)
+    phi = eq12(d, TRUE["phi_inf"], TRUE["C"], TRUE["alpha"]) + rng.normal(0.0, noise, n)
+    return d, phi
+
+
+@pytest.mark.parametrize("seed", [20140827, 1, 2])
+def test_fit_recovers_parameters_phi_inf_fixed(seed):
+    """Phi_inf = 0.64 fixed, C = 1.2, alpha = 1.1, 20 sizes 4-52 um, noise sd 0.005:
+    C and alpha within 3 standard uncertainties and within 10 % of the truth."""
+    d, phi = _synthetic(seed=seed)
+    f = fit_eq12(d, phi)
+    assert not f.free_phi_inf and f.phi_inf == 0.64 and f.phi_inf_err == 0.0
+    for key in ("C", "alpha"):
+        est, err = getattr(f, key), getattr(f, f"{key}_err")
+        assert 0 < err < 0.1 * TRUE[key]
+        assert abs(est - TRUE[key]) < 3 * err, (key, est, err)
+        assert abs(est - TRUE[key]) < 0.1 * TRUE[key]
+    # the rms residual estimates the noise (sd 0.005; 18 degrees of freedom)
+    assert 0.5 * 0.005 < f.rms < 1.6 * 0.005
+    assert f.n == 20 and f.r > 0.99
+
+
+@pytest.mark.parametrize("seed", [20140827, 1, 2])
+def test_fit_recovers_parameters_phi_inf_free(seed):
+    """As above with Phi_inf fitted too: all three within 3 sigma and 10 %."""
+    d, phi = _synthetic(seed=seed)
+    f = fit_eq12(d, phi, free_phi_inf=True)
+    assert f.free_phi_inf and f.phi_inf_err > 0
+    for key in ("phi_inf", "C", "alpha"):
+        est, err = getattr(f, key), getattr(f, f"{key}_err")
+        assert abs(est - TRUE[key]) < 3 * err, (key, est, err)
+        assert abs(est - TRUE[key]) < 0.1 * TRUE[key]
+    assert f.covariance.shape == (3, 3)
+
+
+def test_fit_noise_free_is_exact():
+    """Noise-free data: parameters to 1e-6 relative, r > 0.99 (in fact 1), rms ~ 0."""
+    d = np.geomspace(4.0, 52.0, 9)
+    phi = eq12(d, **TRUE)
+    for free in (False, True):
+        f = fit_eq12(d, phi, free_phi_inf=free)
+        assert f.r > 0.99
+        assert f.rms < 1e-9
+        assert f.C == pytest.approx(TRUE["C"], rel=1e-6)
+        assert f.alpha == pytest.approx(TRUE["alpha"], rel=1e-6)
+        assert f.phi_inf == pytest.approx(TRUE["phi_inf"], rel=1e-6)
+        np.testing.assert_allclose(f(d), phi, atol=1e-9)
+
+
+def test_fit_flags_size_independent_data_as_undetermined():
+    """Data with no size dependence (constant 0.45 plus noise of 0.01): with Phi_inf free
+    Eq. 12 can only reach them at alpha -> 0, where Phi_inf and C trade one for the other,
+    so the fit is flagged undetermined and phi_const is the plain mean, with the standard
+    error s/sqrt(n) (to 1e-12; curve_fit's own errors would be 1e5 and more). A fit
+    of real Eq. 12 data (and the experiment's, with Phi_inf free: condition ~2e3) stays
+    determined; with sigma given phi_const is the 1/sigma^2-weighted mean."""
+    rng = np.random.default_rng(7)
+    d = np.geomspace(14.0, 52.0, 5)
+    phi = 0.45 + 0.01 * rng.standard_normal(d.size)
+    f = fit_eq12(d, phi, free_phi_inf=True)
+    assert not f.determined and abs(f.alpha) < 0.01
+    assert f.phi_const == pytest.approx(phi.mean(), rel=1e-12)
+    assert f.phi_const_err == pytest.approx(phi.std(ddof=1) / np.sqrt(d.size), rel=1e-12)
+    assert "not determined" in f.describe() and f.as_dict()["determined"] is False
+    s = np.array([0.01, 0.01, 0.02, 0.02, 0.04])
+    w = fit_eq12(d, phi, sigma=s, free_phi_inf=True, absolute_sigma=True)
+    assert w.phi_const == pytest.approx(np.sum(phi / s**2) / np.sum(1 / s**2), rel=1e-12)
+    assert w.phi_const_err == pytest.approx(1 / np.sqrt(np.sum(1 / s**2)), rel=1e-12)
+    dd, pp = _synthetic()
+    assert fit_eq12(dd, pp, free_phi_inf=True).determined
+    assert fit_experiment(free_phi_inf=True).determined
+
+
+def test_fit_weights():
+    """Equal sigma = unweighted estimates; absolute_sigma=True with the true noise gives
+    errors close to the chi2-scaled ones (reduced chi2 ~ 1); weights change the fit when
+    one point is declared much less certain."""
+    d, phi = _synthetic()
+    plain = fit_eq12(d, phi)
+    same = fit_eq12(d, phi, sigma=np.full(d.size, 0.005))
+    assert same.weighted and not plain.weighted
+    assert same.C == pytest.approx(plain.C, rel=1e-8)
+    assert same.alpha == pytest.approx(plain.alpha, rel=1e-8)
+    absolute = fit_eq12(d, phi, sigma=np.full(d.size, 0.005), absolute_sigma=True)
+    ratio = absolute.C_err / same.C_err
+    assert ratio == pytest.approx(1.0 / np.sqrt(same.chi2_red), rel=1e-6)
+    assert 0.5 < same.chi2_red < 2.0
+    phi_out = phi.copy()
+    phi_out[0] -= 0.1     # an outlier at the smallest size ...
+    s = np.full(d.size, 0.005)
+    s[0] = 1.0            # ... declared uncertain: the weighted fit nearly ignores it
+    w = fit_eq12(d, phi_out, sigma=s)
+    u = fit_eq12(d, phi_out)
+    assert abs(w.C - plain.C) < 0.2 * abs(u.C - plain.C)
+
+
+def test_fit_experiment_is_physical():
+    """data/samples.csv with Phi_inf = 0.64 fixed: C > 0, alpha > 0, r > 0.9; with
+    Phi_inf free: Phi_inf above every measured Phi."""
+    f = fit_experiment()
+    assert f.n == 9 and f.label == "experiment" and not f.weighted
+    assert f.C > 0 and f.alpha > 0 and f.r > 0.9
+    assert f.phi_inf == 0.64 and f.phi_inf_err == 0.0
+    # Eq. 12 at the smallest and largest sizes brackets the data range
+    assert f(3.88) < 0.3 and f(52.04) > 0.5
+    g = fit_experiment(free_phi_inf=True)
+    assert g.phi_inf > load_samples()["phi_exp"].max()
+    assert g.C > 0 and g.alpha > 0 and g.r > 0.9
+    assert fit_experiment(exclude=["f"]).n == 8
+
+
+def test_fit_errors():
+    """Fewer than 3 points (4 with Phi_inf free), bad sizes, bad sigma, unknown model."""
+    with pytest.raises(ParameterError, match="at least 3 points"):
+        fit_eq12([4.0, 10.0], [0.2, 0.4])
+    with pytest.raises(ParameterError, match="at least 4 points"):
+        fit_eq12([4.0, 10.0, 50.0], [0.2, 0.4, 0.5], free_phi_inf=True)
+    with pytest.raises(ParameterError, match="positive"):
+        fit_eq12([0.0, 10.0, 50.0], [0.2, 0.4, 0.5])
+    with pytest.raises(ParameterError, match="positive"):
+        fit_eq12([-4.0, 10.0, 50.0], [0.2, 0.4, 0.5])
+    with pytest.raises(ParameterError, match="distinct sizes"):
+        fit_eq12([10.0, 10.0, 10.0], [0.2, 0.4, 0.5])
+    with pytest.raises(ParameterError, match="sigma"):
+        fit_eq12([4.0, 10.0, 50.0], [0.2, 0.4, 0.5], sigma=[0.01, 0.0, 0.01])
+    with pytest.raises(ParameterError, match="different lengths"):
+        fit_eq12([4.0, 10.0, 50.0], [0.2, 0.4])
+    with pytest.raises(ParameterError, match="positive"):
+        eq12([-1.0], 0.64, 1.0, 1.0)
+    with pytest.raises(ParameterError, match="unknown model"):
+        fit_results(RESULTS_SMALL, "hertz")
+    df = read_results(RESULTS_SMALL)
+    with pytest.raises(ParameterError, match="at least 3 points"):
+        fit_results(df[df["sample"] != "a"].iloc[:5], "jkr")   # 2 jkr rows left
+    with pytest.raises(ParameterError, match="does not exist"):
+        fit_results(DATA / "no_such.csv", "jkr")
+
+
+def test_fit_results_table():
+    """Rows of one model; weighted by phi_std (all > 0); relaxed_only drops the run that
+    hit the time limit (sample a, jkr+vdw)."""
+    f = fit_results(RESULTS_SMALL, "jkr+vdw")
+    assert f.n == 4 and f.weighted and f.label == "jkr+vdw"
+    assert f.C > 0 and f.alpha > 0 and f.r > 0.99
+    assert fit_results(RESULTS_SMALL, "jkr+vdw", relaxed_only=True).n == 3
+    assert not fit_results(RESULTS_SMALL, "jkr", use_sigma=False).weighted
+    df = pd.read_csv(RESULTS_SMALL)
+    df.loc[df["model"] == "none", "phi_std"] = np.nan   # e.g. n_sub = 1: no sigma
+    assert not fit_results(df, "none").weighted
+    d = fit_results(RESULTS_SMALL, "jkr").as_dict()
+    for key in ("phi_inf", "phi_inf_err", "C", "C_err", "alpha", "alpha_err", "r", "rms", "n"):
+        assert key in d
+    json.dumps(d)

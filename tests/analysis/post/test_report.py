@@ -1,0 +1,88 @@
+"""The report (analysis.post.report): every sample, the fits, settings, provenance and
+figures of the committed small data; settings as printed; the structure section of the
+committed quick runs (read on purpose: the report of the repository's own data)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+
+from analysis.post import figures, report
+from analysis.post.fit import fit_experiment, fit_results
+from tests.helpers.data import QUICK, RESULTS_SMALL
+
+SAMPLES = list("abcdefghi")
+
+
+def test_report(figure_dir, tmp_path):
+    """Markdown + HTML: every sample, the fit parameters, settings and provenance, the
+    figures by relative paths that resolve, the paper-cost section only if its file
+    exists."""
+    cost = tmp_path / "paper_cost.json"
+    cost.write_text(json.dumps({"n_particles": 6172, "wall_per_run_h": 12.5,
+                                "estimate": {"total_core_h": 340.0}}))
+    out_md = tmp_path / "reports" / "study.md"
+    rc = report.main(["--results", str(RESULTS_SMALL), "--out", str(out_md),
+                      "--figures", str(figure_dir), "--paper-cost", str(cost),
+                      "--convergence", str(figure_dir / "convergence.csv")])
+    assert rc == 0
+    md = out_md.read_text(encoding="utf-8")
+    page = out_md.with_suffix(".html").read_text(encoding="utf-8")
+    for s in SAMPLES:
+        assert f"\n| {s} |" in md
+        assert f"<td>{s}</td>" in page
+    fe = fit_experiment()
+    fm = fit_results(RESULTS_SMALL, "jkr+vdw")
+    for f in (fe, fm):
+        assert f"{f.C:.3f} ± {f.C_err:.3f}" in md
+        assert f"{f.alpha:.3f} ± {f.alpha_err:.3f}" in md
+        assert f"{f.r:.4f}" in md
+    for word in ("set I (none)", "set II (jkr)", "set III (jkr+vdw)", "stiffness_scale",
+                 "box_factor", "bed_depth_factor", "dt (ns)", "time limit (ms)",
+                 "ec5bc2f", "LAMMPS 22 Jul 2025", "wall time, total",
+                 "a_jkrvdw_quick_s1", "Cost of the paper preset", "6172",
+                 "estimate.total_core_h", "Stiffness convergence of the quick preset"):
+        assert word in md, word
+    for stem in figures.FIGURE_STEMS.values():
+        src = next(part.split('"')[0] for part in page.split('<img src="')[1:]
+                   if stem in part.split('"')[0])
+        assert not Path(src).is_absolute()
+        assert (out_md.parent / src).resolve() == (figure_dir / f"{stem}.png").resolve()
+        assert f"]({src})" in md
+    # without the cost file and without figures: no cost section, a hint instead
+    md2, _ = report.write_report(RESULTS_SMALL, tmp_path / "r2" / "s.md",
+                                 figures_dir=tmp_path / "none", paper_cost=tmp_path / "x.json")
+    text = md2.read_text(encoding="utf-8")
+    assert "Cost of the paper preset" not in text
+    assert "python -m analysis.post.figures" in text
+
+
+def test_report_settings_read_as_printed():
+    """Two runs of sample h made on two CPUs have <d> 44.38 um differing in the 15th digit:
+    the report lists one value, not '44.38, 44.38'.  The relaxation line counts the
+    criteria that ended the runs (frozen packing, kinetic energy) instead of naming one."""
+    from analysis.post import report
+
+    df = pd.DataFrame({"mean_d_um": [44.380000000000003, 44.379999999999995, 52.04]})
+    assert report._values(df, "mean_d_um", ".2f") == "44.38, 52.04"
+    res = pd.DataFrame({"name": ["a", "b", "c"], "relaxed": [True, True, False],
+                        "relaxed_by": ["frozen packing", "kinetic energy", "time limit"]})
+    text = " ".join(str(b) for b in report._settings_section(res))
+    assert "2 of 3 runs relaxed (1 by frozen packing, 1 by kinetic energy)." in text
+    assert "Not relaxed (time limit reached): c." in text
+
+
+def test_report_structure_section(tmp_path):
+    """The report's structure table lists every quick run that has a structure.json, with
+    its mean Z to two decimals, and the reading compares sets I and III.  Made from the
+    committed results/quick on purpose: the report of the repository's own data."""
+    from analysis.post import report
+
+    results = QUICK / "results.csv"
+    blocks = report.build_report(results, figures_dir=tmp_path, report_dir=tmp_path)
+    md = report.render_markdown(blocks)
+    assert "## Packing structure" in md
+    st = json.loads((QUICK / "i_jkrvdw_quick_s1" / "structure.json").read_text())
+    assert f"| i | set III (jkr+vdw) | {st['phi_eq11']:.3f} | {st['mean_coordination']:.2f} |" in md
+    assert "adhesion (set III against set I) lowers Φ" in md
