@@ -26,6 +26,7 @@ from analysis.atomic_write import write_csv_atomic
 from analysis.errors import ParameterError
 from analysis.model.material import ADHESION_SCALING
 from analysis.model.parameters import SWITCHES
+from analysis.model.variants import VARIANTS
 from analysis.sample.psd import PSD_SHAPES
 from powderpack.commands.run import RUN_OPTIONS, preset_names, sample_names
 
@@ -35,6 +36,7 @@ def column_choices() -> dict[str, tuple[str, ...]]:
     """The allowed values of each column that takes a name."""
     return {**{switch.option: switch.choices for switch in SWITCHES},
             "preset": preset_names(), "adhesion-scaling": ADHESION_SCALING,
+            "variant": tuple(VARIANTS),
             "sample": sample_names(), "psd-shape": tuple(PSD_SHAPES)}
 
 

@@ -27,13 +27,28 @@ def positive_float(name):
 
 
 def add_switch_options(p: argparse.ArgumentParser, default_model: str | None = None):
-    """--model, --tension-damping, ...: each switch of analysis.model.parameters with its choices,
-    default and description; ``default_model`` replaces the model's default (None: keep)."""
+    """--variant, --model, --tension-damping, ...: each switch of analysis.model.parameters with
+    its choices and description; the switches a variant sets default to None (the variant's
+    value, see `switches_from_args`); ``default_model`` replaces the model's default."""
     from analysis.model.parameters import SWITCHES
+    from analysis.model.variants import DEFAULT_VARIANT, VARIANT_SWITCHES, VARIANTS
 
+    p.add_argument("--variant", default=DEFAULT_VARIANT, choices=tuple(VARIANTS),
+                   help=f"named reading of the open switches (docs/model.md); default {DEFAULT_VARIANT}")
     for switch in SWITCHES:
-        default = default_model if switch.name == "model" and default_model else switch.default
-        p.add_argument(f"--{switch.option}", default=default, choices=switch.choices, help=switch.doc)
+        if switch.name in VARIANT_SWITCHES:
+            p.add_argument(f"--{switch.option}", default=None, choices=switch.choices,
+                           help=f"{switch.doc} (default: the variant's)")
+        else:
+            p.add_argument(f"--{switch.option}", default=default_model or switch.default,
+                           choices=switch.choices, help=switch.doc)
+
+
+def switches_from_args(args) -> dict[str, str]:
+    """{switch name: value} of the options: the variant's, with the explicit ones instead."""
+    from analysis.model.variants import VARIANT_SWITCHES, resolve_switches
+
+    return resolve_switches(args.variant, {name: getattr(args, name) for name in VARIANT_SWITCHES})
 
 
 def add_law_options(p: argparse.ArgumentParser, default_model: str | None = None):
@@ -59,12 +74,11 @@ def law_from_args(args, mat: Material):
     e = collision.DEFAULT_RESTITUTION if args.restitution is None else args.restitution
     if not (0 < e <= 1):
         raise ParameterError(f"restitution e={plain(e)!r} must lie in (0, 1]")
+    switches = switches_from_args(args)
     damping = collision.damping_time_from_restitution(
         e, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S, mat,
-        args.tension_damping)
-    law = LawSettings(model=args.model, damping_time_s=float(damping),
-                      tension_damping=args.tension_damping, friction_normal=args.friction_normal,
-                      tangential_form=args.tangential_form, vdw_contact=args.vdw_contact)
+        switches["tension_damping"])
+    law = LawSettings(model=args.model, damping_time_s=float(damping), **switches)
     return law, e
 
 

@@ -38,6 +38,8 @@ RUN_OPTIONS = {
     "box-factor": (float, "Lx = Ly = factor * <d> (overrides the preset)"),
     "bed-depth-factor": (float, "settled bed deeper than factor * <d> (overrides the preset)"),
     "restitution": (float, "e at the reference impact (1 m/s, 10 um), sets A_n"),
+    "variant": (str, "named reading of the open switches (analysis.model.variants); the "
+                     "switch columns override it"),
     **{switch.option: (str, switch.doc) for switch in SWITCHES},
     "material": (str, "material table (parameter,symbol,value,unit); default data/glass.csv"),
     "d-cut-um": (float, "lower truncation of the PSD (um); default d1"),
@@ -79,6 +81,7 @@ def add_run_options(p, required_sample=False):
 def config_from_args(args):
     from analysis.model import collision
     from analysis.model.material import GLASS, load_material
+    from powderpack.commands.law_options import switches_from_args
     from powderpack.deposit import RunConfig
 
     if args.sample is None and args.psd_file is None:
@@ -86,14 +89,12 @@ def config_from_args(args):
     if args.material is not None and not Path(args.material).is_file():
         raise ParameterError(f"material file {args.material} does not exist")
     material = GLASS if args.material is None else load_material(args.material)
-    return RunConfig(material=material, material_file=args.material, vdw_contact=args.vdw_contact,
-        adhesion_scaling=args.adhesion_scaling,
+    return RunConfig(material=material, material_file=args.material, variant=args.variant,
+        **switches_from_args(args), adhesion_scaling=args.adhesion_scaling,
         sample=args.sample, psd_file=args.psd_file, model=args.model, preset=args.preset,
         seed=args.seed, stiffness_scale=args.stiffness_scale, box_factor=args.box_factor,
         bed_depth_factor=args.bed_depth_factor,
         restitution=collision.DEFAULT_RESTITUTION if args.restitution is None else args.restitution,
-        tension_damping=args.tension_damping, friction_normal=args.friction_normal,
-        tangential_form=args.tangential_form,
         d_cut_um=args.d_cut_um, psd_shape=args.psd_shape, time_limit_s=args.time_limit_s,
         time_limit_falls=args.time_limit_falls,
         ke_relative=args.ke_relative,

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from analysis.atomic_write import write_json_atomic
 from analysis.model import collision
+from analysis.model.variants import matching_variant
 from analysis.paths import REPO_ROOT
 from analysis.sample import psd as psdmod
 
@@ -129,7 +130,8 @@ def _material_keys(s) -> dict:
             "surface_energy_j_m2": mat.surface_energy_j_m2, "hamaker_j": mat.hamaker_j,
             "d_min_m": mat.d_min_m, "d_max_m": mat.d_max_m, "density_kg_m3": mat.density_kg_m3,
             "gravity_m_s2": mat.gravity_m_s2, "damping_time_s": law.damping_time_s,
-            "restitution": cfg.restitution, "tension_damping": law.tension_damping,
+            "restitution": cfg.restitution, "variant": matching_variant(cfg.switches()),
+            "tension_damping": law.tension_damping,
             "friction_normal": law.friction_normal, "tangential_form": law.tangential_form,
             "vdw_contact": law.vdw_contact, "material_file": cfg.material_file or "data/glass.csv",
             "adhesion_scaling": cfg.adhesion_scaling,

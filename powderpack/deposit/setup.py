@@ -20,6 +20,7 @@ from analysis.model import collision
 from analysis.model.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, GLASS, Material,
                                      scaled_material)
 from analysis.model.presets import PRESETS, Preset, auto_stiffness_scale
+from analysis.model.variants import DEFAULT_VARIANT, VARIANT_SWITCHES, resolve_switches
 from analysis.sample import psd as psdmod
 from analysis.sample import placement
 from powderpack.lammps_input import LawSettings, interaction_range_m
@@ -53,10 +54,11 @@ class RunConfig:
     box_factor: float | None = None
     bed_depth_factor: float | None = None
     restitution: float = collision.DEFAULT_RESTITUTION
-    tension_damping: str = "allow"
-    friction_normal: str = "ve"
-    tangential_form: str = "displacement"    # Eq. 5 as the paper writes it; or incremental
-    vdw_contact: str = "on"                  # Hamaker force between touching particles too
+    variant: str = DEFAULT_VARIANT    # analysis.model.variants: sets the switches left None
+    tension_damping: str | None = None
+    friction_normal: str | None = None
+    tangential_form: str | None = None
+    vdw_contact: str | None = None
     adhesion_scaling: str = DEFAULT_ADHESION_SCALING    # how gamma, A_H, D_min follow Y' = S Y
     d_cut_um: float | None = None
     psd_shape: str = "exact"    # analysis.sample.psd.PSD_SHAPES: exact | unimodal (samples only)
@@ -69,6 +71,15 @@ class RunConfig:
     snapshots: int = 12
     material: Material = GLASS
     material_file: str | None = None         # where `material` was read from (None: data/glass.csv)
+
+    def __post_init__(self):
+        given = {name: getattr(self, name) for name in VARIANT_SWITCHES}
+        for name, value in resolve_switches(self.variant, given).items():
+            setattr(self, name, value)
+
+    def switches(self) -> dict[str, str]:
+        """The switches a variant sets, as this run has them."""
+        return {name: getattr(self, name) for name in VARIANT_SWITCHES}
 
     def validate(self):
         if self.preset not in PRESETS:
@@ -90,9 +101,7 @@ class RunConfig:
             raise ParameterError(f"restitution={plain(self.restitution)!r} must lie in (0, 1]")
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
             raise ParameterError(f"seed={self.seed!r} must be a non-negative integer")
-        LawSettings(model=self.model, tension_damping=self.tension_damping,
-                    friction_normal=self.friction_normal, tangential_form=self.tangential_form,
-                    vdw_contact=self.vdw_contact)
+        LawSettings(model=self.model, **self.switches())
 
     def resolved_preset(self) -> Preset:
         p = PRESETS[self.preset]
@@ -162,9 +171,7 @@ def _material_and_law(cfg: RunConfig, preset: Preset, d_small_m: float):
     damping = float(collision.damping_time_from_restitution(
         cfg.restitution, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S,
         mat, cfg.tension_damping))
-    law = LawSettings(model=cfg.model, damping_time_s=damping, tension_damping=cfg.tension_damping,
-                      friction_normal=cfg.friction_normal, tangential_form=cfg.tangential_form,
-                      vdw_contact=cfg.vdw_contact)
+    law = LawSettings(model=cfg.model, damping_time_s=damping, **cfg.switches())
     return preset, mat, law
 
 

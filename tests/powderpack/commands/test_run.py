@@ -15,15 +15,20 @@ def test_cli_and_batch_switches_come_from_the_table():
     from powderpack.commands import law_options
     from powderpack.commands import batch, run
 
+    from analysis.model.variants import DEFAULT_VARIANT, VARIANTS
+
     law, deposition = argparse.ArgumentParser(), argparse.ArgumentParser()
     law_options.add_law_options(law)
     run.add_run_options(deposition)
+    variant = VARIANTS[DEFAULT_VARIANT].switches()
     for parser in (law, deposition):
         options = _options(parser)
         for p in P.SWITCHES:
             assert options[p.attribute].choices == p.choices
-            assert options[p.attribute].default == p.default
-            assert options[p.attribute].help == p.doc
+            assert options[p.attribute].help.startswith(p.doc)
+        # a switch a variant sets is left None, so an explicit option can override it
+        assert law_options.switches_from_args(parser.parse_args([])) == variant
+        assert options["model"].default == P.PARAMETERS["model"].default
     for p in P.SWITCHES:
         assert batch.column_choices()[p.option] == p.choices
         assert run.RUN_OPTIONS[p.option] == (str, p.doc)

@@ -112,8 +112,11 @@ def test_damping_bound_sets_the_step_of_sample_a():
 
 
 def test_run_config_defaults_are_the_table_defaults():
-    """powderpack.deposit.RunConfig names the switches again; its defaults are the table's."""
+    """powderpack.deposit.RunConfig names the switches again; its defaults are the default
+    variant's (the switches a variant sets) or the table's (the model)."""
+    from analysis.model.variants import DEFAULT_VARIANT, VARIANTS
     from powderpack.deposit import RunConfig
 
+    cfg, variant = RunConfig(), VARIANTS[DEFAULT_VARIANT].switches()
     for p in P.SWITCHES:
-        assert getattr(RunConfig, p.attribute) == p.default
+        assert getattr(cfg, p.attribute) == variant.get(p.name, p.default)
