@@ -17,6 +17,8 @@ OUT ?= runs/$(basename $(notdir $(STUDY)))
 
 # the committed results that figures and report draw
 RESULTS ?= results/quick/results.csv
+# the previous model's table: its set III in Fig. 3 and its RMS in the report, if it exists
+PREVIOUS ?= results/quick_v1/results.csv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: all venv plugin test test-fast study structure figures report bench clean capture-check convergence paper-cost quick-cost psd-shape tangential-form yade sensitivity validate-stiffness fine-box
@@ -66,12 +68,14 @@ structure: $(VENV)/.installed
 
 figures: $(VENV)/.installed structure
 	$(PY) -m analysis.post.figures --results $(RESULTS) --out figures \
-	  $(if $(wildcard $(CONVERGENCE)),--convergence $(CONVERGENCE)) --quick-scales '$(QUICK_SCALES)'
+	  $(if $(wildcard $(CONVERGENCE)),--convergence $(CONVERGENCE)) --quick-scales '$(QUICK_SCALES)' \
+	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS))
 	$(PY) -m analysis.post.figures_structure --out figures
 
 report: figures
 	$(PY) -m analysis.post.report --results $(RESULTS) --out docs/results.md --figures figures \
-	  --convergence $(CONVERGENCE) --quick-scales '$(QUICK_SCALES)'
+	  --convergence $(CONVERGENCE) --quick-scales '$(QUICK_SCALES)' \
+	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS))
 
 # the time-step capture check of STUDY.md for two pairs (equal fines; fine on coarse)
 capture-check: $(PLUGIN)

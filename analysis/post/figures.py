@@ -13,6 +13,7 @@ and needs no display.
 Command line::
 
     python -m analysis.post.figures [--results RESULTS.csv] [--run-dir DIR] [--out figures/]
+        [--previous RESULTS_CSV]
 
 Units: SI inside (dumps are in metres); micrometres on every axis.
 """
@@ -26,7 +27,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 from matplotlib.collections import EllipseCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -36,9 +36,10 @@ from scipy import special
 
 from analysis.errors import ParameterError
 from analysis.post.canvas import save_figure
-from analysis.post.fit import MODELS, PHI_INF_DEFAULT, fit_experiment, fit_results, read_results
+from analysis.post.fit import (PHI_INF_DEFAULT, SET_NAME, fit_sets, read_results,
+                                seed_means)
 
-__all__ = ["figure_psd", "figure_deposition", "figure_phi", "find_snapshots",
+__all__ = ["figure_psd", "figure_deposition", "figure_phi", "phi_figure", "find_snapshots",
            "default_run_dir", "main", "MODEL_STYLE", "FIGURE_STEMS"]
 
 UM = 1e-6
@@ -323,113 +324,169 @@ def figure_deposition(run_dir, path_stem, color_by="size"):
 # ---------------------------------------------------------------------------
 # Fig. 3: packing fraction versus size
 # ---------------------------------------------------------------------------
+PREVIOUS_LABEL = "set III, previous model"
+"""Legend label of the previous model's set III in Fig. 3."""
+
+_FIT_LINESTYLE = {False: "-", True: "--"}   # Phi_inf fixed, free
+
+
 def _fit_label(name, f):
     if not f.determined:
         return (f"Eq. 12, {name}: parameters not determined ($\\alpha \\to 0$),\n"
                 f"    mean $\\Phi$ = {f.phi_const:.3f} ± {f.phi_const_err:.3f}, $r$ = {f.r:.3f}")
-    pi = (rf"$\Phi_\infty$ = {f.phi_inf:.3f} ± {f.phi_inf_err:.3f}" if f.free_phi_inf
+    pi = (rf"$\Phi_\infty$ = {f.phi_inf:.3f} ± {f.phi_inf_err:.3f} (free)" if f.free_phi_inf
           else rf"$\Phi_\infty$ = {f.phi_inf:g} (fixed)")
     return (f"Eq. 12, {name}: {pi},\n    $C$ = {f.C:.3g} ± {f.C_err:.2g}, "
             rf"$\alpha$ = {f.alpha:.3g} ± {f.alpha_err:.2g}, $r$ = {f.r:.3f}")
 
 
-def figure_phi(results_csv, path_stem, samples=None, phi_inf=PHI_INF_DEFAULT,
-               free_phi_inf=False):
-    """Fig. 3: packing fraction Phi versus the mean particle size <d>.
+def _note(text):
+    """A legend line of text only (an invisible handle)."""
+    return Line2D([], [], ls="none", label=text)
 
-    The experiment is drawn as open circles, each model set present in the results as
-    filled symbols with error bars ``phi_std`` (std over the four sub-boxes, Eq. 11).
-    Runs that hit the time limit before relaxing (``relaxed == False``) get a black
-    dashed ring.  Eq. 12 is fitted (:mod:`analysis.post.fit`) to the experiment and to set III
-    (when it has >= 3 points) and drawn as lines, the parameters in the legend.
+
+def _set_name(data):
+    return data if data == "experiment" else f"set {SET_NAME.get(data, data)}"
+
+
+def _draw_cells(ax, cells):
+    """Seed means of every model set (:func:`analysis.post.fit.seed_means`) with their
+    standard errors, a ring at cells with a run that did not relax; returns the legend
+    handles and notes."""
+    handles, notes = [], []
+    for model, sel in cells.groupby("model", sort=False):
+        st = MODEL_STYLE.get(model, {"label": model, "color": "0.4", "marker": "o"})
+        d, phi = sel["mean_d_um"].to_numpy(float), sel["phi"].to_numpy(float)
+        sem = np.where(sel["n_seeds"] >= 2, sel["phi_sem"].to_numpy(float), np.nan)
+        handles.append(ax.errorbar(d, phi, yerr=sem, fmt=st["marker"], color=st["color"],
+                                   ms=6.5, mec="k", mew=0.5, capsize=2.5, elinewidth=1.0,
+                                   label=st["label"], zorder=4))
+    bad = ~cells["relaxed"].to_numpy(bool)
+    if bad.any():
+        ax.scatter(cells["mean_d_um"].to_numpy(float)[bad], cells["phi"].to_numpy(float)[bad],
+                   s=230, facecolors="none", edgecolors=UNRELAXED_COLOR, linewidths=1.4,
+                   zorder=6)
+        handles.append(Line2D([], [], ls="none", marker="o", ms=11, mfc="none",
+                              mec=UNRELAXED_COLOR, mew=1.4,
+                              label="ring: not relaxed (time limit reached)"))
+    if (cells["n_seeds"] >= 2).any():
+        notes.append(_note("error bar: standard error of the mean over the seeds"))
+    if (cells["n_seeds"] == 1).any():
+        notes.append(_note("one seed: no error bar"))
+    return handles, notes
+
+
+def _draw_previous(ax, previous_results_csv):
+    """The previous model's set III seed means as faint open markers, if its table
+    exists; returns the legend handles (none otherwise)."""
+    if previous_results_csv is None or not Path(previous_results_csv).is_file():
+        return []
+    prev = seed_means(previous_results_csv)
+    prev = prev[prev["model"] == "jkr+vdw"]
+    if prev.empty:
+        return []
+    return [ax.scatter(prev["mean_d_um"].to_numpy(float), prev["phi"].to_numpy(float), s=55,
+                       marker=MODEL_STYLE["jkr+vdw"]["marker"], facecolors="none",
+                       edgecolors="0.45", linewidths=1.3, alpha=0.35, zorder=3.5,
+                       label=PREVIOUS_LABEL)]
+
+
+def _draw_fits(ax, fits, grid):
+    """Eq. 12 fits (:func:`analysis.post.fit.fit_sets`) as lines, Phi_inf fixed solid and
+    free dashed; a free fit that is undetermined, and any fit that failed, is left out
+    and named in a note.  Returns the legend handles."""
+    handles, left_out = [], []
+    for (data, free), f in fits.items():
+        name = _set_name(data)
+        if isinstance(f, ParameterError) or (free and not f.determined):
+            why = "no fit" if isinstance(f, ParameterError) else "not determined"
+            how = "free" if free else "fixed"
+            left_out.append(rf"{name}, $\Phi_\infty$ {how} ({why})")
+            continue
+        color = "k" if data == "experiment" else MODEL_STYLE[data]["color"]
+        (ln,) = ax.plot(grid, f(grid), color=color, ls=_FIT_LINESTYLE[free], lw=1.4,
+                        zorder=3, label=_fit_label(name, f))
+        handles.append(ln)
+    if left_out:
+        handles.append(_note("Eq. 12 not drawn: " + ";\n    ".join(left_out)))
+    return handles
+
+
+def phi_figure(results_csv, samples=None, phi_inf=PHI_INF_DEFAULT,
+               previous_results_csv=None) -> Figure:
+    """Fig. 3 as a :class:`matplotlib.figure.Figure` (see :func:`figure_phi`)."""
+    from analysis.sample.psd import load_samples
+
+    table = load_samples() if samples is None else samples
+    res = None if results_csv is None else read_results(results_csv)
+    fig = Figure(figsize=(11.6, 6.6), layout="constrained")
+    ax = fig.add_subplot()
+    handles = [ax.scatter(table["mean_d_um"], table["phi_exp"], s=55, facecolors="none",
+                          edgecolors="k", linewidths=1.4, zorder=5, label="experiment")]
+    d_all = list(table["mean_d_um"])
+    phi_top = [float(table["phi_exp"].max())]
+    notes = []
+    if res is not None:
+        cells = seed_means(res)
+        cell_handles, notes = _draw_cells(ax, cells)
+        handles += cell_handles
+        d_all += list(cells["mean_d_um"][np.isfinite(cells["mean_d_um"])])
+        phi_top += list(cells["phi"] + np.nan_to_num(cells["phi_sem"]))
+    handles += _draw_previous(ax, previous_results_csv) + notes
+    d_hi = 1.1 * max(d_all)
+    grid = np.linspace(max(0.5, 0.8 * min(d_all)), d_hi, 400)
+    handles += _draw_fits(ax, fit_sets(res, table, phi_inf), grid)
+    ax.axhline(phi_inf, color="0.5", lw=0.8, ls=":", zorder=1)
+    ax.text(0.985 * d_hi, phi_inf + 0.005, r"$\Phi_\infty$" + f" = {phi_inf:g}", ha="right",
+            va="bottom", fontsize=8, color="0.35")
+    ax.set_xlim(0.0, d_hi)
+    ax.set_ylim(0.0, max([0.7] + [float(v) + 0.05 for v in phi_top if np.isfinite(v)]))
+    ax.set_xlabel(r"volume-weighted mean particle diameter $\langle d\rangle$ (µm)")
+    ax.set_ylabel(r"packing fraction $\Phi$ (Eq. 11; models: mean over seeds)")
+    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.set_title("Fig. 3  Packing fraction versus particle size", fontsize=11)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+              borderaxespad=0.0, fontsize=7.6, framealpha=0.9)
+    return fig
+
+
+def figure_phi(results_csv, path_stem, samples=None, phi_inf=PHI_INF_DEFAULT,
+               previous_results_csv=None):
+    """Fig. 3: packing fraction Phi versus the mean particle size <d> (um).
+
+    The experiment is drawn as open circles.  Each model set (set I ``none``, II ``jkr``,
+    III ``jkr+vdw``) is drawn per sample as the mean of Eq. 11's Phi over its seeds
+    (:func:`analysis.post.fit.seed_means`), with an error bar of the standard error of
+    that mean, ``s / sqrt(n)`` (``ddof = 1``), where ``n >= 2``; a cell of one seed has
+    no bar, and the legend says so.  A cell with a run that hit the time limit before
+    relaxing (``relaxed == False``) gets a red ring.  Eq. 12,
+    ``Phi = Phi_inf - C / <d>^alpha``, is fitted to the experiment and to each set
+    (:func:`analysis.post.fit.fit_sets`) with ``Phi_inf`` fixed (solid lines) and free
+    (dashed), the parameters in the legend; a free fit that is undetermined
+    (``alpha -> 0``) and any fit that fails are not drawn and are named in the legend.
+    With ``previous_results_csv``, if that file exists, its set III seed means are
+    overlaid as faint open markers, ``"set III, previous model"``.
 
     Parameters
     ----------
     results_csv : str, Path, DataFrame or None
-        Results table (``model, mean_d_um, phi_mean``, optionally ``phi_std``,
-        ``relaxed``); None: experiment only.
+        Results table (``model, mean_d_um, phi_mean``, optionally ``sample``,
+        ``phi_std``, ``relaxed``); None: experiment only.
     path_stem : str or Path
         Output path without extension.
     samples : DataFrame, optional
         Sample table (:func:`analysis.sample.psd.load_samples`); default ``data/samples.csv``.
-    phi_inf, free_phi_inf
-        Passed to the fits (:func:`analysis.post.fit.fit_eq12`).
+    phi_inf : float
+        The fixed ``Phi_inf`` of the fits (start value of the free ones), default 0.64.
+    previous_results_csv : str or Path, optional
+        Results table of the previous model; nothing is drawn if None or absent.
 
     Returns
     -------
     (Path, Path)
     """
-    from analysis.sample.psd import load_samples
-
-    table = load_samples() if samples is None else samples
-    res = None if results_csv is None else read_results(results_csv)
-    fig = Figure(figsize=(7.6, 6.6), layout="constrained")
-    ax = fig.add_subplot()
-    handles = []
-    d_all = list(table["mean_d_um"])
-    h = ax.scatter(table["mean_d_um"], table["phi_exp"], s=55, facecolors="none",
-                   edgecolors="k", linewidths=1.4, zorder=5, label="experiment")
-    handles.append(h)
-    any_unrelaxed = False
-    fits = []
-    phi_max = [float(table["phi_exp"].max())]
-    if res is not None:
-        extra = sorted(set(res["model"]) - set(MODELS))
-        for model in list(MODELS) + extra:
-            sel = res[res["model"] == model]
-            if sel.empty:
-                continue
-            st = MODEL_STYLE.get(model, {"label": model, "color": "0.4", "marker": "o"})
-            d = pd.to_numeric(sel["mean_d_um"], errors="coerce").to_numpy(float)
-            p = pd.to_numeric(sel["phi_mean"], errors="coerce").to_numpy(float)
-            e = (pd.to_numeric(sel["phi_std"], errors="coerce").to_numpy(float)
-                 if "phi_std" in sel.columns else np.full(d.size, np.nan))
-            d_all += list(d[np.isfinite(d)])
-            phi_max.append(float(np.nanmax(p + np.nan_to_num(e))) if p.size else np.nan)
-            eb = ax.errorbar(d, p, yerr=np.where(np.isfinite(e), e, 0.0), fmt=st["marker"],
-                             color=st["color"], ms=6.5, mec="k", mew=0.5, capsize=2.5,
-                             elinewidth=1.0, label=st["label"], zorder=4)
-            handles.append(eb)
-            if "relaxed" in sel.columns:
-                bad = ~sel["relaxed"].to_numpy(bool)
-                if bad.any():
-                    any_unrelaxed = True
-                    ax.scatter(d[bad], p[bad], s=230, facecolors="none",
-                               edgecolors=UNRELAXED_COLOR, linewidths=1.4, zorder=6)
-    if any_unrelaxed:
-        handles.append(Line2D([], [], ls="none", marker="o", ms=11, mfc="none",
-                              mec=UNRELAXED_COLOR, mew=1.4,
-                              label="ring: not relaxed (time limit reached)"))
-    d_lo = max(0.5, 0.8 * min(d_all))
-    d_hi = 1.1 * max(d_all)
-    grid = np.linspace(d_lo, d_hi, 400)
-    try:
-        fe = fit_experiment(table, phi_inf=phi_inf, free_phi_inf=free_phi_inf)
-        fits.append(("experiment", fe, "k", "-"))
-    except ParameterError:
-        pass
-    if res is not None:
-        try:
-            fm = fit_results(res, "jkr+vdw", phi_inf=phi_inf, free_phi_inf=free_phi_inf)
-            fits.append(("set III", fm, MODEL_STYLE["jkr+vdw"]["color"], "--"))
-        except ParameterError:
-            pass
-    for name, f, color, ls in fits:
-        (ln,) = ax.plot(grid, f(grid), color=color, ls=ls, lw=1.5, zorder=3,
-                        label=_fit_label(name, f))
-        handles.append(ln)
-    ax.axhline(phi_inf, color="0.5", lw=0.8, ls=":", zorder=1)
-    ax.text(0.985 * d_hi, phi_inf + 0.005, r"$\Phi_\infty$" + f" = {phi_inf:g}", ha="right", va="bottom",
-            fontsize=8, color="0.35")
-    ax.set_xlim(0.0, d_hi)
-    y_top = max([0.7] + [float(v) + 0.05 for v in phi_max if np.isfinite(v)])
-    ax.set_ylim(0.0, y_top)
-    ax.set_xlabel(r"volume-weighted mean particle diameter $\langle d\rangle$ (µm)")
-    ax.set_ylabel(r"packing fraction $\Phi$")
-    ax.grid(True, lw=0.3, alpha=0.5)
-    ax.set_title("Fig. 3  Packing fraction versus particle size", fontsize=11)
-    ax.legend(handles=handles, loc="lower right", fontsize=7.8, framealpha=0.9)
-    return save_figure(fig, path_stem)
+    return save_figure(phi_figure(results_csv, samples=samples, phi_inf=phi_inf,
+                                  previous_results_csv=previous_results_csv), path_stem)
 
 
 # ---------------------------------------------------------------------------
@@ -466,8 +523,9 @@ def main(argv=None) -> int:
     p.add_argument("--quick-scales", default="", metavar="SAMPLE=S,...",
                    help="quick preset's Y_used/Y for samples whose quick run is not in "
                         "--results yet (Fig. 4's dotted line), e.g. a=0.05")
-    p.add_argument("--free-phi-inf", action="store_true",
-                   help="fit Phi_inf too in the Eq. 12 fits of Fig. 3")
+    p.add_argument("--previous", default=None, metavar="RESULTS_CSV",
+                   help="results.csv of the previous model: its set III in Fig. 3 as faint "
+                        "open markers (skipped if the file does not exist)")
     args = p.parse_args(argv)
     out = Path(args.out)
     prog = "analysis.post.figures"
@@ -484,7 +542,7 @@ def main(argv=None) -> int:
             for path in figure_deposition(run_dir, out / FIGURE_STEMS["deposition"]):
                 print(f"wrote {path}")
         for path in figure_phi(args.results, out / FIGURE_STEMS["phi"],
-                               free_phi_inf=args.free_phi_inf):
+                               previous_results_csv=args.previous):
             print(f"wrote {path}")
         if args.convergence:
             from analysis.post.convergence import (figure_convergence, parse_quick_scales,

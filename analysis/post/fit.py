@@ -29,6 +29,14 @@ Such a fit is flagged ``determined = False`` (the correlation matrix of the
 parameters has a condition number above 1e8, about ``1/sqrt(eps)``, beyond which its
 inverse has no significant digits), and ``phi_const +- phi_const_err``, the
 (weighted) mean of the data, states what the data do fix.
+
+Per-sample statistics
+---------------------
+:func:`seed_means` reduces a results table to one cell per model set and sample: the
+mean of Eq. 11's ``phi_mean`` over the seeds and its standard error; Fig. 3 draws these
+cells and the report tabulates them.  :func:`rms_to_experiment` is the RMS distance of
+those means to the measured ``Phi``, and :func:`fit_sets` the Eq. 12 fits of the
+experiment and of every set, with ``Phi_inf`` fixed and free, that both show.
 """
 from __future__ import annotations
 
@@ -44,11 +52,16 @@ from analysis.errors import ParameterError, plain
 from analysis.model.parameters import MODELS
 from analysis.paths import SAMPLES_CSV
 
-__all__ = ["Eq12Fit", "eq12", "fit_eq12", "fit_experiment", "fit_results", "MODELS",
-           "PHI_INF_DEFAULT"]
+__all__ = ["Eq12Fit", "eq12", "fit_eq12", "fit_experiment", "fit_results", "fit_sets",
+           "read_results", "seed_means", "rms_to_experiment", "MODELS", "PHI_INF_DEFAULT",
+           "SET_NAME"]
 
 PHI_INF_DEFAULT = 0.64
 """Random close packing, the ``Phi_inf`` of the paper's fits."""
+
+SET_NAME = {"none": "I", "jkr": "II", "jkr+vdw": "III"}
+"""The paper's name (set I-III) of each model of :data:`MODELS`."""
+
 
 @dataclasses.dataclass(frozen=True)
 class Eq12Fit:
@@ -443,3 +456,114 @@ def fit_results(results_df, model, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
     phi = pd.to_numeric(sel["phi_mean"], errors="coerce").to_numpy(float)
     return fit_eq12(d, phi, sigma=sigma, phi_inf=phi_inf, free_phi_inf=free_phi_inf,
                     absolute_sigma=absolute_sigma, label=model)
+
+
+def fit_sets(results=None, samples=None, phi_inf=PHI_INF_DEFAULT):
+    """Eq. 12 fits of the experiment and of every model set of a results table, each
+    with ``Phi_inf`` fixed and free (:func:`fit_experiment`, :func:`fit_results`).
+
+    Parameters
+    ----------
+    results : DataFrame, str, Path or None
+        Results table (:func:`read_results`); None: the experiment only.
+    samples : DataFrame, str, Path or None
+        Sample table, as in :func:`fit_experiment`.
+    phi_inf : float
+        The fixed ``Phi_inf`` (and the start value of the free fits).
+
+    Returns
+    -------
+    dict
+        ``{(data, free_phi_inf): Eq12Fit or ParameterError}`` with ``data`` either
+        ``"experiment"`` or a model of :data:`MODELS` present in ``results`` (in that
+        order, fixed before free); a fit that cannot be made holds the ParameterError
+        that says why (too few points, no convergence).
+    """
+    fits = {}
+    for free in (False, True):
+        try:
+            fits["experiment", free] = fit_experiment(samples, phi_inf=phi_inf,
+                                                      free_phi_inf=free)
+        except ParameterError as exc:
+            fits["experiment", free] = exc
+    if results is None:
+        return fits
+    res = read_results(results)
+    for model in (m for m in MODELS if m in set(res["model"])):
+        for free in (False, True):
+            try:
+                fits[model, free] = fit_results(res, model, phi_inf=phi_inf,
+                                                free_phi_inf=free)
+            except ParameterError as exc:
+                fits[model, free] = exc
+    return fits
+
+
+def seed_means(results) -> pd.DataFrame:
+    """Packing fraction of each model set and sample, averaged over its runs (seeds).
+
+    For the ``n`` runs of one cell (model, sample) with finite ``phi_mean`` (Eq. 11):
+    ``phi = mean(phi_mean)`` and ``phi_sem = s / sqrt(n)``, ``s`` their standard
+    deviation with ``ddof = 1`` (NaN when ``n = 1``).  Without a ``sample`` column a cell
+    is one ``mean_d_um``.
+
+    Parameters
+    ----------
+    results : DataFrame, str or Path
+        Results table (:func:`read_results`).
+
+    Returns
+    -------
+    DataFrame
+        One row per cell, models in the order of :data:`MODELS` (others after them),
+        sizes ascending; columns ``model``, ``sample``, ``mean_d_um`` (um, mean over the
+        runs), ``phi``, ``phi_sem``, ``n_seeds`` (runs), ``phi_std_sub`` (mean of the
+        runs' ``phi_std``, the spread over the four sub-boxes; NaN without that column)
+        and ``relaxed`` (every run relaxed; True without that column).
+    """
+    df = read_results(results)
+    runs = pd.DataFrame({
+        "model": df["model"],
+        "sample": (df["sample"] if "sample" in df.columns
+                   else df["mean_d_um"].map(lambda v: f"{float(v):g}")),
+        "mean_d_um": pd.to_numeric(df["mean_d_um"], errors="coerce"),
+        "phi": pd.to_numeric(df["phi_mean"], errors="coerce"),
+        "phi_std_sub": (pd.to_numeric(df["phi_std"], errors="coerce")
+                        if "phi_std" in df.columns else np.nan),
+        "relaxed": df["relaxed"] if "relaxed" in df.columns else True})
+    runs = runs[np.isfinite(runs["phi"])]
+    cells = (runs.groupby(["model", "sample"], sort=False)
+             .agg(mean_d_um=("mean_d_um", "mean"), phi=("phi", "mean"),
+                  phi_sd=("phi", "std"), n_seeds=("phi", "size"),
+                  phi_std_sub=("phi_std_sub", "mean"), relaxed=("relaxed", "all"))
+             .reset_index())
+    cells["phi_sem"] = cells["phi_sd"] / np.sqrt(cells["n_seeds"])
+    order = {m: k for k, m in enumerate(MODELS)}
+    cells["_order"] = cells["model"].map(lambda m: order.get(m, len(order)))
+    cells = cells.sort_values(["_order", "model", "mean_d_um"], kind="stable")
+    return cells[["model", "sample", "mean_d_um", "phi", "phi_sem", "n_seeds",
+                  "phi_std_sub", "relaxed"]].reset_index(drop=True)
+
+
+def rms_to_experiment(cells, samples) -> pd.DataFrame:
+    """RMS distance of each model set's seed means to the measured packing fraction,
+    ``sqrt(mean over samples of (phi - phi_exp)^2)``, over the published samples present.
+
+    Parameters
+    ----------
+    cells : DataFrame
+        Output of :func:`seed_means`.
+    samples : DataFrame
+        Sample table indexed by letter with ``phi_exp`` (as from
+        :func:`analysis.sample.psd.load_samples`).
+
+    Returns
+    -------
+    DataFrame
+        Indexed by model (in the order of ``cells``); columns ``n_samples`` (published
+        samples with a mean) and ``rms`` (NaN when ``n_samples = 0``).
+    """
+    exp = cells["sample"].map(pd.to_numeric(samples["phi_exp"], errors="coerce"))
+    sq = (cells["phi"] - exp) ** 2
+    g = sq.groupby(cells["model"], sort=False)
+    return pd.DataFrame({"n_samples": g.count(), "rms": np.sqrt(g.mean())})

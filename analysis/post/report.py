@@ -4,6 +4,7 @@ Command line::
 
     python -m analysis.post.report --results RESULTS.csv --out docs/results.md
         [--figures figures/] [--paper-cost results/paper_cost.json] [--make-figures]
+        [--previous RESULTS_CSV]
 
 writes the generated part of ``docs/results.md`` and, beside it, ``docs/results.html``,
 which embeds the figure PNGs found in ``--figures`` (Figs. 1-4 of :mod:`analysis.post.figures`)
@@ -11,7 +12,8 @@ by relative paths.  Where the Markdown file exists and holds the lines
 :data:`GENERATED_BEGIN` and :data:`GENERATED_END`, only the text between them is replaced
 and the hand-written text around them is kept; otherwise the whole file is written.
 Sections: packing fraction per sample and model beside the experiment, the Eq. 12 fits
-(:mod:`analysis.post.fit`), the figures, the run settings, the provenance, and, when the file
+(:mod:`analysis.post.fit`) with each model set's RMS distance to the experiment (and, with
+``--previous``, that of the previous model's table), the figures, the run settings, the provenance, and, when the file
 exists, "Cost of the paper preset" (its JSON keys as a table).
 
 The HTML is written with the standard library and :meth:`pandas.DataFrame.to_html` only.
@@ -35,11 +37,11 @@ import pandas as pd
 from analysis.atomic_write import write_text_atomic
 from analysis.errors import ParameterError
 from analysis.post.figures import FIGURE_STEMS
-from analysis.post.fit import MODELS, PHI_INF_DEFAULT, fit_experiment, fit_results, read_results
+from analysis.post.fit import (MODELS, PHI_INF_DEFAULT, SET_NAME, fit_sets, read_results,
+                                rms_to_experiment, seed_means)
 
 __all__ = ["build_report", "write_report", "main"]
 
-SET_NAME = {"none": "I", "jkr": "II", "jkr+vdw": "III"}
 DEFAULT_PAPER_COST = Path("results") / "paper_cost.json"
 DEFAULT_CONVERGENCE = Path("results") / "convergence" / "results.csv"
 DEFAULT_OUT = Path("docs") / "results.md"
@@ -52,7 +54,8 @@ FIGURE_CAPTIONS = {
     "deposition": "Fig. 2. Side view of one deposition at the start, during the fall and at "
                   "the end.",
     "phi": "Fig. 3. Packing fraction versus the volume-weighted mean size, experiment and "
-           "model sets I-III, with the Eq. 12 fits.",
+           "model sets I-III (mean over seeds; error bar: standard error over the seeds, none "
+           "for one seed), with the Eq. 12 fits, Φ∞ fixed (solid) and free (dashed).",
     "convergence": "Fig. 4. Packing fraction of jkr+vdw depositions versus the stiffness used "
                    "(studies/convergence.csv); error bars: standard error of the 4 sub-boxes.",
 }
@@ -205,22 +208,20 @@ def _models_present(res):
 # ---------------------------------------------------------------------------
 # sections
 # ---------------------------------------------------------------------------
-def _phi_cell(sel):
-    """'Phi +- std' of the runs of one sample and model (flag * if any run not relaxed)."""
-    phi = pd.to_numeric(sel["phi_mean"], errors="coerce").to_numpy(float)
-    flag = ""
-    if "relaxed" in sel.columns and not sel["relaxed"].all():
-        flag = "*"
-    if phi.size == 1:
-        std = _num(sel["phi_std"].iloc[0]) if "phi_std" in sel.columns else math.nan
-        txt = f"{phi[0]:.3f} ± {std:.3f}" if math.isfinite(std) else f"{phi[0]:.3f}"
-        return txt + flag, float(phi[0])
-    m, s = float(np.nanmean(phi)), float(np.nanstd(phi, ddof=1))
-    return f"{m:.3f} ± {s:.3f} (n={phi.size}){flag}", m
+def _phi_cell(cell):
+    """'Phi +- spread' of one cell of :func:`analysis.post.fit.seed_means`: one run: +- its
+    sub-box standard deviation; several: +- the standard error over the runs (n);
+    flag * if a run did not relax."""
+    flag = "" if cell.relaxed else "*"
+    if cell.n_seeds >= 2:
+        return f"{cell.phi:.3f} ± {cell.phi_sem:.3f} (n={cell.n_seeds}){flag}"
+    std = _num(cell.phi_std_sub)
+    return (f"{cell.phi:.3f} ± {std:.3f}" if math.isfinite(std) else f"{cell.phi:.3f}") + flag
 
 
-def _sample_section(res, samples):
+def _sample_section(res, samples, cells):
     models = _models_present(res)
+    by_cell = {} if cells is None else {(c.model, c.sample): c for c in cells.itertuples()}
     rows = []
     for s, row in samples.iterrows():
         r = {"sample": s, "⟨d⟩ exp (µm)": f"{row['mean_d_um']:.2f}"}
@@ -232,20 +233,17 @@ def _sample_section(res, samples):
             r["⟨d⟩ sim (µm)"] = "–"
         r["Φ exp"] = f"{row['phi_exp']:.2f}"
         for m in models:
-            sel = sel_s[sel_s["model"] == m] if sel_s is not None else []
-            if len(sel):
-                txt, val = _phi_cell(sel)
-                r[f"Φ {_model_label(m)}"] = txt
-                r[f"ΔΦ {SET_NAME.get(m, m)}"] = f"{val - row['phi_exp']:+.3f}"
-            else:
-                r[f"Φ {_model_label(m)}"] = "–"
-                r[f"ΔΦ {SET_NAME.get(m, m)}"] = "–"
+            cell = by_cell.get((m, s))
+            r[f"Φ {_model_label(m)}"] = "–" if cell is None else _phi_cell(cell)
+            r[f"ΔΦ {SET_NAME.get(m, m)}"] = ("–" if cell is None
+                                             else f"{cell.phi - row['phi_exp']:+.3f}")
         rows.append(r)
     blocks = [_h(2, "Packing fraction per sample"),
               _table(pd.DataFrame(rows)),
               _p("Φ exp: measured poured packing fraction (data/samples.csv); Φ of a model: "
                  "Eq. 11, mean ± standard deviation over the 4 lateral sub-boxes of one run, "
-                 "or, for several runs (n), mean ± standard deviation over the runs; "
+                 "or, for several runs (n seeds), mean over the runs ± its standard error "
+                 "(standard deviation over the runs / √n, the error bar of Fig. 3); "
                  "ΔΦ = Φ model − Φ exp; * = at least one run hit the time limit before "
                  "relaxing; ⟨d⟩ sim: the mean size of the reconstructed (untruncated) "
                  "size distribution used by the runs.")]
@@ -257,68 +255,118 @@ def _sample_section(res, samples):
     return blocks
 
 
-def _fit_row(name, f):
-    row = {"data": name, "n": f.n, "weighted": "yes (phi_std)" if f.weighted else "no",
-           "Φ∞": (f"{f.phi_inf:.3f} ± {f.phi_inf_err:.3f}" if f.free_phi_inf
-                  else f"{f.phi_inf:g} (fixed)"),
-           "C (µm^α)": f"{f.C:.3f} ± {f.C_err:.3f}",
-           "α": f"{f.alpha:.3f} ± {f.alpha_err:.3f}",
-           "r": f"{f.r:.4f}", "rms": f"{f.rms:.4f}"}
-    if not f.determined:
-        # A singular covariance: the printed errors would be 1e5 and more.
-        row.update({"Φ∞": "not determined†", "C (µm^α)": "–", "α": f"→ {f.alpha:.2g}"})
-    return row
+def _pm(value, error, spec=".3f"):
+    return f"{_fmt(value, spec)} ± {_fmt(error, spec)}"
 
 
-def _fit_section(res, samples, phi_inf):
-    rows, notes, undetermined = [], [], []
-    for free in (False, True):
-        try:
-            f = fit_experiment(samples, phi_inf=phi_inf, free_phi_inf=free)
-            rows.append(_fit_row("experiment", f))
-        except ParameterError as exc:
-            notes.append(f"experiment{' (Φ∞ free)' if free else ''}: {exc}")
-    n_unrelaxed = {}
-    for m in _models_present(res):
-        if m not in MODELS:
-            continue
-        sel = res[res["model"] == m]
-        if "relaxed" in sel.columns:
-            n_unrelaxed[m] = int((~sel["relaxed"]).sum())
-        for free in (False, True):
-            if free and len(sel) < 4:
-                continue
-            try:
-                f = fit_results(res, m, phi_inf=phi_inf, free_phi_inf=free)
-                rows.append(_fit_row(_model_label(m), f))
-                if not f.determined:
-                    undetermined.append(f"{_model_label(m)}: Φ = {f.phi_const:.3f} ± "
-                                        f"{f.phi_const_err:.3f}")
-            except ParameterError as exc:
-                if not free:
-                    notes.append(f"{_model_label(m)}: {exc}")
-    blocks = [_h(2, "Fits of Eq. 12: Φ = Φ∞ − C / ⟨d⟩^α (⟨d⟩ in µm)")]
-    if rows:
-        blocks.append(_table(pd.DataFrame(rows)))
-    blocks.append(_p("Least squares in Φ (scipy.optimize.curve_fit), standard uncertainties "
-                     "from the covariance scaled by the reduced χ²; r: Pearson correlation "
-                     "between data and fitted values; rms: root mean square residual. "
-                     "Experiment: published ⟨d⟩ and Φ, unweighted. Models: one point per run "
-                     "at the run's ⟨d⟩, weighted by 1/phi_std when all phi_std > 0; a fit "
-                     "with Φ∞ free is listed when there are at least 4 points."))
+def _fit_columns(f, free, phi_inf):
+    """The table cells of one Eq. 12 fit (an Eq12Fit, or the ParameterError of a fit
+    that could not be made): Phi_inf (free fits only), C, alpha, r."""
+    tag = "Φ∞ free" if free else f"Φ∞ = {phi_inf:g}"
+    if isinstance(f, ParameterError):
+        status, C, alpha, r = "not fitted‡", "–", "–", "–"
+    elif not f.determined:
+        # a singular covariance: the printed errors would be 1e5 and more
+        status, C, alpha, r = "not determined†", "–", f"→ {f.alpha:.2g}", f"{f.r:.4f}"
+    else:
+        status = _pm(f.phi_inf, f.phi_inf_err) if free else None
+        C, alpha, r = _pm(f.C, f.C_err), _pm(f.alpha, f.alpha_err), f"{f.r:.4f}"
+    if not free and status is not None:
+        C = status
+    cols = {f"C (µm^α), {tag}": C, f"α, {tag}": alpha, f"r, {tag}": r}
+    return {"Φ∞ (free)": status, **cols} if free else cols
+
+
+def _rms_columns(rms, model, cells):
+    """Samples, runs and RMS distance to the experiment of one model set."""
+    runs = int(cells.loc[cells["model"] == model, "n_seeds"].sum())
+    n = int((cells["model"] == model).sum())
+    value = rms["rms"].get(model, math.nan)
+    return {"samples": n, "runs": runs, "RMS Φ − Φ exp": _fmt(value, ".3f")}
+
+
+def _fit_notes(fits):
+    """The footnotes of the fit table: undetermined (†) and failed (‡) fits."""
+    undetermined, failed = [], []
+    for (data, free), f in fits.items():
+        what = ("experiment" if data == "experiment" else _model_label(data)) + (
+            ", Φ∞ free" if free else ", Φ∞ fixed")
+        if isinstance(f, ParameterError):
+            failed.append(f"{what}: {f}")
+        elif not f.determined:
+            undetermined.append(f"{what}: Φ = {f.phi_const:.3f} ± {f.phi_const_err:.3f}")
+    blocks = []
     if undetermined:
-        blocks.append(_p("† With Φ∞ free the fit runs to α → 0, where Eq. 12 is the constant "
-                         "Φ∞ − C: these data show no size dependence that separates the three "
-                         "parameters (their covariance is singular), and fix only the mean "
-                         "Φ (weighted as the fit, ± its standard error): "
-                         + "; ".join(undetermined) + "."))
-    bad = {m: k for m, k in n_unrelaxed.items() if k}
-    if bad:
-        blocks.append(_p("Runs that hit the time limit are included in the fits: "
-                         + ", ".join(f"{_model_label(m)}: {k}" for m, k in bad.items()) + "."))
-    if notes:
-        blocks.append(_p("Not fitted:\n" + "\n".join(f"- {n}" for n in notes)))
+        blocks.append(_p("† The fit runs to α → 0, where Eq. 12 is the constant Φ∞ − C: "
+                         "these data show no size dependence that separates the parameters "
+                         "(their covariance is singular), and fix only the mean Φ (weighted "
+                         "as the fit, ± its standard error): " + "; ".join(undetermined)
+                         + ". Fig. 3 does not draw such a fit with Φ∞ free."))
+    if failed:
+        blocks.append(_p("‡ Not fitted (and not drawn in Fig. 3):\n"
+                         + "\n".join(f"- {n}" for n in failed)))
     return blocks
+
+
+def _previous_section(previous, samples, rms_now, cells):
+    """One line per model set of the previous results table: its RMS distance to the
+    experiment beside the present one."""
+    if previous is None or not Path(previous).is_file():
+        return []
+    prev_cells = seed_means(previous)
+    rms_prev = rms_to_experiment(prev_cells, samples)
+    rows = []
+    for m in (m for m in MODELS if m in rms_prev.index):
+        now = (_rms_columns(rms_now, m, cells) if cells is not None
+               else {"samples": 0, "RMS Φ − Φ exp": "–"})
+        rows.append({"set": _model_label(m),
+                     "samples, previous": int(rms_prev.loc[m, "n_samples"]),
+                     "RMS Φ − Φ exp, previous": _fmt(rms_prev.loc[m, "rms"], ".3f"),
+                     "samples, now": now["samples"], "RMS Φ − Φ exp, now": now["RMS Φ − Φ exp"]})
+    if not rows:
+        return []
+    return [_p(f"Previous model (`{previous}`): the RMS distance to the experiment of its "
+               "seed means, as above, one line per set; its set III is drawn in Fig. 3 as "
+               "faint open markers."), _table(pd.DataFrame(rows))]
+
+
+def _fit_section(res, samples, phi_inf, cells, previous=None):
+    fits = fit_sets(res, samples, phi_inf)
+    rms = (rms_to_experiment(cells, samples) if cells is not None
+           else pd.DataFrame(columns=["n_samples", "rms"]))
+    rows = []
+    for data in dict.fromkeys(d for d, _ in fits):
+        if data == "experiment":
+            row = {"data": "experiment", "samples": len(samples), "runs": "–",
+                   "RMS Φ − Φ exp": "–"}
+        else:
+            row = {"data": _model_label(data), **_rms_columns(rms, data, cells)}
+        for free in (False, True):
+            row.update(_fit_columns(fits[data, free], free, phi_inf))
+        rows.append(row)
+    blocks = [_h(2, "Fits of Eq. 12: Φ = Φ∞ − C / ⟨d⟩^α (⟨d⟩ in µm)"),
+              _table(pd.DataFrame(rows)),
+              _p("One row per data set. samples: the samples with runs of the set; runs: its "
+                 "runs (seeds), one fit point each; RMS Φ − Φ exp: root mean square over the "
+                 "published samples present of the set's mean Φ over the seeds (Eq. 11, "
+                 "`phi_mean`, the points of Fig. 3) minus the measured Φ of "
+                 "data/samples.csv. Eq. 12 by least squares in Φ (scipy.optimize.curve_fit), "
+                 f"with Φ∞ fixed at {phi_inf:g} and with Φ∞ free; standard uncertainties "
+                 "from the covariance scaled by the reduced χ²; r: Pearson correlation "
+                 "between data and fitted values. Experiment: published ⟨d⟩ and Φ, "
+                 "unweighted. Models: one point per run at the run's ⟨d⟩, weighted by "
+                 "1/phi_std when all phi_std > 0. Fig. 3 draws the fits, Φ∞ fixed solid "
+                 "and Φ∞ free dashed.")]
+    blocks += _fit_notes(fits)
+    if res is not None and "relaxed" in res.columns:
+        bad = {m: int((~res.loc[res["model"] == m, "relaxed"]).sum())
+               for m in MODELS if m in set(res["model"])}
+        bad = {m: k for m, k in bad.items() if k}
+        if bad:
+            blocks.append(_p("Runs that hit the time limit are included in the fits and "
+                             "means: " + ", ".join(f"{_model_label(m)}: {k}"
+                                                   for m, k in bad.items()) + "."))
+    return blocks + _previous_section(previous, samples, rms, cells)
 
 
 def _figure_section(figures_dir, report_dir):
@@ -645,7 +693,8 @@ def _cost_section(path):
 # public API
 # ---------------------------------------------------------------------------
 def build_report(results, figures_dir="figures", report_dir="reports", paper_cost=None,
-                 samples=None, phi_inf=PHI_INF_DEFAULT, convergence=None, quick_scales=None):
+                 samples=None, phi_inf=PHI_INF_DEFAULT, convergence=None, quick_scales=None,
+                 previous=None):
     """The report as a list of blocks (see :func:`render_markdown`, :func:`render_html`).
 
     Parameters
@@ -667,6 +716,9 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
     quick_scales : dict, optional
         ``{sample: stiffness_scale}`` of the quick preset for samples whose quick run is not
         in ``results`` (see :func:`analysis.post.convergence.quick_scales_from`).
+    previous : str, Path or None
+        Results table of the previous model: one line per set with its RMS distance to
+        the experiment in the fit section; skipped if None or absent.
 
     Returns
     -------
@@ -684,8 +736,9 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
               _p(f"Source: {src}, {n_runs} run(s); generated {now}. Reference: Parteli et al., "
                  "Sci. Rep. 4:6227 (2014); model sets I (none), II (jkr), III (jkr+vdw) as in "
                  "docs/study.md.")]
-    blocks += _sample_section(res, table)
-    blocks += _fit_section(res, table, phi_inf)
+    cells = None if res is None else seed_means(res)
+    blocks += _sample_section(res, table, cells)
+    blocks += _fit_section(res, table, phi_inf, cells, previous)
     blocks += _figure_section(figures_dir, report_dir)
     blocks += _structure_section(res, results, figures_dir, report_dir)
     blocks += _settings_section(res)
@@ -706,7 +759,7 @@ def splice_generated(old: str, generated: str, begin: str, end: str) -> str:
 
 def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPER_COST,
                  samples=None, phi_inf=PHI_INF_DEFAULT, convergence=DEFAULT_CONVERGENCE,
-                 quick_scales=None):
+                 quick_scales=None, previous=None):
     """Write the Markdown report ``out_md`` and the HTML page beside it.
 
     Parameters
@@ -716,7 +769,7 @@ def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPE
     out_md : str or Path
         Markdown output path (its text outside the generated markers is kept); the HTML
         goes to the same path with suffix ``.html``.
-    figures_dir, paper_cost, samples, phi_inf, convergence, quick_scales
+    figures_dir, paper_cost, samples, phi_inf, convergence, quick_scales, previous
         See :func:`build_report`.
 
     Returns
@@ -728,7 +781,8 @@ def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPE
     out_md.parent.mkdir(parents=True, exist_ok=True)
     blocks = build_report(results, figures_dir=figures_dir, report_dir=out_md.parent,
                           paper_cost=paper_cost, samples=samples, phi_inf=phi_inf,
-                          convergence=convergence, quick_scales=quick_scales)
+                          convergence=convergence, quick_scales=quick_scales,
+                          previous=previous)
     out_html = out_md.with_suffix(".html")
     old = out_md.read_text(encoding="utf-8") if out_md.is_file() else ""
     md = splice_generated(old, render_markdown(blocks), GENERATED_BEGIN, GENERATED_END)
@@ -757,6 +811,9 @@ def main(argv=None) -> int:
     p.add_argument("--quick-scales", default="", metavar="SAMPLE=S,...",
                    help="quick preset's Y_used/Y for samples whose quick run is not in "
                         "--results yet, e.g. a=0.05")
+    p.add_argument("--previous", default=None, metavar="RESULTS_CSV",
+                   help="results.csv of the previous model: its RMS distance to the "
+                        "experiment per set beside the present one (skipped if absent)")
     p.add_argument("--make-figures", action="store_true",
                    help="make the figures first (python -m analysis.post.figures)")
     p.add_argument("--run-dir", default=None, help="run folder for Fig. 2 (--make-figures)")
@@ -777,12 +834,14 @@ def main(argv=None) -> int:
                 argv_f += ["--convergence", args.convergence]
             if args.quick_scales:
                 argv_f += ["--quick-scales", args.quick_scales]
+            if args.previous:
+                argv_f += ["--previous", args.previous]
             rc = figures.main(argv_f)
             if rc:
                 return rc
         md, page = write_report(args.results, args.out, figures_dir=args.figures,
                                 paper_cost=args.paper_cost, convergence=args.convergence,
-                                quick_scales=extra_quick)
+                                quick_scales=extra_quick, previous=args.previous)
     except ParameterError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2

@@ -1,8 +1,9 @@
-"""The committed inputs of the tests, and a synthetic convergence table.
+"""The committed inputs of the tests, and synthetic convergence and results tables.
 
 tests/data/results_small.csv is a small synthetic results table (3 models x 4 samples, one
 run not relaxed), tests/data/run_small a tiny synthetic deposition (30 spheres, start /
-during / final).  results/quick holds the committed runs of the quick study, which the
+during / final); :func:`results_table` builds a synthetic results table of the published
+samples.  results/quick holds the committed runs of the quick study, which the
 tests that check the repository's own results read on purpose.
 """
 from __future__ import annotations
@@ -30,3 +31,18 @@ def convergence_table(tmp_path):
     path = tmp_path / "convergence.csv"
     df.to_csv(path, index=False)
     return path
+
+
+def results_table(phi, phi_std=0.01):
+    """A synthetic results table of the published samples: ``phi`` maps a model to
+    ``{sample: [Phi of seed 1, seed 2, ...]}``; one relaxed run per seed, at the sample's
+    published <d> (data/samples.csv), with sub-box spread ``phi_std``."""
+    from analysis.sample.psd import load_samples
+
+    d = load_samples()["mean_d_um"]
+    rows = [{"name": f"{s}_{m}_s{k}", "sample": s, "model": m, "seed": k,
+             "mean_d_um": float(d[s]), "phi_mean": float(p), "phi_std": phi_std,
+             "relaxed": True}
+            for m, by_sample in phi.items() for s, seeds in by_sample.items()
+            for k, p in enumerate(seeds, 1)]
+    return pd.DataFrame(rows)

@@ -1,18 +1,21 @@
 """The figures (analysis.post.figures), made without LAMMPS from the committed small data: a
 synthetic results table (tests/data/results_small.csv, 3 models x 4 samples, one run not
 relaxed) and a tiny synthetic deposition (tests/data/run_small: 30 spheres, start / during /
-final)."""
+final).  Fig. 3's means over seeds, error bars, fits and the previous model's overlay are
+checked on the drawn artists of synthetic results tables."""
 from __future__ import annotations
 
 import json
 import shutil
 
+import numpy as np
 import pytest
 
 from analysis.errors import ParameterError
 from analysis.post import figures
-from analysis.post.fit import read_results
-from tests.helpers.data import DATA, RESULTS_SMALL, RUN_SMALL
+from analysis.post.fit import eq12, read_results
+from analysis.sample.psd import load_samples
+from tests.helpers.data import DATA, RESULTS_SMALL, RUN_SMALL, results_table
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -60,11 +63,90 @@ def test_figure_phi_missing_models(tmp_path):
 
 
 def test_figures_main_skips_fig2_without_snapshots(tmp_path, capsys):
-    """A results table whose runs are not next to it: Fig. 2 skipped with a message."""
+    """A results table whose runs are not next to it: Fig. 2 skipped with a message; a
+    --previous table that does not exist is passed over."""
     table = tmp_path / "results.csv"
     shutil.copy(RESULTS_SMALL, table)
     out = tmp_path / "figs"
-    assert figures.main(["--results", str(table), "--out", str(out)]) == 0
+    assert figures.main(["--results", str(table), "--out", str(out),
+                         "--previous", str(tmp_path / "no_such.csv")]) == 0
     assert "Fig. 2 skipped" in capsys.readouterr().err
     assert not (out / "fig2_deposition.png").exists()
     assert (out / "fig3_phi.png").stat().st_size > 0
+
+
+def _legend_texts(ax):
+    return [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def _errorbar(ax, model):
+    return next(c for c in ax.containers if c.get_label() == figures.MODEL_STYLE[model]["label"])
+
+
+def test_figure_phi_draws_seed_means_with_standard_errors():
+    """Set III with seeds 0.50, 0.52, 0.54 at sample i and one seed at e: the marker at
+    i is at 0.52 and its bar spans 0.52 -+ 0.011547 (the standard error, to 1e-12); e
+    has a marker and no bar, and the legend says so."""
+    df = results_table({"jkr+vdw": {"i": [0.50, 0.52, 0.54], "e": [0.44]}})
+    ax = figures.phi_figure(df).axes[0]
+    eb = _errorbar(ax, "jkr+vdw")
+    x, y = eb.lines[0].get_xdata(), eb.lines[0].get_ydata()
+    np.testing.assert_allclose(x, [19.87, 52.04])
+    np.testing.assert_allclose(y, [0.44, 0.52], atol=1e-12)
+    bars = [s for s in eb.lines[2][0].get_segments() if len(s)]
+    assert len(bars) == 1
+    (x0, lo), (x1, hi) = bars[0]
+    assert x0 == x1 == pytest.approx(52.04)
+    sem = 0.02 / np.sqrt(3)
+    assert (hi - 0.52, 0.52 - lo) == (pytest.approx(sem, abs=1e-12), pytest.approx(sem, abs=1e-12))
+    assert sem == pytest.approx(0.01155, abs=1e-5)
+    texts = _legend_texts(ax)
+    assert "one seed: no error bar" in texts
+    assert "error bar: standard error of the mean over the seeds" in texts
+
+
+def test_figure_phi_fits_fixed_and_free():
+    """Set III exactly on Eq. 12 at the nine sizes: its fit is drawn with Phi_inf fixed
+    (solid) and free (dashed), as is the experiment's; flat data (no size dependence)
+    leave the free fit undetermined: not drawn, and named in the legend."""
+    d = load_samples()["mean_d_um"]
+    phi = eq12(d.to_numpy(float), 0.64, 1.2, 1.1)
+    exact = results_table({"jkr+vdw": {s: [p] for s, p in zip(d.index, phi)}})
+    ax = figures.phi_figure(exact).axes[0]
+    styles = {ln.get_label().split(":")[0] + (" free" if "(free)" in ln.get_label() else ""):
+              ln.get_linestyle() for ln in ax.get_lines() if ln.get_label().startswith("Eq. 12")}
+    assert styles == {"Eq. 12, experiment": "-", "Eq. 12, experiment free": "--",
+                      "Eq. 12, set III": "-", "Eq. 12, set III free": "--"}
+    free = next(ln for ln in ax.get_lines() if ln.get_label().startswith("Eq. 12, set III")
+                and "(free)" in ln.get_label())
+    np.testing.assert_allclose(free.get_ydata(), eq12(free.get_xdata(), 0.64, 1.2, 1.1),
+                               atol=1e-6)
+    flat = results_table({"jkr+vdw": {s: [0.45 + 0.01 * (-1) ** k]
+                                      for k, s in enumerate(d.index)}})
+    ax = figures.phi_figure(flat).axes[0]
+    labels = [ln.get_label() for ln in ax.get_lines() if ln.get_label().startswith("Eq. 12, set III")]
+    assert len(labels) == 1 and "(free)" not in labels[0]
+    assert any(t.startswith("Eq. 12 not drawn: set III") and "not determined" in t
+               for t in _legend_texts(ax))
+
+
+def test_figure_phi_previous_model_overlay(tmp_path):
+    """With a previous results table its set III seed means are faint open markers
+    labelled 'set III, previous model'; a path that does not exist draws nothing and
+    raises nothing."""
+    now = results_table({"jkr+vdw": {"e": [0.43], "i": [0.46]}})
+    prev = results_table({"jkr+vdw": {"e": [0.40, 0.42], "i": [0.50]}, "none": {"e": [0.66]}})
+    path = tmp_path / "previous.csv"
+    prev.to_csv(path, index=False)
+    ax = figures.phi_figure(now, previous_results_csv=path).axes[0]
+    assert figures.PREVIOUS_LABEL == "set III, previous model"
+    (over,) = [c for c in ax.collections if c.get_label() == figures.PREVIOUS_LABEL]
+    np.testing.assert_allclose(over.get_offsets(), [[19.87, 0.41], [52.04, 0.50]], atol=1e-12)
+    assert over.get_alpha() == pytest.approx(0.35)
+    assert len(over.get_facecolors()) == 0 or over.get_facecolors()[0][3] == 0
+    assert figures.PREVIOUS_LABEL in _legend_texts(ax)
+    for missing in (tmp_path / "no_such.csv", None):
+        ax = figures.phi_figure(now, previous_results_csv=missing).axes[0]
+        assert not [c for c in ax.collections if c.get_label() == figures.PREVIOUS_LABEL]
+        assert figures.PREVIOUS_LABEL not in _legend_texts(ax)
+    _check_pair(figures.figure_phi(now, tmp_path / "fig3", previous_results_csv=path))

@@ -1,5 +1,7 @@
 """The Eq. 12 fit (analysis.post.fit): parameters recovered from synthetic data, weights,
-the experiment's fit, the fit of a results table (tests/data/results_small.csv), bad input."""
+the experiment's fit, the fit of a results table (tests/data/results_small.csv), bad input;
+the means over seeds, their RMS distance to the experiment and the fits of every set, on
+synthetic results tables."""
 from __future__ import annotations
 
 import json
@@ -9,9 +11,10 @@ import pandas as pd
 import pytest
 
 from analysis.errors import ParameterError
-from analysis.post.fit import eq12, fit_eq12, fit_experiment, fit_results, read_results
+from analysis.post.fit import (eq12, fit_eq12, fit_experiment, fit_results, fit_sets,
+                               read_results, rms_to_experiment, seed_means)
 from analysis.sample.psd import load_samples
-from tests.helpers.data import DATA, RESULTS_SMALL
+from tests.helpers.data import DATA, RESULTS_SMALL, results_table
 
 TRUE = {"phi_inf": 0.64, "C": 1.2, "alpha": 1.1}
 
@@ -171,3 +174,65 @@ def test_fit_results_table():
     for key in ("phi_inf", "phi_inf_err", "C", "C_err", "alpha", "alpha_err", "r", "rms", "n"):
         assert key in d
     json.dumps(d)
+
+
+def test_seed_means_mean_and_standard_error():
+    """Seeds 0.50, 0.52, 0.54 of one cell: mean 0.52, standard error 0.02 / sqrt(3)
+    = 0.011547 (to 1e-12); a cell of one seed has no standard error; a run that did not
+    relax marks its cell; cells come in the order of MODELS, sizes ascending."""
+    df = results_table({"jkr+vdw": {"i": [0.50, 0.52, 0.54], "e": [0.44]},
+                        "none": {"e": [0.66, 0.68]}})
+    df.loc[df["name"] == "e_none_s2", "relaxed"] = False
+    cells = seed_means(df)
+    assert list(zip(cells["model"], cells["sample"])) == [("none", "e"), ("jkr+vdw", "e"),
+                                                          ("jkr+vdw", "i")]
+    i = cells.iloc[2]
+    assert i["phi"] == pytest.approx(0.52, abs=1e-12)
+    assert i["phi_sem"] == pytest.approx(0.02 / np.sqrt(3), abs=1e-12)
+    assert i["phi_sem"] == pytest.approx(0.011547, abs=1e-6)
+    assert i["n_seeds"] == 3 and i["mean_d_um"] == pytest.approx(52.04)
+    assert np.isnan(cells.iloc[1]["phi_sem"]) and cells.iloc[1]["n_seeds"] == 1
+    assert cells.iloc[1]["phi_std_sub"] == pytest.approx(0.01)
+    assert cells["relaxed"].tolist() == [False, True, True]
+
+
+def test_rms_to_experiment():
+    """Set III = experiment + 0.01 at every sample (two seeds, +0.005 and +0.015): RMS
+    0.01 to 1e-12 over the 9 samples; set I 0.03 below at a and b only: RMS 0.03 over
+    2 samples; a run of an unpublished sample counts for neither."""
+    exp = load_samples()["phi_exp"]
+    df = results_table({"jkr+vdw": {s: [p + 0.005, p + 0.015] for s, p in exp.items()},
+                        "none": {"a": [exp["a"] - 0.03], "b": [exp["b"] - 0.03]}})
+    extra = df.iloc[:1].assign(sample="psd_x", phi_mean=0.9)
+    rms = rms_to_experiment(seed_means(pd.concat([df, extra])), load_samples())
+    assert rms.loc["jkr+vdw", "rms"] == pytest.approx(0.01, abs=1e-12)
+    assert rms.loc["jkr+vdw", "n_samples"] == 9
+    assert rms.loc["none", "rms"] == pytest.approx(0.03, abs=1e-12)
+    assert rms.loc["none", "n_samples"] == 2
+
+
+def test_fit_sets_free_fit_recovers_exact_eq12():
+    """A results table whose set III lies exactly on Eq. 12 (Phi_inf = 0.64, C = 1.2,
+    alpha = 1.1) at the nine published sizes: the free fit of fit_sets recovers Phi_inf,
+    C and alpha to 1e-6; the fixed fit C and alpha; the experiment is fitted both ways;
+    set II with three samples gets its fixed fit and, for the free one, the
+    ParameterError that says why."""
+    d = load_samples()["mean_d_um"]
+    phi = eq12(d.to_numpy(float), **TRUE)
+    df = results_table({"jkr+vdw": {s: [p] for s, p in zip(d.index, phi)},
+                        "jkr": {"d": [0.45], "g": [0.47], "i": [0.48]}})
+    fits = fit_sets(df)
+    assert list(fits) == [("experiment", False), ("experiment", True), ("jkr", False),
+                          ("jkr", True), ("jkr+vdw", False), ("jkr+vdw", True)]
+    free = fits["jkr+vdw", True]
+    assert free.free_phi_inf and free.n == 9
+    for key in ("phi_inf", "C", "alpha"):
+        assert getattr(free, key) == pytest.approx(TRUE[key], abs=1e-6), key
+    fixed = fits["jkr+vdw", False]
+    assert fixed.C == pytest.approx(TRUE["C"], abs=1e-6)
+    assert fixed.alpha == pytest.approx(TRUE["alpha"], abs=1e-6)
+    assert fits["experiment", True].free_phi_inf and not fits["experiment", False].free_phi_inf
+    assert fits["jkr", False].n == 3
+    assert isinstance(fits["jkr", True], ParameterError)
+    assert "at least 4 points" in str(fits["jkr", True])
+    assert list(fit_sets(None)) == [("experiment", False), ("experiment", True)]

@@ -1,6 +1,7 @@
 """The report (analysis.post.report): every sample, the fits, settings, provenance and
 figures of the committed small data; settings as printed; the structure section of the
-committed quick runs (read on purpose: the report of the repository's own data)."""
+committed quick runs (read on purpose: the report of the repository's own data); the
+per-set fit table, RMS distances and previous-model lines on a synthetic results table."""
 from __future__ import annotations
 
 import json
@@ -9,8 +10,9 @@ from pathlib import Path
 import pandas as pd
 
 from analysis.post import figures, report
-from analysis.post.fit import fit_experiment, fit_results
-from tests.helpers.data import QUICK, RESULTS_SMALL
+from analysis.post.fit import fit_experiment, fit_results, fit_sets
+from analysis.sample.psd import load_samples
+from tests.helpers.data import QUICK, RESULTS_SMALL, results_table
 
 SAMPLES = list("abcdefghi")
 
@@ -86,3 +88,42 @@ def test_report_structure_section(tmp_path):
     st = json.loads((QUICK / "i_jkrvdw_quick_s1" / "structure.json").read_text())
     assert f"| i | set III (jkr+vdw) | {st['phi_eq11']:.3f} | {st['mean_coordination']:.2f} |" in md
     assert "adhesion (set III against set I) lowers Φ" in md
+
+
+def test_report_fit_table_per_set(tmp_path):
+    """One fit-table row per set: set III = experiment + 0.01 at all nine samples (seeds
+    +0.005, +0.015) has 9 samples, 18 runs and RMS 0.010; set II with three samples has
+    its fixed fit and a free fit marked not fitted, with the reason; the experiment's
+    fixed and free parameters with their uncertainties; the sample table gives the mean
+    ± standard error over the seeds.  With a previous table, one line per set with its
+    RMS (set III 0.030) beside the present one; without it (or absent), no such lines."""
+    samples = load_samples()
+    exp = samples["phi_exp"]
+    df = results_table({"jkr": {"d": [0.45], "g": [0.47], "i": [0.48]},
+                        "jkr+vdw": {s: [p + 0.005, p + 0.015] for s, p in exp.items()}})
+    prev = tmp_path / "previous.csv"
+    results_table({"jkr+vdw": {s: [p - 0.03] for s, p in exp.items()}}).to_csv(prev, index=False)
+    md = report.render_markdown(report.build_report(df, figures_dir=tmp_path,
+                                                    report_dir=tmp_path, previous=prev))
+    fits = fit_sets(df)
+    assert "| set III (jkr+vdw) | 9 | 18 | 0.010 |" in md
+    assert "| set II (jkr) | 3 | 3 | " in md and "not fitted‡" in md
+    assert "‡ Not fitted" in md and "set II (jkr), Φ∞ free: " in md and "at least 4 points" in md
+    for key in (("experiment", False), ("experiment", True), ("jkr+vdw", False), ("jkr", False)):
+        f = fits[key]
+        assert f"| {f.C:.3f} ± {f.C_err:.3f} | {f.alpha:.3f} ± {f.alpha_err:.3f} | {f.r:.4f} |" in md
+    fe = fits["experiment", True]
+    assert f"| {fe.phi_inf:.3f} ± {fe.phi_inf_err:.3f} |" in md
+    # one seed: +- the sub-box std of the run; two: +- the standard error, 0.0071 / sqrt(2)
+    assert ("| i | 52.04 | 52.04 | 0.54 | 0.480 ± 0.010 | -0.060 | "
+            f"{exp['i'] + 0.01:.3f} ± 0.005 (n=2) | +0.010 |") in md
+    assert "Eq. 11, `phi_mean`" in md
+    assert "| set III (jkr+vdw) | 9 | 0.030 | 9 | 0.010 |" in md
+    for previous in (None, tmp_path / "no_such.csv"):
+        md = report.render_markdown(report.build_report(df, figures_dir=tmp_path,
+                                                        report_dir=tmp_path, previous=previous))
+        assert "Previous model" not in md
+    out = tmp_path / "cli" / "r.md"
+    assert report.main(["--results", str(RESULTS_SMALL), "--out", str(out), "--figures",
+                        str(tmp_path), "--previous", str(prev)]) == 0
+    assert "Previous model" in out.read_text(encoding="utf-8")
