@@ -100,6 +100,42 @@ def markdown_table(summary: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
+def distance_to_experiment(summary: pd.DataFrame, samples_csv=SAMPLES_CSV,
+                           measure: str = "slab") -> pd.DataFrame:
+    """One row per choice that holds every sample of the summary: the RMS over samples of
+    Phi(choice) - Phi_exp (mean over seeds, ``measure`` slab or eq11), its standard error
+    (first-order propagation of each sample's s.e.: sigma_RMS = sqrt(sum (r_k s_k)^2) /
+    (n RMS)), the mean offset, and the rise of Phi from the finest to the coarsest sample
+    beside the experiment's (the size trend a uniform shift cannot fix)."""
+    exp = load_samples(samples_csv)
+    samples = list(dict.fromkeys(summary["sample"]))
+    finest, coarsest = (exp.loc[samples, "mean_d_um"].idxmin(), exp.loc[samples, "mean_d_um"].idxmax())
+    out = []
+    for choice, group in summary.groupby("choice", sort=False):
+        group = group.set_index("sample")
+        if set(group.index) != set(samples):
+            continue
+        r = (group[f"phi_{measure}"] - exp.loc[group.index, "phi_exp"]).to_numpy(float)
+        se = group[f"phi_{measure}_se"].fillna(0.0).to_numpy(float)
+        rms = float(np.sqrt(np.mean(r ** 2)))
+        rise = float(group.at[coarsest, f"phi_{measure}"] - group.at[finest, f"phi_{measure}"])
+        out.append({"choice": choice, "n_samples": len(r), "rms": rms,
+                    "rms_se": float(np.sqrt(np.sum((r * se) ** 2)) / (len(r) * rms)) if rms else 0.0,
+                    "mean_offset": float(r.mean()), "rise": rise,
+                    "rise_exp": float(exp.at[coarsest, "phi_exp"] - exp.at[finest, "phi_exp"])})
+    return pd.DataFrame(out)
+
+
+def distance_markdown(distance: pd.DataFrame, samples: list[str]) -> str:
+    """The distance table in Markdown (samples named in the header)."""
+    lines = [f"| choice | RMS Φ − Φ_exp over {', '.join(samples)} | mean offset | "
+             "rise finest → coarsest (experiment) |", "|---|---|---|---|"]
+    for r in distance.sort_values("rms").itertuples():
+        lines.append(f"| {r.choice} | {r.rms:.3f} ± {r.rms_se:.3f} | {r.mean_offset:+.3f} | "
+                     f"{r.rise:+.3f} ({r.rise_exp:+.3f}) |")
+    return "\n".join(lines) + "\n"
+
+
 def figure(summary: pd.DataFrame, path, samples_csv=SAMPLES_CSV):
     """Phi (sphere-slab, mean over seeds +- s.e.) per choice and sample, with the measured
     Phi of each sample as a dashed line; writes path (PNG) and the PDF beside it."""
@@ -165,6 +201,9 @@ def main(argv=None) -> int:
     summary.to_csv(args.out, index=False, float_format="%.5f")
     figure(summary, args.figure)
     table = markdown_table(summary)
+    distance = distance_to_experiment(summary)
+    if len(distance):
+        table += "\n" + distance_markdown(distance, list(dict.fromkeys(summary["sample"])))
     if args.markdown:
         from analysis.post.report import splice_generated
 
