@@ -231,7 +231,8 @@ void FixPowderHistory::set_arrays(int i)
   records_[i].clear();
 }
 
-int FixPowderHistory::pack_exchange(int i, double *buf)
+// one atom's records as [n, (partner, zeta x, y, z) x n], for migration and restart alike
+int FixPowderHistory::pack_records(int i, double *buf) const
 {
   int m = 0;
   buf[m++] = static_cast<double>(records_[i].size());
@@ -244,34 +245,34 @@ int FixPowderHistory::pack_exchange(int i, double *buf)
   return m;
 }
 
-int FixPowderHistory::unpack_exchange(int nlocal, double *buf)
+int FixPowderHistory::unpack_records(int i, const double *buf)
 {
-  if (static_cast<int>(records_.size()) <= nlocal) records_.resize(nlocal + 1);
   int m = 0;
   const int n = static_cast<int>(buf[m++]);
-  records_[nlocal].clear();
+  records_[i].clear();
   for (int k = 0; k < n; k++) {
     Record r;
     r.partner = double_to_tag(buf[m++]);
     r.zeta[0] = buf[m++];
     r.zeta[1] = buf[m++];
     r.zeta[2] = buf[m++];
-    records_[nlocal].push_back(r);
+    records_[i].push_back(r);
   }
   return m;
+}
+
+int FixPowderHistory::pack_exchange(int i, double *buf) { return pack_records(i, buf); }
+
+int FixPowderHistory::unpack_exchange(int nlocal, double *buf)
+{
+  if (static_cast<int>(records_.size()) <= nlocal) records_.resize(nlocal + 1);
+  return unpack_records(nlocal, buf);
 }
 
 int FixPowderHistory::pack_restart(int i, double *buf)
 {
   // buf[0] = number of values including itself (LAMMPS restart convention)
-  int m = 1;
-  buf[m++] = static_cast<double>(records_[i].size());
-  for (const Record &r : records_[i]) {
-    buf[m++] = tag_to_double(r.partner);
-    buf[m++] = r.zeta[0];
-    buf[m++] = r.zeta[1];
-    buf[m++] = r.zeta[2];
-  }
+  const int m = 1 + pack_records(i, buf + 1);
   buf[0] = m;
   return m;
 }
@@ -281,17 +282,7 @@ void FixPowderHistory::unpack_restart(int nlocal, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
-  m++;
-  const int n = static_cast<int>(extra[nlocal][m++]);
-  records_[nlocal].clear();
-  for (int k = 0; k < n; k++) {
-    Record r;
-    r.partner = double_to_tag(extra[nlocal][m++]);
-    r.zeta[0] = extra[nlocal][m++];
-    r.zeta[1] = extra[nlocal][m++];
-    r.zeta[2] = extra[nlocal][m++];
-    records_[nlocal].push_back(r);
-  }
+  unpack_records(nlocal, extra[nlocal] + m + 1);
 }
 
 int FixPowderHistory::size_restart(int i)

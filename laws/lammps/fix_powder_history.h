@@ -75,6 +75,8 @@ class FixPowderHistory : public Fix {
 
   void entries_to_records();
   void records_to_entries();
+  int pack_records(int i, double *buf) const;
+  int unpack_records(int i, const double *buf);
   void update_maxexchange();
 };
 
