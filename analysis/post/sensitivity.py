@@ -126,12 +126,62 @@ def distance_to_experiment(summary: pd.DataFrame, samples_csv=SAMPLES_CSV,
     return pd.DataFrame(out)
 
 
+# the setting each choice changes: two choices of one setting exclude each other in a
+# combination; set II (jkr, jkr-fn-total) is another model, not a reading of set III
+SETTING = {"fn-total": "friction_normal", "td-clip": "tension_damping",
+           "vdwc-off": "vdw_contact", "mu0.2": "friction", "gamma0.02": "surface_energy",
+           "e0.7": "restitution", "e0.97": "restitution"}
+
+
+def additive_combinations(summary: pd.DataFrame, samples_csv=SAMPLES_CSV, measure: str = "slab",
+                          top: int = 5) -> pd.DataFrame:
+    """The ``top`` combinations of choices (at most one per setting of SETTING, each
+    measured on every sample of the summary) that come closest to the experiment when
+    their effects add: Phi(combination) = Phi(default) + sum of the choices' paired dPhi,
+    per sample.  Additivity is an assumption, not a measurement: a combination chosen
+    from this table is run before it is trusted.  Columns: choices ('+'-joined, 'default'
+    for none), rms, mean_offset, rise (finest to coarsest sample), rise_exp."""
+    import itertools
+
+    exp = load_samples(samples_csv)
+    samples = list(dict.fromkeys(summary["sample"]))
+    table = summary.pivot(index="choice", columns="sample", values=f"dphi_{measure}")
+    base = summary[summary["choice"] == "default"].set_index("sample")[f"phi_{measure}"]
+    if set(base.index) != set(samples):
+        return pd.DataFrame(columns=["choices", "rms", "mean_offset", "rise", "rise_exp"])
+    choices = [c for c in dict.fromkeys(summary["choice"])    # in the table's order
+               if c in SETTING and table.loc[c, samples].notna().all()]
+    finest, coarsest = exp.loc[samples, "mean_d_um"].idxmin(), exp.loc[samples, "mean_d_um"].idxmax()
+    out = []
+    for k in range(len(choices) + 1):
+        for combo in itertools.combinations(choices, k):
+            if len({SETTING[c] for c in combo}) < k:
+                continue
+            phi = base[samples] + table.loc[list(combo), samples].sum(axis=0)
+            r = (phi - exp.loc[samples, "phi_exp"]).to_numpy(float)
+            out.append({"choices": "+".join(combo) or "default",
+                        "rms": float(np.sqrt(np.mean(r ** 2))), "mean_offset": float(r.mean()),
+                        "rise": float(phi[coarsest] - phi[finest]),
+                        "rise_exp": float(exp.at[coarsest, "phi_exp"] - exp.at[finest, "phi_exp"])})
+    return pd.DataFrame(out).sort_values("rms", kind="stable").head(top).reset_index(drop=True)
+
+
 def distance_markdown(distance: pd.DataFrame, samples: list[str]) -> str:
     """The distance table in Markdown (samples named in the header)."""
     lines = [f"| choice | RMS Φ − Φ_exp over {', '.join(samples)} | mean offset | "
              "rise finest → coarsest (experiment) |", "|---|---|---|---|"]
     for r in distance.sort_values("rms").itertuples():
         lines.append(f"| {r.choice} | {r.rms:.3f} ± {r.rms_se:.3f} | {r.mean_offset:+.3f} | "
+                     f"{r.rise:+.3f} ({r.rise_exp:+.3f}) |")
+    return "\n".join(lines) + "\n"
+
+
+def combinations_markdown(combos: pd.DataFrame) -> str:
+    """The additive combinations in Markdown."""
+    lines = ["| combination (effects added) | predicted RMS | mean offset | rise (experiment) |",
+             "|---|---|---|---|"]
+    for r in combos.itertuples():
+        lines.append(f"| {r.choices} | {r.rms:.3f} | {r.mean_offset:+.3f} | "
                      f"{r.rise:+.3f} ({r.rise_exp:+.3f}) |")
     return "\n".join(lines) + "\n"
 
@@ -204,6 +254,9 @@ def main(argv=None) -> int:
     distance = distance_to_experiment(summary)
     if len(distance):
         table += "\n" + distance_markdown(distance, list(dict.fromkeys(summary["sample"])))
+        combos = additive_combinations(summary)
+        if len(combos):
+            table += "\n" + combinations_markdown(combos)
     if args.markdown:
         from analysis.post.report import splice_generated
 

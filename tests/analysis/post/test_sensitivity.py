@@ -94,3 +94,23 @@ def test_distance_to_experiment_is_the_rms_over_samples_and_its_trend(tmp_path):
     assert row["mean_offset"] == pytest.approx(0.0, abs=1e-12)
     assert row["rise"] == pytest.approx(0.11) and row["rise_exp"] == pytest.approx(0.14)
     assert row["rms_se"] == pytest.approx(0.0, abs=1e-12)    # identical seeds: no scatter
+
+
+def test_additive_combinations_rank_by_predicted_rms_and_exclude_one_setting_twice(tmp_path):
+    """Defaults off the experiment (d 0.40, e 0.47, i 0.54) by +0.03, 0, -0.03; mu0.2 adds
+    -0.03 on d only and fn-total +0.03 on i only, so mu0.2+fn-total is predicted exact
+    (RMS 0) and ranks first; e0.7 and e0.97 change one setting and never combine."""
+    effects = {"default": (0, 0, 0), "mu0.2": (-0.03, 0, 0), "fn-total": (0, 0, 0.03),
+               "e0.7": (0.01, 0.01, 0.01), "e0.97": (-0.01, -0.01, -0.01)}
+    rows = []
+    for choice, shift in effects.items():
+        for (sample, phi), dphi in zip((("d", 0.43), ("e", 0.47), ("i", 0.51)), shift):
+            for seed in (1, 2):
+                rows.append((f"{sample}_{choice}_s{seed}", phi + dphi, phi + dphi, True))
+    summary = sensitivity.paired_differences(sensitivity.read_runs(_results(tmp_path, rows)))
+    combos = sensitivity.additive_combinations(summary, top=100)
+    assert combos.loc[0, "choices"] == "mu0.2+fn-total"
+    assert combos.loc[0, "rms"] == pytest.approx(0.0, abs=1e-12)
+    assert combos.loc[0, "rise"] == pytest.approx(0.14)
+    assert not combos["choices"].str.contains("e0.7").mul(combos["choices"].str.contains("e0.97")).any()
+    assert len(combos) == 12    # 2 x 2 x 3: each of mu0.2, fn-total in or out; e0.7, e0.97 or neither
