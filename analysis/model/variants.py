@@ -43,7 +43,7 @@ class Variant:
 VARIANTS = {v.name: v for v in (
     Variant("thornton", {"friction_normal": "ve"},
             "Eq. 5 capped by the viscoelastic force of Eq. 2: an adhered contact at rest "
-            "holds about mu times its adhesion in shear (Thornton & Yin 1991; LAMMPS "
+            "holds about mu times its adhesion in shear (Thornton 1991; LAMMPS "
             "granular jkr caps with mu |F_ne + 2 F_pulloff|)"),
     Variant("liggghts", {"friction_normal": "total"},
             "Eq. 5 capped by the net normal force, adhesion included: the convention of "
