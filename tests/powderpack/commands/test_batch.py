@@ -118,7 +118,15 @@ def test_batch_dry_run_prints_the_cost_and_runs_nothing(tmp_path):
     small = next(line for line in res.stdout.splitlines() if line.startswith("small"))
     n, scale, dt, falls, steps, particle_steps, core_h = (float(x) for x in small.split()[1:8])
     assert 100 < n < 1000 and scale == 0.005
-    assert steps == pytest.approx(falls * 0.5 * 0.0184 / dt, rel=0.5)    # fall time of i's bed
+    # steps = falls x the bed's fall time / dt, with the set-up's own fall time and step
+    # (printed to 3 digits, so to 1e-2)
+    from powderpack import deposit
+    from powderpack.commands.batch import row_config
+
+    s = deposit.prepare(row_config({"name": "small", "sample": "i", "model": "jkr+vdw",
+                                    "box-factor": "3.5", "bed-depth-factor": "5"}))
+    assert len(s.diameters_m) == n and dt == pytest.approx(s.dt_s, rel=1e-2)
+    assert steps == pytest.approx(falls * s.fall_time_s / s.dt_s, rel=1e-2)
     assert particle_steps == pytest.approx(n * steps, rel=1e-2)
     assert 0 < core_h < 1
     assert "bad" in res.stdout and "box_factor=1" in res.stdout
