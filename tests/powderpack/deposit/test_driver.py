@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from analysis.errors import ParameterError
+from analysis.model.variants import DEFAULT_VARIANT, VARIANTS
 from analysis.sample import packing
 from powderpack import deposit
 from tests.helpers.deposition import small_config
@@ -32,6 +33,9 @@ def test_small_deposition_relaxes(tmp_path):
         assert np.ptp([h[1] for h in hist[-3:]]) < 1e-3
     for f in ("result.json", "final.dump", "final.vtk", "log.lammps", "particles.data"):
         assert (tmp_path / "run" / f).exists()
+    # the run records its switches and the named variant they match
+    assert r["variant"] == DEFAULT_VARIANT
+    assert {k: r[k] for k in VARIANTS[DEFAULT_VARIANT].switches()} == VARIANTS[DEFAULT_VARIANT].switches()
     # the Mindlin springs' ledger is recorded at every half fall time (rows t, gained by
     # pair and floor contacts, held now, removed by sliding); the springs of a bed at rest
     # hold k_t zeta^2/2 > 0, sliding only removes energy, and the net work is the balance
