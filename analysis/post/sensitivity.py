@@ -100,6 +100,18 @@ def markdown_table(summary: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _distance(phi: pd.Series, exp: pd.DataFrame) -> dict:
+    """Per-sample Phi (indexed by sample) against the experiment: residuals r (array), the
+    RMS of r, its mean, and the rise of Phi from the finest to the coarsest sample beside
+    the experiment's."""
+    sizes = exp.loc[phi.index, "mean_d_um"]
+    finest, coarsest = sizes.idxmin(), sizes.idxmax()
+    r = (phi - exp.loc[phi.index, "phi_exp"]).to_numpy(float)
+    return {"r": r, "rms": float(np.sqrt(np.mean(r ** 2))), "mean_offset": float(r.mean()),
+            "rise": float(phi[coarsest] - phi[finest]),
+            "rise_exp": float(exp.at[coarsest, "phi_exp"] - exp.at[finest, "phi_exp"])}
+
+
 def distance_to_experiment(summary: pd.DataFrame, samples_csv=SAMPLES_CSV,
                            measure: str = "slab") -> pd.DataFrame:
     """One row per choice that holds every sample of the summary: the RMS over samples of
@@ -109,20 +121,17 @@ def distance_to_experiment(summary: pd.DataFrame, samples_csv=SAMPLES_CSV,
     beside the experiment's (the size trend a uniform shift cannot fix)."""
     exp = load_samples(samples_csv)
     samples = list(dict.fromkeys(summary["sample"]))
-    finest, coarsest = (exp.loc[samples, "mean_d_um"].idxmin(), exp.loc[samples, "mean_d_um"].idxmax())
     out = []
     for choice, group in summary.groupby("choice", sort=False):
         group = group.set_index("sample")
         if set(group.index) != set(samples):
             continue
-        r = (group[f"phi_{measure}"] - exp.loc[group.index, "phi_exp"]).to_numpy(float)
+        d = _distance(group[f"phi_{measure}"], exp)
+        r, rms = d.pop("r"), d["rms"]
         se = group[f"phi_{measure}_se"].fillna(0.0).to_numpy(float)
-        rms = float(np.sqrt(np.mean(r ** 2)))
-        rise = float(group.at[coarsest, f"phi_{measure}"] - group.at[finest, f"phi_{measure}"])
         out.append({"choice": choice, "n_samples": len(r), "rms": rms,
                     "rms_se": float(np.sqrt(np.sum((r * se) ** 2)) / (len(r) * rms)) if rms else 0.0,
-                    "mean_offset": float(r.mean()), "rise": rise,
-                    "rise_exp": float(exp.at[coarsest, "phi_exp"] - exp.at[finest, "phi_exp"])})
+                    "mean_offset": d["mean_offset"], "rise": d["rise"], "rise_exp": d["rise_exp"]})
     return pd.DataFrame(out)
 
 
@@ -151,18 +160,14 @@ def additive_combinations(summary: pd.DataFrame, samples_csv=SAMPLES_CSV, measur
         return pd.DataFrame(columns=["choices", "rms", "mean_offset", "rise", "rise_exp"])
     choices = [c for c in dict.fromkeys(summary["choice"])    # in the table's order
                if c in SETTING and table.loc[c, samples].notna().all()]
-    finest, coarsest = exp.loc[samples, "mean_d_um"].idxmin(), exp.loc[samples, "mean_d_um"].idxmax()
     out = []
     for k in range(len(choices) + 1):
         for combo in itertools.combinations(choices, k):
             if len({SETTING[c] for c in combo}) < k:
                 continue
-            phi = base[samples] + table.loc[list(combo), samples].sum(axis=0)
-            r = (phi - exp.loc[samples, "phi_exp"]).to_numpy(float)
-            out.append({"choices": "+".join(combo) or "default",
-                        "rms": float(np.sqrt(np.mean(r ** 2))), "mean_offset": float(r.mean()),
-                        "rise": float(phi[coarsest] - phi[finest]),
-                        "rise_exp": float(exp.at[coarsest, "phi_exp"] - exp.at[finest, "phi_exp"])})
+            d = _distance(base[samples] + table.loc[list(combo), samples].sum(axis=0), exp)
+            d.pop("r")
+            out.append({"choices": "+".join(combo) or "default", **d})
     return pd.DataFrame(out).sort_values("rms", kind="stable").head(top).reset_index(drop=True)
 
 
