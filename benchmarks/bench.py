@@ -2,11 +2,13 @@
 granular styles, on the same settled bed, same dt, same neighbour settings.
 
 1. A bed is built by a real deposition (model none, relaxed by the kinetic-energy
-   criterion) of monodisperse 4 um spheres and of sample a's PSD, at Y/10^4 so that the
-   bed is ready in a minute or two.  It is then brought to the quick preset's stiffness
-   for its PSD (Y 0.02 for mono4, 0.05 for sample a) and relaxed with jkr+vdw for 10^5
-   steps at the quick preset's time step (build_bed), so that its contacts are those of
-   an adhesive bed.  The cohesionless styles (ours none, native hertz, YADE) are timed
+   criterion) of monodisperse 4 um spheres and of sample a's PSD, at Y/10^4 (a few
+   minutes of one core for mono4, about 25 for sample a; cached in POWDERPACK_BENCH_DIR,
+   and an interrupted build resumes from its checkpoint).  It is then brought to the
+   quick preset's stiffness for its PSD (Y 0.02 for mono4, 0.05 for sample a) and relaxed
+   with jkr+vdw for 10^5 steps at the quick preset's time step (build_bed), so that its
+   contacts are those of an adhesive bed.  `--beds-only` builds the beds and stops (one
+   core, beside other work); the timing wants an idle machine.  The cohesionless styles (ours none, native hertz, YADE) are timed
    on the settled bed itself, at Y/10^4 and its step.  Each comparison (ours against
    native) uses one bed, one stiffness and one dt (the ratio, not the absolute speed, is
    the point).
@@ -18,7 +20,7 @@ granular styles, on the same settled bed, same dt, same neighbour settings.
    particle-step.  MPI: the same on 1 and 2 ranks (separate processes).
 
 Writes benchmarks/results.csv (one row per measurement) with the machine description.
-    python benchmarks/bench.py [--quick]
+    python benchmarks/bench.py [--quick] [--beds-only] [--one BED STYLE]
 """
 from __future__ import annotations
 
@@ -74,6 +76,9 @@ def settled_bed(kind: str) -> Path:
     out = WORK / kind
     cfg = bed_config(kind)
     if _cached(out, {"box_factor": cfg.box_factor, "bed_depth_factor": cfg.bed_depth_factor}):
+        return out
+    if (out / "checkpoint.json").exists() and not (out / "result.json").exists():
+        deposit.run(None, out, progress=True, resume=True)    # an interrupted build goes on
         return out
     if out.exists():
         import shutil
@@ -246,6 +251,13 @@ def main(argv=None):
     p = argparse.ArgumentParser()
     p.add_argument("--quick", action="store_true", help="fewer steps and rounds")
     p.add_argument("--out", default=str(BENCH / "results.csv"))
+    p.add_argument("--beds-only", action="store_true",
+                   help="build (or resume) the cached beds and stop: one core, no timing, so it "
+                        "can run beside other work; the timing then runs on an idle machine")
+    p.add_argument("--one", nargs=2, metavar=("BED", "STYLE"),
+                   help="time one style on one cached bed (a folder of POWDERPACK_BENCH_DIR, e.g. "
+                        "mono4_adhesive 'ours jkr+vdw') and print its rate: the run to count "
+                        "instructions of under valgrind (docs/performance.md)")
     p.add_argument("--mpi-only", action="store_true",
                    help="only the 2-rank speed-up (rounds interleaved, median); replaces that row")
     args = p.parse_args(argv)
@@ -255,7 +267,21 @@ def main(argv=None):
         replace_rows(args.out, [mpi_row(common, rounds=3, steps=100)],
                      keep=lambda r: r.get("measure") != "mpi_speedup_2_ranks")
         return 0
+    if args.beds_only:
+        for kind in ("mono4", "sample_a"):
+            for model in ("jkr+vdw", "none"):
+                print(f"{kind} ({model}): {build_bed(kind, model)}", flush=True)
+        return 0
     steps, rounds = (300, 3) if args.quick else (1000, 5)
+    if args.one:
+        bed, style = WORK / args.one[0], args.one[1]
+        if style not in STYLES or not (bed / "result.json").is_file():
+            print(f"bench: --one {args.one[0]!r} {style!r}: the bed must be a built bed in {WORK} "
+                  f"and the style one of {', '.join(STYLES)}", file=sys.stderr)
+            return 2
+        rate, n = time_style(bed, json.loads((bed / "result.json").read_text()), style, steps - 50)
+        print(f"{args.one[0]}: {style}: {rate:.4g} particle-steps/s, N = {n}, {steps} steps")
+        return 0
 
     def save(rows):    # the YADE rows are bench_yade.py's (make bench runs it next)
         replace_rows(args.out, rows, keep=lambda r: "yade" in r["style"])

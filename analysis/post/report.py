@@ -685,8 +685,16 @@ def _cost_section(path):
         return [_h(2, "Cost of the paper preset"), _p(f"{path}: cannot read ({exc}).")]
     if not isinstance(data, dict):
         data = {"value": data}
-    df = pd.DataFrame(_flatten(data), columns=["key", "value"])
-    return [_h(2, "Cost of the paper preset"), _p(f"From `{path}`."), _table(df)]
+    # a list of records (one per sample) is a table of its own, not one cell
+    records = {k: v for k, v in data.items()
+               if isinstance(v, list) and v and all(isinstance(x, dict) for x in v)}
+    scalars = {k: v for k, v in data.items() if k not in records}
+    blocks = [_h(2, "Cost of the paper preset"), _p(f"From `{path}`."),
+              _table(pd.DataFrame(_flatten(scalars), columns=["key", "value"]))]
+    for key, rows in records.items():
+        df = pd.DataFrame(rows).map(lambda v: f"{v:.4g}" if isinstance(v, float) else v)
+        blocks += [_p(f"`{key}`, one row each:"), _table(df)]
+    return blocks
 
 
 # ---------------------------------------------------------------------------

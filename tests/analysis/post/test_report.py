@@ -23,7 +23,9 @@ def test_report(figure_dir, tmp_path):
     exists."""
     cost = tmp_path / "paper_cost.json"
     cost.write_text(json.dumps({"n_particles": 6172, "wall_per_run_h": 12.5,
-                                "estimate": {"total_core_h": 340.0}}))
+                                "estimate": {"total_core_h": 340.0},
+                                "samples": [{"sample": "a", "hours_64_cores": 34.95255},
+                                            {"sample": "i", "hours_64_cores": 1.72532}]}))
     out_md = tmp_path / "reports" / "study.md"
     rc = report.main(["--results", str(RESULTS_SMALL), "--out", str(out_md),
                       "--figures", str(figure_dir), "--paper-cost", str(cost),
@@ -46,6 +48,8 @@ def test_report(figure_dir, tmp_path):
                  "a_jkrvdw_quick_s1", "Cost of the paper preset", "6172",
                  "estimate.total_core_h", "Stiffness convergence of the quick preset"):
         assert word in md, word
+    # per-sample cost records: one table row each, not a cell holding the list
+    assert "| sample | hours_64_cores |" in md and "\n| a | 34.95 |" in md
     for stem in figures.FIGURE_STEMS.values():
         src = next(part.split('"')[0] for part in page.split('<img src="')[1:]
                    if stem in part.split('"')[0])
