@@ -171,6 +171,36 @@ def additive_combinations(summary: pd.DataFrame, samples_csv=SAMPLES_CSV, measur
     return pd.DataFrame(out).sort_values("rms", kind="stable").head(top).reset_index(drop=True)
 
 
+def choices_to_extend(summary: pd.DataFrame, samples=("i", "e"), threshold: float = 0.01,
+                      measure: str = "slab", seeds: int = 3) -> pd.DataFrame:
+    """The rule that keeps the table affordable: a choice runs on the next sample only if
+    it moves Phi on one of ``samples`` by more than ``threshold`` (|mean paired dPhi| on
+    ``measure``, sphere-slab by default: Eq. 11 jumps when one large particle crosses the
+    window edge).  One row per setting's choice (SETTING; set II's cells, ``jkr`` and
+    ``jkr-fn-total``, belong to i and e only): ``moves`` (the samples where
+    it does, comma-joined), ``complete`` (every one of ``samples`` has ``seeds`` pairs) and
+    ``verdict``: 'extend' if it moves any sample, 'stop' if it is complete and moves none,
+    'open' otherwise."""
+    cells = summary[summary["choice"].isin(SETTING) & summary["sample"].isin(samples)]
+    out = []
+    for choice, group in cells.groupby("choice", sort=False):
+        full = group[group["n_pairs"] >= seeds]
+        moves = full.loc[full[f"dphi_{measure}"].abs() > threshold, "sample"].tolist()
+        complete = set(full["sample"]) >= set(samples)
+        out.append({"choice": choice, "moves": ",".join(moves), "complete": complete,
+                    "verdict": "extend" if moves else ("stop" if complete else "open")})
+    return pd.DataFrame(out, columns=["choice", "moves", "complete", "verdict"])
+
+
+def extend_markdown(rule: pd.DataFrame, samples=("i", "e"), threshold: float = 0.01) -> str:
+    """The rule's outcome in one sentence per verdict."""
+    names = {v: ", ".join(f"`{c}`" for c in rule.loc[rule["verdict"] == v, "choice"]) or "none"
+             for v in ("extend", "stop", "open")}
+    return (f"Choices that move {' or '.join(samples)} by more than {threshold} (sphere-slab, "
+            f"paired mean), and so run on d as well: {names['extend']}. Measured on both and "
+            f"below it: {names['stop']}. Not yet measured on both: {names['open']}.\n")
+
+
 def distance_markdown(distance: pd.DataFrame, samples: list[str]) -> str:
     """The distance table in Markdown (samples named in the header)."""
     lines = [f"| choice | RMS Φ − Φ_exp over {', '.join(samples)} | mean offset | "
@@ -256,6 +286,9 @@ def main(argv=None) -> int:
     summary.to_csv(args.out, index=False, float_format="%.5f")
     figure(summary, args.figure)
     table = markdown_table(summary)
+    rule = choices_to_extend(summary)
+    if len(rule):
+        table += "\n" + extend_markdown(rule)
     distance = distance_to_experiment(summary)
     if len(distance):
         table += "\n" + distance_markdown(distance, list(dict.fromkeys(summary["sample"])))

@@ -114,3 +114,29 @@ def test_additive_combinations_rank_by_predicted_rms_and_exclude_one_setting_twi
     assert combos.loc[0, "rise"] == pytest.approx(0.14)
     assert not combos["choices"].str.contains("e0.7").mul(combos["choices"].str.contains("e0.97")).any()
     assert len(combos) == 12    # 2 x 2 x 3: each of mu0.2, fn-total in or out; e0.7, e0.97 or neither
+
+
+def test_only_choices_that_move_i_or_e_by_more_than_0_01_run_on_d(tmp_path):
+    """The table's cost rule, on the paired sphere-slab means: vdwc-off moves e by -0.013
+    (extend, though i moves +0.005); mu0.2 moves neither by more than 0.01 on three seeds
+    (stop); gamma0.02 moves i by 0.008 but e has two seeds (open); fn-total moves i by
+    +0.05 with e unmeasured (extend: one sample suffices); set II (jkr) is not a setting
+    and stays on i and e."""
+    effects = {"default": (0, 0), "jkr": (0.02, 0.02), "vdwc-off": (0.005, -0.013),
+               "mu0.2": (0.002, -0.009), "gamma0.02": (-0.008, -0.02), "fn-total": (0.05, None)}
+    rows = []
+    for choice, shift in effects.items():
+        for (sample, phi), dphi in zip((("i", 0.48), ("e", 0.45)), shift):
+            for seed in (1, 2, 3):
+                if dphi is None or (choice == "gamma0.02" and sample == "e" and seed == 3):
+                    continue
+                rows.append((f"{sample}_{choice}_s{seed}", phi + dphi, phi + dphi + seed * 1e-3, True))
+    summary = sensitivity.paired_differences(sensitivity.read_runs(_results(tmp_path, rows)))
+    rule = sensitivity.choices_to_extend(summary).set_index("choice")
+    assert rule.loc["vdwc-off", "verdict"] == "extend" and rule.loc["vdwc-off", "moves"] == "e"
+    assert rule.loc["mu0.2", "verdict"] == "stop"
+    assert rule.loc["gamma0.02", "verdict"] == "open"
+    assert rule.loc["fn-total", "verdict"] == "extend" and rule.loc["fn-total", "moves"] == "i"
+    assert "default" not in rule.index and "jkr" not in rule.index    # set II: i and e only
+    text = sensitivity.extend_markdown(sensitivity.choices_to_extend(summary))
+    assert "`vdwc-off`, `fn-total`" in text and "below it: `mu0.2`" in text
