@@ -8,10 +8,10 @@ granular styles, on the same settled bed, same dt, same neighbour settings.
    quick preset's stiffness for its PSD (Y 0.02 for mono4, 0.05 for sample a) and relaxed
    with jkr+vdw for 10^5 steps at the quick preset's time step (build_bed), so that its
    contacts are those of an adhesive bed.  `--beds-only` builds the beds and stops (one
-   core, beside other work); the timing wants an idle machine.  The cohesionless styles (ours none, native hertz, YADE) are timed
-   on the settled bed itself, at Y/10^4 and its step.  Each comparison (ours against
-   native) uses one bed, one stiffness and one dt (the ratio, not the absolute speed, is
-   the point).
+   core, beside other work); the timing wants an idle machine.  The cohesionless styles
+   (ours none, native hertz, YADE) are timed on the settled bed itself, at Y/10^4 and its
+   step.  Each comparison (ours against native) uses one bed, one stiffness and one dt
+   (the ratio, not the absolute speed, is the point).
 2. Styles, run one after the other in one process, several rounds, median taken:
    ours none / jkr / jkr+vdw with fix powder/floor; native `granular hertz/material +
    mindlin + viscoelastic` and native `granular jkr + mindlin + viscoelastic`, both with

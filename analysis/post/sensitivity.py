@@ -177,8 +177,8 @@ def choices_to_extend(summary: pd.DataFrame, samples=("i", "e"), threshold: floa
     it moves Phi on one of ``samples`` by more than ``threshold`` (|mean paired dPhi| on
     ``measure``, sphere-slab by default: Eq. 11 jumps when one large particle crosses the
     window edge).  One row per setting's choice (SETTING; set II's cells, ``jkr`` and
-    ``jkr-fn-total``, belong to i and e only): ``moves`` (the samples where
-    it does, comma-joined), ``complete`` (every one of ``samples`` has ``seeds`` pairs) and
+    ``jkr-fn-total``, belong to i and e only): ``moves`` (the samples where it does,
+    comma-joined), ``complete`` (every one of ``samples`` has ``seeds`` pairs) and
     ``verdict``: 'extend' if it moves any sample, 'stop' if it is complete and moves none,
     'open' otherwise."""
     cells = summary[summary["choice"].isin(SETTING) & summary["sample"].isin(samples)]
