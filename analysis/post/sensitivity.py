@@ -113,8 +113,9 @@ def _distance(phi: pd.Series, exp: pd.DataFrame) -> dict:
 
 
 def distance_to_experiment(summary: pd.DataFrame, samples_csv=SAMPLES_CSV,
-                           measure: str = "slab") -> pd.DataFrame:
-    """One row per choice that holds every sample of the summary: the RMS over samples of
+                           measure: str = "slab", min_seeds: int = 2) -> pd.DataFrame:
+    """One row per choice that holds every sample of the summary with at least
+    ``min_seeds`` runs (so that every s.e. is finite): the RMS over samples of
     Phi(choice) - Phi_exp (mean over seeds, ``measure`` slab or eq11), its standard error
     (first-order propagation of each sample's s.e.: sigma_RMS = sqrt(sum (r_k s_k)^2) /
     (n RMS)), the mean offset, and the rise of Phi from the finest to the coarsest sample
@@ -124,11 +125,11 @@ def distance_to_experiment(summary: pd.DataFrame, samples_csv=SAMPLES_CSV,
     out = []
     for choice, group in summary.groupby("choice", sort=False):
         group = group.set_index("sample")
-        if set(group.index) != set(samples):
+        if set(group.index) != set(samples) or (group["n_seeds"] < min_seeds).any():
             continue
         d = _distance(group[f"phi_{measure}"], exp)
         r, rms = d.pop("r"), d["rms"]
-        se = group[f"phi_{measure}_se"].fillna(0.0).to_numpy(float)
+        se = group[f"phi_{measure}_se"].to_numpy(float)
         out.append({"choice": choice, "n_samples": len(r), "rms": rms,
                     "rms_se": float(np.sqrt(np.sum((r * se) ** 2)) / (len(r) * rms)) if rms else 0.0,
                     "mean_offset": d["mean_offset"], "rise": d["rise"], "rise_exp": d["rise_exp"]})
@@ -143,11 +144,11 @@ SETTING = {"fn-total": "friction_normal", "td-clip": "tension_damping",
 
 
 def additive_combinations(summary: pd.DataFrame, samples_csv=SAMPLES_CSV, measure: str = "slab",
-                          top: int = 5) -> pd.DataFrame:
+                          top: int = 5, min_seeds: int = 2) -> pd.DataFrame:
     """The ``top`` combinations of choices (at most one per setting of SETTING, each
-    measured on every sample of the summary) that come closest to the experiment when
-    their effects add: Phi(combination) = Phi(default) + sum of the choices' paired dPhi,
-    per sample.  Additivity is an assumption, not a measurement: a combination chosen
+    measured on every sample of the summary with at least ``min_seeds`` pairs) that come
+    closest to the experiment when their effects add: Phi(combination) = Phi(default) +
+    sum of the choices' paired dPhi, per sample.  Additivity is an assumption, not a measurement: a combination chosen
     from this table is run before it is trusted.  Columns: choices ('+'-joined, 'default'
     for none), rms, mean_offset, rise (finest to coarsest sample), rise_exp."""
     import itertools
@@ -158,8 +159,10 @@ def additive_combinations(summary: pd.DataFrame, samples_csv=SAMPLES_CSV, measur
     base = summary[summary["choice"] == "default"].set_index("sample")[f"phi_{measure}"]
     if set(base.index) != set(samples):
         return pd.DataFrame(columns=["choices", "rms", "mean_offset", "rise", "rise_exp"])
+    pairs = summary.pivot(index="choice", columns="sample", values="n_pairs")
     choices = [c for c in dict.fromkeys(summary["choice"])    # in the table's order
-               if c in SETTING and table.loc[c, samples].notna().all()]
+               if c in SETTING and table.loc[c, samples].notna().all()
+               and (pairs.loc[c, samples] >= min_seeds).all()]
     out = []
     for k in range(len(choices) + 1):
         for combo in itertools.combinations(choices, k):

@@ -80,15 +80,17 @@ def test_the_table_says_how_many_runs_of_a_cell_relaxed(tmp_path):
 def test_distance_to_experiment_is_the_rms_over_samples_and_its_trend(tmp_path):
     """Samples d, e, i measured at 0.40, 0.47, 0.54 (data/samples.csv). A choice off by
     +0.03, -0.03, 0 has RMS sqrt(0.0018/3) = 0.02449 and mean offset 0; its rise from d to i
-    is 0.54 - 0.43 = 0.11 beside the experiment's 0.14. A choice missing a sample is left out."""
+    is 0.54 - 0.43 = 0.11 beside the experiment's 0.14. A choice missing a sample, or with
+    one seed on a sample (its standard error undefined), is left out."""
     rows = []
     for sample, phi in (("d", 0.43), ("e", 0.44), ("i", 0.54)):
         for seed in (1, 2):
             rows.append((f"{sample}_default_s{seed}", phi, phi, True))
     rows.append(("i_mu0.2_s1", 0.56, 0.56, True))
+    rows += [(f"{s}_e0.7_s{seed}", 0.5, 0.5, True) for s in "dei" for seed in (1, 2)][:-1]
     summary = sensitivity.paired_differences(sensitivity.read_runs(_results(tmp_path, rows)))
     distance = sensitivity.distance_to_experiment(summary).set_index("choice")
-    assert list(distance.index) == ["default"]
+    assert list(distance.index) == ["default"]    # e0.7: one seed on i, no s.e. there
     row = distance.loc["default"]
     assert row["rms"] == pytest.approx(math.sqrt(0.0018 / 3), rel=1e-9)
     assert row["mean_offset"] == pytest.approx(0.0, abs=1e-12)
