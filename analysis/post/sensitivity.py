@@ -148,9 +148,10 @@ def additive_combinations(summary: pd.DataFrame, samples_csv=SAMPLES_CSV, measur
     """The ``top`` combinations of choices (at most one per setting of SETTING, each
     measured on every sample of the summary with at least ``min_seeds`` pairs) that come
     closest to the experiment when their effects add: Phi(combination) = Phi(default) +
-    sum of the choices' paired dPhi, per sample.  Additivity is an assumption, not a measurement: a combination chosen
-    from this table is run before it is trusted.  Columns: choices ('+'-joined, 'default'
-    for none), rms, mean_offset, rise (finest to coarsest sample), rise_exp."""
+    sum of the choices' paired dPhi, per sample.  Additivity is an assumption, not a
+    measurement: a combination chosen from this table is run before it is trusted.
+    Columns: choices ('+'-joined, 'default' for none), rms, mean_offset, rise (finest to
+    coarsest sample), rise_exp."""
     import itertools
 
     exp = load_samples(samples_csv)
