@@ -87,16 +87,18 @@ def markdown_table(summary: pd.DataFrame) -> str:
     of the cell's runs relaxed (the others ended at the time limit, 5 fall times)."""
     lines = ["| sample | choice | seeds | relaxed | Phi sphere-slab | dPhi sphere-slab | dPhi Eq. 11 |",
              "|---|---|---|---|---|---|---|"]
-    def cell(mean, se, reference):
+    def cell(mean, se, reference, n_pairs):
         if not reference:
             return "(reference)"
+        if n_pairs == 0:
+            return f"({reference} not run for these seeds)"
         return f"{mean:+.3f} ± {se:.3f}" if math.isfinite(se) else f"{mean:+.3f} (one seed)"
 
     for r in summary.itertuples():
         lines.append(f"| {r.sample} | {r.choice} | {r.n_pairs} | {r.n_relaxed} of {r.n_seeds} | "
                      f"{r.phi_slab:.3f} | "
-                     f"{cell(r.dphi_slab, r.dphi_slab_se, r.reference)} | "
-                     f"{cell(r.dphi_eq11, r.dphi_eq11_se, r.reference)} |")
+                     f"{cell(r.dphi_slab, r.dphi_slab_se, r.reference, r.n_pairs)} | "
+                     f"{cell(r.dphi_eq11, r.dphi_eq11_se, r.reference, r.n_pairs)} |")
     return "\n".join(lines) + "\n"
 
 

@@ -45,6 +45,17 @@ def test_a_choice_without_its_reference_seed_is_not_paired(tmp_path):
     assert math.isnan(s.loc["mu0.2", "dphi_eq11_se"])
 
 
+def test_a_cell_whose_reference_has_not_run_says_so(tmp_path):
+    """A choice with no seed of its reference has no dPhi (0 pairs, mean NaN): the table
+    names the missing reference instead of printing a number."""
+    rows = [("d_similar_s1", 0.44, 0.45, True), ("i_realY_s1", 0.48, 0.48, True),
+            ("i_similar_s1", 0.49, 0.49, True)]
+    runs = sensitivity.read_runs(_results(tmp_path, rows))
+    table = sensitivity.markdown_table(sensitivity.paired_differences(runs, {"realY": None}, "realY"))
+    assert "| d | similar | 0 | 1 of 1 | 0.450 | (realY not run for these seeds) |" in table
+    assert "nan" not in table and "| i | similar | 1 | 1 of 1 | 0.490 | +0.010 (one seed) |" in table
+
+
 def test_bad_row_name_is_refused_with_exit_2(tmp_path, capsys):
     path = _results(tmp_path, [("not-a-cell", 0.4, 0.4, True)])
     assert sensitivity.main(["--results", str(path), "--out", str(tmp_path / "s.csv"),
