@@ -228,10 +228,12 @@ class CaptureResult:
 
 def capture(d1_m: float, d2_m: float, dt_s: float, mat: Material, law: LawSettings,
             gap_m: float = 20e-9, rest_fraction: float = 1e-3,
-            max_time_s: float = 200e-6) -> CaptureResult:
+            max_time_s: float = 1e-3) -> CaptureResult:
     """Release two particles at rest gap_m apart and follow them until the kinetic energy
     averaged over a window of several contact periods stays below rest_fraction of its
-    peak (window average, so the oscillation's turning points do not count as rest)."""
+    peak (window average, so the oscillation's turning points do not count as rest).
+    A pair in a shallow well (weak adhesion on a soft contact: 25 um, gamma = 0.003 J/m^2,
+    Y/200) rings down with a kinetic-energy decay time of about 50 us, hence max_time_s."""
     if not (dt_s > 0 and math.isfinite(dt_s)):
         raise ParameterError(f"dt={dt_s!r}: the time step must be > 0 s")
     t_col = pair_collision_time(d1_m, d2_m, mat, 0.1)
@@ -269,7 +271,9 @@ def capture_time_step(d1_m: float, d2_m: float, mat: Material, law: LawSettings,
                 and abs(prev.final_overlap_m - half.final_overlap_m) < tolerance * half.final_overlap_m):
             return dt, tried
         dt, prev = 0.5 * dt, half
-    raise RuntimeError(f"capture of d1={d1_m} m, d2={d2_m} m did not converge down to dt={dt} s")
+    raise ParameterError(f"the capture check of d1={d1_m / 1e-6:.3g} um, d2={d2_m / 1e-6:.3g} um did not "
+                         f"come to rest with a converged overlap down to dt={dt:.3g} s; "
+                         f"give the time step (--dt-s)")
 
 
 @dataclasses.dataclass

@@ -165,6 +165,27 @@ def test_capture_comes_to_rest_at_deposition_step(d1, d2):
     assert a.final_overlap_m == pytest.approx(eq, rel=1e-2)
 
 
+@pytest.mark.lammps
+def test_capture_in_a_shallow_well_comes_to_rest():
+    """Weak adhesion on a soft contact (gamma = 0.00315 J/m^2 with A_H from Eq. 10, Y/200,
+    the smallest particle of sample i, 25.3 um, A_n for e = 0.9) rings down with a
+    kinetic-energy decay time of about 50 us: within capture's time limit it comes to
+    rest at the deposition step, and the final overlap is the NumPy static equilibrium
+    (< 1 %)."""
+    from analysis.model.material import load_material, scaled_material
+    from analysis.paths import DATA_DIR
+
+    mat = scaled_material(load_material(DATA_DIR / "materials" / "glass_gamma0.0032.csv"), 0.005, "none")
+    d = 25.27e-6
+    a_n = float(collision.damping_time_from_restitution(
+        0.9, collision.REFERENCE_DIAMETER_M / 2, collision.REFERENCE_VELOCITY_M_S, mat, "allow"))
+    law = LawSettings(model="jkr+vdw", damping_time_s=a_n)
+    res = tb.capture(d, d, tb.eq13_time_step(d, mat), mat, law)
+    assert res.at_rest and res.final_ke_j < 1e-3 * res.peak_ke_j
+    eq = float(collision.equilibrium_overlap(d / 2, d / 2, "jkr+vdw", mat))
+    assert res.final_overlap_m == pytest.approx(eq, rel=1e-2)
+
+
 def _pressed_pair(d, overlap_m, law, dt):
     """LAMMPS with two spheres of diameter d overlapping by overlap_m on the x axis, the
     plugin's law, and group `mover` = atom 2 (nothing integrates yet)."""
