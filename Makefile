@@ -128,7 +128,7 @@ sensitivity: $(PLUGIN)
 # (the sensitivity table's default cell) kept; paired per seed (resumable)
 validate-stiffness: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/stiffness_validation.csv $(BATCH_OPTS) --out results/stiffness_validation
-	$(PY) -m analysis.post.sensitivity --reference realY --choices realY,similar,default \
+	$(PY) -m analysis.post.sensitivity --reference realY --choices realY,similar,default,gamma0.0032 \
 	  --results results/stiffness_validation/results.csv \
 	  $(if $(wildcard results/sensitivity/results.csv),--results results/sensitivity/results.csv) \
 	  --out results/stiffness_validation/summary.csv --figure figures/fig_stiffness_validation.png \
