@@ -18,6 +18,7 @@ import numpy as np
 from analysis.errors import ParameterError, plain
 from analysis.model import forces as npforces
 from analysis.model.material import GLASS, Material
+from analysis.sample.psd import UM
 from powderpack.engine import new_lammps
 from powderpack.lammps_input import (LawSettings, header, interaction_range_m, neighbor_skin_m,
                                      pair_style_command)
@@ -271,7 +272,7 @@ def capture_time_step(d1_m: float, d2_m: float, mat: Material, law: LawSettings,
                 and abs(prev.final_overlap_m - half.final_overlap_m) < tolerance * half.final_overlap_m):
             return dt, tried
         dt, prev = 0.5 * dt, half
-    raise ParameterError(f"the capture check of d1={d1_m / 1e-6:.3g} um, d2={d2_m / 1e-6:.3g} um did not "
+    raise ParameterError(f"the capture check of d1={d1_m / UM:.3g} um, d2={d2_m / UM:.3g} um did not "
                          f"come to rest with a converged overlap down to dt={dt:.3g} s; "
                          f"give the time step (--dt-s)")
 
