@@ -55,8 +55,9 @@ study: $(PLUGIN)
 
 CONVERGENCE ?= results/convergence/results.csv
 # the quick preset's Y_used/Y for samples whose quick-study row has not run yet: sample a's
-# quick scale (the rule of analysis.model.presets.auto_stiffness_scale) was run in the
-# convergence study only (studies/convergence.csv, a_S0.05_box5.5)
+# quick scale with gamma kept (the rule of analysis.model.presets.auto_stiffness_scale under
+# adhesion-scaling none, the convergence study's) was run in the convergence study only
+# (studies/convergence.csv, a_S0.05_box5.5)
 QUICK_SCALES ?= a=0.05
 
 # the committed runs whose structure (powderpack structure) is measured and drawn
@@ -137,7 +138,9 @@ validate-stiffness: $(PLUGIN)
 # can the fine samples use a 4.5 <d> box and a 6 <d> bed? sample c, 3 seeds each (resumable)
 fine-box: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/fine_box.csv $(BATCH_OPTS) --out results/fine_box
-	$(VENV)/bin/powderpack table results/fine_box/results.csv
+	$(PY) -m analysis.post.sensitivity --reference box6 --choices box6,box4.5 \
+	  --results results/fine_box/results.csv --out results/fine_box/summary.csv \
+	  --figure figures/fig_fine_box.png
 
 # stiffness/box convergence of the quick preset (long: hours; resumable)
 convergence: $(PLUGIN)

@@ -48,7 +48,7 @@ class Material:
 #            clamp and its work from D_min outwards scale as the rest of the law, up to the
 #            tail beyond S^(2/5) D_max, which holds D_min S^(-2/5) / D_max (< 0.3 %) of it
 ADHESION_SCALING = ("none", "energy", "similar")
-DEFAULT_ADHESION_SCALING = "none"
+DEFAULT_ADHESION_SCALING = "similar"    # validated at the real Y (docs/results.md)
 
 
 def scaled_material(mat: "Material", stiffness_scale: float,

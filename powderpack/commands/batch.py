@@ -205,6 +205,41 @@ def row_config(row: dict):
     return config_from_args(parser.parse_args(tokens))
 
 
+def recorded_rule(run_dir: Path) -> tuple[str, float | None] | None:
+    """(adhesion scaling, stiffness scale) a finished or checkpointed row ran with, from its
+    result.json or checkpoint.json (None: neither exists; a record older than the rule
+    ran with `none`; the scale is None while the quick rule has not resolved it)."""
+    for name, config in (("result.json", lambda d: d), ("checkpoint.json", lambda d: d["config"])):
+        if (run_dir / name).exists():
+            record = config(json.loads((run_dir / name).read_text()))
+            return record.get("adhesion_scaling", "none"), record.get("stiffness_scale")
+    return None
+
+
+def check_rules(rows: list[dict], out: Path):
+    """Refuse to continue ``out`` when a row there was run (or checkpointed) under another
+    adhesion scaling than the table asks for: the rule sets gamma, A_H, D_min and the quick
+    S, so one table would mix two models.  At S = 1 every rule is the same law."""
+    mixed = []    # (row name, rule it ran with, rule the table asks for)
+    for row in rows:
+        recorded = recorded_rule(out / row["name"])
+        if recorded is None or recorded[1] == 1.0:
+            continue
+        try:
+            wanted = row_config(row).adhesion_scaling
+        except (ParameterError, SystemExit):    # the cost table names an invalid row
+            continue
+        if recorded[0] != wanted:
+            mixed.append((row["name"], recorded[0], wanted))
+    if mixed:
+        listed = ", ".join(f"{name} ({ran}; the table asks for {wanted})" for name, ran, wanted in mixed[:3])
+        listed += f" and {len(mixed) - 3} more" if len(mixed) > 3 else ""
+        raise ParameterError(
+            f"{out} holds {len(mixed)} row(s) run under another adhesion scaling: {listed}. "
+            f"Write to another --out (or move {out} aside), or run the table under their "
+            f"rule: --set adhesion-scaling={mixed[0][1]}")
+
+
 def estimate_rows(rows: list[dict], out: Path) -> dict:
     """{row name: powderpack.cost.RowCost} from each row's set-up (no LAMMPS run but the
     capture check's two-particle one); the rates come from the committed results and
@@ -278,6 +313,7 @@ def run(args) -> int:
     mpi_launcher(args.ranks)    # refused here, before any row starts, if mpiexec is missing
     out = Path(args.out) if args.out else Path("results") / table.stem
     selected = select_rows(rows, args.rows)
+    check_rules(selected, out)
     costs = estimate_rows(selected, out)
     expected_wall_h = print_cost_table(selected, costs, out, args.jobs, args.ranks)
     if args.dry_run:

@@ -8,7 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from analysis.model.material import GLASS
+from analysis.model.material import GLASS, scaled_material
 from analysis.paths import REPO_ROOT
 from analysis.sample import packing
 from tests.helpers.yade import POWDERPACK, SCRIPTS, SMALL, YADE_BATCH, needs_yade, yade
@@ -154,6 +154,10 @@ def test_yade_batch_runs_a_table_and_skips_finished_rows(small_particles, tmp_pa
     rows = list(csv.DictReader(open(runs / "results.csv")))
     assert sorted(r["law"] for r in rows) == ["hm", "hm+dmt"]
     assert {r["engine"] for r in rows} == {"yade"}
-    assert float([r for r in rows if r["law"] == "hm+dmt"][0]["gamma_j_m2"]) == GLASS.surface_energy_j_m2
+    # the DMT row takes the gamma of the softened LAMMPS run of the same particles
+    # (params.json: Y x 1e-4, the adhesion scaled by the default rule)
+    gamma = json.loads((src / "params.json").read_text())["surface_energy_j_m2"]
+    assert gamma == pytest.approx(scaled_material(GLASS, 1e-4).surface_energy_j_m2, rel=1e-12)
+    assert float([r for r in rows if r["law"] == "hm+dmt"][0]["gamma_j_m2"]) == pytest.approx(gamma, rel=1e-12)
     subprocess.run(cmd, check=True, cwd=REPO_ROOT, capture_output=True, timeout=600)
     assert "nothing to do" in (tmp_path / "a_hm.log").read_text()

@@ -81,12 +81,12 @@ def test_quick_scales_given_for_samples_the_quick_table_lacks(tmp_path):
     """Sample a's quick scale was run in the convergence study only.  ``--quick-scales``
     adds it: parsed as SAMPLE=S, merged under the quick table (which wins), refused with
     the bad item named when S is not in (0, 1] or contradicts the table.  The Makefile's
-    value is the quick rule's (powderpack.deposit.auto_stiffness_scale) for a's committed
-    convergence particles, whose smallest is 1.05 um: there Y/20 is the stiffest scale
-    at which the smallest pair's adhesive overlap stays within 1 % of d.  This part reads
-    the committed results/convergence on purpose: it checks the repository's own data
-    (the Makefile's value against the committed run, the report's row for a from the
-    committed table), not the code on an input of its own."""
+    value is the quick rule's (powderpack.deposit.auto_stiffness_scale, with gamma kept as
+    in the convergence study) for a's committed convergence particles, whose smallest is
+    1.05 um: there Y/20 is the stiffest scale at which the smallest pair's adhesive overlap
+    stays within 1 % of d.  This part reads the committed results/convergence on purpose:
+    it checks the repository's own data (the Makefile's value against the committed run,
+    the report's row for a from the committed table), not the code on an input of its own."""
     import re
 
     from analysis.model.material import GLASS
@@ -110,7 +110,7 @@ def test_quick_scales_given_for_samples_the_quick_table_lacks(tmp_path):
     assert given == {"a": 0.05}
     radii = read_lammps_dump(REPO_ROOT / "results/convergence/a_S0.05_box5.5/final.dump")["radii"]
     assert 2 * radii.min() == pytest.approx(1.05e-6, rel=0.01)
-    assert auto_stiffness_scale(2 * float(radii.min()), GLASS) == pytest.approx(given["a"])
+    assert auto_stiffness_scale(2 * float(radii.min()), GLASS, "none") == pytest.approx(given["a"])
     # and the report then states quick - Phi(Y) for a
     md, _ = report.write_report(None, tmp_path / "r.md", figures_dir=tmp_path,
                                 convergence=REPO_ROOT / "results/convergence/results.csv",

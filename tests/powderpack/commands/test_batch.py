@@ -68,6 +68,33 @@ def test_batch_row_command_with_mpi_ranks(tmp_path):
     assert res.returncode != 0 and "--ranks=0" in res.stderr and not (tmp_path / "out").exists()
 
 
+def test_batch_refuses_to_mix_adhesion_rules(tmp_path):
+    """The adhesion scaling sets gamma, A_H, D_min and the quick S: a table is not continued
+    in a folder whose rows ran (or are checkpointed) under another rule.  The refusal names
+    the rows, both rules and the way out, and exits 2 before any set-up; a row at S = 1 (the
+    same law under every rule) and a table that asks for the recorded rule pass."""
+    table = tmp_path / "t.csv"
+    table.write_text("name,sample,model\nold,i,none\nreal,i,none\nhalf,i,none\n")
+    out = tmp_path / "out"
+    for name, record in (("old", {"stiffness_scale": 0.005}),     # before the rule was recorded
+                         ("real", {"adhesion_scaling": "none", "stiffness_scale": 1.0})):
+        (out / name).mkdir(parents=True)
+        (out / name / "result.json").write_text(json.dumps(record))
+    (out / "half").mkdir()
+    (out / "half" / "checkpoint.json").write_text(json.dumps(
+        {"config": {"adhesion_scaling": "none", "stiffness_scale": None}}))
+    rows = batch.read_table(table)
+    with pytest.raises(ParameterError, match=r"2 row\(s\).*old \(none; the table asks for similar\), "
+                                             r"half .*--set adhesion-scaling=none"):
+        batch.check_rules(rows, out)
+    batch.check_rules(batch.read_table(table, ["adhesion-scaling=none"]), out)
+    batch.check_rules(rows[1:2], out)
+    res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(table), "--dry-run",
+                          "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2 and "another adhesion scaling" in res.stderr, res.stdout + res.stderr
+    assert "Traceback" not in res.stderr and res.stdout == ""
+
+
 @pytest.mark.lammps
 @pytest.mark.slow
 def test_batch_skips_finished_rows(tmp_path):
@@ -79,7 +106,8 @@ def test_batch_skips_finished_rows(tmp_path):
                      "done,i,,none,3.5,5,1e-3\nnew,i,,none,3.5,5,1e-3\n")
     out = tmp_path / "out"
     (out / "done").mkdir(parents=True)
-    fake = {"sample": "i", "model": "none", "phi_mean": 0.5, "phi_std": 0.01, "relaxed": True}
+    fake = {"sample": "i", "model": "none", "phi_mean": 0.5, "phi_std": 0.01, "relaxed": True,
+            "adhesion_scaling": "similar", "stiffness_scale": 0.001}
     (out / "done" / "result.json").write_text(json.dumps(fake))
     before = (out / "done" / "result.json").stat().st_mtime_ns
     with open(table, "a") as fh:
@@ -117,7 +145,7 @@ def test_batch_dry_run_prints_the_cost_and_runs_nothing(tmp_path):
     assert not out.exists()
     small = next(line for line in res.stdout.splitlines() if line.startswith("small"))
     n, scale, dt, falls, steps, particle_steps, core_h = (float(x) for x in small.split()[1:8])
-    assert 100 < n < 1000 and scale == 0.005
+    assert 100 < n < 1000 and scale == 0.001    # the quick rule's floor for i, adhesion scaled
     # steps = falls x the bed's fall time / dt, with the set-up's own fall time and step
     # (printed to 3 digits, so to 1e-2)
     from powderpack import deposit

@@ -27,15 +27,22 @@ def test_setup_protocol():
     assert (s.positions_m[:, 2] - s.diameters_m / 2 >= 0).all()
     again = deposit.prepare(small_config(capture_check=False))
     np.testing.assert_array_equal(again.positions_m, s.positions_m)
-    # quick softens Y by the automatic rule: the smallest pair's adhesive overlap at
-    # rest stays <= 1 % of its diameter, and one softening step more would break that
+    # quick softens Y by the automatic rule, the adhesion scaled by the default rule: the
+    # smallest pair's adhesive overlap at rest stays <= 1 % of its diameter.  For i the
+    # rule stops at its floor S = 1/1000; with gamma kept, at S = 1/200, where one step
+    # more (1/500) would break the 1 %
     from analysis.model import collision
+    from analysis.model.material import scaled_material
+    from analysis.model.presets import MAX_OVERLAP_FRACTION, MAX_SOFTENING
     d = float(s.diameters_m.min())
-    assert s.material.youngs_pa == pytest.approx(63e9 * deposit.auto_stiffness_scale(d, s.config.material))
+    assert s.config.adhesion_scaling == "similar"
+    assert s.material.youngs_pa == pytest.approx(63e9 / MAX_SOFTENING)
+    assert s.material == scaled_material(s.config.material, 1 / MAX_SOFTENING, "similar")
     xi = float(collision.equilibrium_overlap(d / 2, d / 2, "jkr+vdw", s.material))
-    assert xi <= 0.01 * d
-    softer = s.material.replace(youngs_pa=s.material.youngs_pa / 2.5)    # S = 200 -> 500
-    assert float(collision.equilibrium_overlap(d / 2, d / 2, "jkr+vdw", softer)) > 0.01 * d
+    assert xi <= MAX_OVERLAP_FRACTION * d
+    assert deposit.auto_stiffness_scale(d, s.config.material, "none") == 1 / 200
+    softer = scaled_material(s.config.material, 1 / 500, "none")
+    assert float(collision.equilibrium_overlap(d / 2, d / 2, "jkr+vdw", softer)) > MAX_OVERLAP_FRACTION * d
 
 
 def test_setup_takes_the_capture_step_it_is_given():
@@ -97,15 +104,20 @@ def test_time_limit_in_fall_times():
 
 def test_damping_bound_sets_the_step_of_sample_a():
     """The time step is the smallest of Eq. 13, the capture check and the damping bound
-    (analysis.model.collision.damping_limited_dt).  For sample a at the quick stiffness (Y 0.05,
-    1.05 um fines) the damping bound is 2.06x below Eq. 13 and sets dt; for sample i it is
-    25x above and Eq. 13 sets dt.  A user's --dt-s is taken as given."""
+    (analysis.model.collision.damping_limited_dt).  For sample a at the quick stiffness (Y/100,
+    adhesion scaled, 1.05 um fines) the damping bound is 1.38x below Eq. 13 and sets dt (2.06x
+    at Y/20 with gamma kept); for sample i it is 50x above and Eq. 13 sets dt.  A user's
+    --dt-s is taken as given."""
     a = deposit.prepare(deposit.RunConfig(sample="a", model="jkr+vdw", preset="quick",
                                           capture_check=False))
-    assert a.dt_eq13_s / a.dt_damping_s == pytest.approx(2.06, abs=0.02)
+    assert a.preset.stiffness_scale == 0.01
+    assert a.dt_eq13_s / a.dt_damping_s == pytest.approx(1.38, abs=0.02)
     assert a.dt_s == a.dt_damping_s
+    kept = deposit.prepare(deposit.RunConfig(sample="a", model="jkr+vdw", preset="quick",
+                                             capture_check=False, adhesion_scaling="none"))
+    assert kept.dt_eq13_s / kept.dt_damping_s == pytest.approx(2.06, abs=0.02)
     i = deposit.prepare(small_config(capture_check=False))
-    assert i.dt_damping_s / i.dt_eq13_s > 20 and i.dt_s == i.dt_eq13_s
+    assert i.dt_damping_s / i.dt_eq13_s > 40 and i.dt_s == i.dt_eq13_s
     given = deposit.prepare(deposit.RunConfig(sample="a", model="jkr+vdw", preset="quick",
                                               capture_check=False, dt_s=2e-10))
     assert given.dt_s == 2e-10
