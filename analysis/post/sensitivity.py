@@ -227,7 +227,8 @@ def combinations_markdown(combos: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
-def figure(summary: pd.DataFrame, path, samples_csv=SAMPLES_CSV):
+def figure(summary: pd.DataFrame, path, samples_csv=SAMPLES_CSV,
+           title="Model choices, one at a time from the defaults"):
     """Phi (sphere-slab, mean over seeds +- s.e.) per choice and sample, with the measured
     Phi of each sample as a dashed line; writes path (PNG) and the PDF beside it."""
     from matplotlib.figure import Figure
@@ -252,7 +253,7 @@ def figure(summary: pd.DataFrame, path, samples_csv=SAMPLES_CSV):
     ax.set_xticks(range(len(choices)))
     ax.set_xticklabels(choices, rotation=30, ha="right")
     ax.set_ylabel("packing fraction Φ (sphere-slab)")
-    ax.set_title("Model choices, one at a time from the defaults (mean of seeds ± s.e.)")
+    ax.set_title(f"{title} (mean of seeds ± s.e.)")
     ax.legend(fontsize=7, ncol=2)
     path = Path(path)
     save_figure(fig, path.with_suffix(""))
@@ -290,7 +291,8 @@ def main(argv=None) -> int:
         return 2
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     summary.to_csv(args.out, index=False, float_format="%.5f")
-    figure(summary, args.figure)
+    figure(summary, args.figure, **({} if args.reference is None else
+                                    {"title": f"Each choice and {args.reference}, the same seeds"}))
     table = markdown_table(summary)
     rule = choices_to_extend(summary)
     if len(rule):
