@@ -37,11 +37,13 @@ def main() -> int:
           f"speed real Y/{rule}/none m/s  free fall m/s  ratio real Y/{rule}/none")
     for name, row in load_samples().iterrows():
         d1, d50, mean_d = (row[k] * 1e-6 for k in ("d1_3_um", "d50_3_um", "mean_d_um"))
-        runs = [(1.0, rule)] + [(auto_stiffness_scale(d1, GLASS, r), r) for r in (rule, "none")]
-        (wr, vr), (wq, vq), (wn, vn) = (snap_in(d1, d50, s, r) for s, r in runs)
+        scale_scaled, scale_kept = (auto_stiffness_scale(d1, GLASS, r) for r in (rule, "none"))
+        wr, vr = snap_in(d1, d50, 1.0, rule)
+        wq, vq = snap_in(d1, d50, scale_scaled, rule)
+        wn, vn = snap_in(d1, d50, scale_kept, "none")
         v_fall = float(np.sqrt(2.0 * GLASS.gravity_m_s2 * FILL_HEIGHT_PER_MEAN_D * mean_d))
-        print(f"{name:>6} {row['mean_d_um']:7.2f} {row['d1_3_um']:6.2f} {1 / runs[1][0]:8.0f} "
-              f"{1 / runs[2][0]:8.0f} {wr:17.2e} {wq:9.2e} {wn:8.2e} {vr:10.2f} / {vq:.2f} / {vn:.2f} "
+        print(f"{name:>6} {row['mean_d_um']:7.2f} {row['d1_3_um']:6.2f} {1 / scale_scaled:8.0f} "
+              f"{1 / scale_kept:8.0f} {wr:17.2e} {wq:9.2e} {wn:8.2e} {vr:10.2f} / {vq:.2f} / {vn:.2f} "
               f"{v_fall:14.3f} {vr / v_fall:10.1f} / {vq / v_fall:.1f} / {vn / v_fall:.1f}")
     return 0
 

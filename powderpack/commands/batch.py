@@ -208,11 +208,14 @@ def row_config(row: dict):
 def recorded_rule(run_dir: Path) -> tuple[str, float | None] | None:
     """(adhesion scaling, stiffness scale) a finished or checkpointed row ran with, from its
     result.json or checkpoint.json (None: neither exists; a record older than the rule
-    ran with `none`; the scale is None while the quick rule has not resolved it)."""
+    ran with checkpoint.UNRECORDED_CHOICES; the scale is None while the quick rule has not
+    resolved it)."""
+    from powderpack.deposit.checkpoint import UNRECORDED_CHOICES
+
     for name, config in (("result.json", lambda d: d), ("checkpoint.json", lambda d: d["config"])):
         if (run_dir / name).exists():
-            record = config(json.loads((run_dir / name).read_text()))
-            return record.get("adhesion_scaling", "none"), record.get("stiffness_scale")
+            record = {**UNRECORDED_CHOICES, **config(json.loads((run_dir / name).read_text()))}
+            return record["adhesion_scaling"], record.get("stiffness_scale")
     return None
 
 

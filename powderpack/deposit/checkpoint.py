@@ -39,12 +39,13 @@ def config_to_json(cfg: RunConfig) -> dict:
     return d
 
 
+# what a checkpoint or result.json written before these choices were recorded ran with
+UNRECORDED_CHOICES = {"adhesion_scaling": "none", "vdw_contact": "on"}
+
+
 def config_from_json(d: dict) -> RunConfig:
-    d = dict(d)
+    d = {**UNRECORDED_CHOICES, **d}
     d["material"] = Material(**d["material"])
-    # a checkpoint written before these choices existed ran with what they were then
-    d.setdefault("adhesion_scaling", "none")
-    d.setdefault("vdw_contact", "on")
     return RunConfig(**d)
 
 
