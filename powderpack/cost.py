@@ -121,6 +121,19 @@ def makespan_hours(row_hours, jobs: int, ranks: int) -> float:
     return max(slots) if row_hours else 0.0
 
 
+def batch_eta_hours(todo_hours, left_hours, measured_core_h: float, expected_core_h: float,
+                    elapsed_h: float, jobs: int, ranks: int) -> float:
+    """Wall time (h) a batch still needs.  ``todo_hours``: expected core-hours of every row
+    the batch set out to run, in table order; ``left_hours``: those of the rows not yet
+    started; ``measured_core_h`` / ``expected_core_h``: what the finished rows cost
+    against what they were expected to (their ratio corrects the estimate; 1 before any
+    row finishes).  The larger of what the whole batch then takes minus ``elapsed_h``, and
+    what the rows not started take on their own, so it never falls below zero."""
+    ratio = measured_core_h / expected_core_h if expected_core_h > 0 else 1.0
+    return max(makespan_hours(todo_hours, jobs, ranks) * ratio - elapsed_h,
+               makespan_hours(left_hours, jobs, ranks) * ratio)
+
+
 def format_hours(h: float) -> str:
     if not math.isfinite(h):
         return "?"

@@ -307,6 +307,8 @@ def select_rows(rows: list[dict], patterns: str | None) -> list[dict]:
 
 
 def run(args) -> int:
+    from powderpack import cost
+
     table = Path(args.table)
     rows = read_table(table, args.set)
     if args.jobs < 1:
@@ -318,7 +320,7 @@ def run(args) -> int:
     selected = select_rows(rows, args.rows)
     check_rules(selected, out)
     costs = estimate_rows(selected, out)
-    expected_wall_h = print_cost_table(selected, costs, out, args.jobs, args.ranks)
+    print_cost_table(selected, costs, out, args.jobs, args.ranks)
     if args.dry_run:
         return 2 if any(isinstance(c, str) for c in costs.values()) else 0
     out.mkdir(parents=True, exist_ok=True)
@@ -328,7 +330,10 @@ def run(args) -> int:
           f"{done_before} already finished, {len(todo)} to run with {args.jobs} jobs"
           f"{'' if args.ranks == 1 else f' of {args.ranks} MPI ranks'} -> {out}", flush=True)
     lock = threading.Lock()
-    state = {"done": 0, "failed": [], "running": 0}
+    state = {"done": 0, "failed": [], "running": 0, "started": set(),
+             "measured_core_h": 0.0, "expected_core_h": 0.0}
+    row_hours = {r["name"]: (0.0 if isinstance(costs[r["name"]], str) else costs[r["name"]].core_hours)
+                 for r in todo}
     children = set()
     stopping = {"signal": None}
 
@@ -350,6 +355,7 @@ def run(args) -> int:
         run_dir.mkdir(parents=True, exist_ok=True)
         with lock:
             state["running"] += 1
+            state["started"].add(row["name"])
         with open(run_dir / "run.log", "a") as log:
             argv = row_argv(row, run_dir, args.ranks)
             log.write(f"# {time.strftime('%Y-%m-%d %H:%M:%S')} {' '.join(argv)}\n")
@@ -364,6 +370,9 @@ def run(args) -> int:
             state["running"] -= 1
             if proc.returncode == 0 and (run_dir / "result.json").exists():
                 state["done"] += 1
+                wall_s = json.loads((run_dir / "result.json").read_text()).get("wall_s", 0.0)
+                state["measured_core_h"] += wall_s * args.ranks / 3600.0
+                state["expected_core_h"] += row_hours[row["name"]]
             elif proc.returncode == 3 or stopping["signal"] is not None:
                 state.setdefault("interrupted", []).append(row["name"])
             else:
@@ -372,15 +381,16 @@ def run(args) -> int:
                                         "error": tail[0], "log": str(run_dir / "run.log")})
             finished = state["done"] + len(state["failed"])
             elapsed = time.time() - t0
-            eta = (elapsed / finished * (len(todo) - finished) if finished
-                   else max(0.0, expected_wall_h * 3600 - elapsed))
+            eta_h = cost.batch_eta_hours(
+                list(row_hours.values()), [h for n, h in row_hours.items() if n not in state["started"]],
+                state["measured_core_h"], state["expected_core_h"], elapsed / 3600.0, args.jobs, args.ranks)
             outcome = ("ok" if proc.returncode == 0 else
                        "interrupted (checkpoint kept)" if row["name"] in state.get("interrupted", []) else "FAILED")
             left = len(todo) - finished - state["running"]
             print(f"[{done_before + state['done']}/{len(selected)} done, {len(state['failed'])} failed, "
                   f"{state['running']} running, {left} left] {row['name']}: "
                   f"{outcome}  elapsed {elapsed / 60:.1f} min  "
-                  f"ETA {eta / 60:.1f} min", flush=True)
+                  f"ETA {cost.format_hours(eta_h)}", flush=True)
             write_csv_atomic(out / "results.csv", collect(out, rows))
 
     with cf.ThreadPoolExecutor(max_workers=args.jobs) as pool:

@@ -119,6 +119,10 @@ def test_batch_skips_finished_rows(tmp_path):
     failed = pd.read_csv(out / "failed.csv")
     assert list(failed["name"]) == ["broken"] and "missing_psd.csv" in failed["error"][0]
     assert "1 already finished, 2 to run" in res.stdout
+    # the progress over the table: rows done, failed, running, left, and a finite ETA
+    progress = [ln for ln in res.stdout.splitlines() if ln.startswith("[")]
+    assert len(progress) == 2 and all("ETA " in ln and "ETA ?" not in ln for ln in progress)
+    assert any(ln.startswith("[2/3 done, ") and "new: ok" in ln for ln in progress)
     assert (out / "done" / "result.json").stat().st_mtime_ns == before
     assert not (out / "done" / "run.log").exists()
     assert (out / "new" / "result.json").exists()
