@@ -135,12 +135,12 @@ validate-stiffness: $(PLUGIN)
 	  --out results/stiffness_validation/summary.csv --figure figures/fig_stiffness_validation.png \
 	  --markdown docs/results.md --target validate-stiffness
 
-# can the fine samples use a 4.5 <d> box and a 6 <d> bed? sample c, 3 seeds each (resumable)
+# can the fine samples use a smaller bed (box 4.5 <d>, bed 6 or 10 <d>)? sample c, 3 seeds each (resumable)
 fine-box: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/fine_box.csv $(BATCH_OPTS) --out results/fine_box
-	$(PY) -m analysis.post.sensitivity --reference box6 --choices box6,box4.5 \
+	$(PY) -m analysis.post.sensitivity --reference box6 --choices box6,box4.5,box4.5bed10 \
 	  --results results/fine_box/results.csv --out results/fine_box/summary.csv \
-	  --figure figures/fig_fine_box.png
+	  --figure figures/fig_fine_box.png --markdown docs/results.md --target fine-box
 
 # stiffness/box convergence of the quick preset (long: hours; resumable)
 convergence: $(PLUGIN)
