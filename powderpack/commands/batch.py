@@ -28,6 +28,7 @@ from analysis.model.material import ADHESION_SCALING
 from analysis.model.parameters import SWITCHES
 from analysis.model.variants import VARIANTS
 from analysis.sample.psd import PSD_SHAPES
+from powderpack import cost
 from powderpack.commands.run import RUN_OPTIONS, preset_names, sample_names
 
 
@@ -186,6 +187,10 @@ def add_parser(sub):
     p.add_argument("--set", action="append", default=[], metavar="COLUMN=VALUE",
                    help="give every row this column value (a `run` option, e.g. "
                         "adhesion-scaling=similar), replacing the table's; repeatable")
+    p.add_argument("--progress-minutes", type=float, default=5.0, metavar="MIN",
+                   help="every MIN minutes print the table's progress and each running row's "
+                        "last line (simulated time, kinetic energy, its ETA); 0: only when a "
+                        "row ends (default 5)")
     p.add_argument("--dry-run", action="store_true",
                    help="print each row's particles, stiffness scale, time step, expected steps "
                         "and core-hours (from the measured cost of finished runs), and the total "
@@ -247,7 +252,6 @@ def estimate_rows(rows: list[dict], out: Path) -> dict:
     """{row name: powderpack.cost.RowCost} from each row's set-up (no LAMMPS run but the
     capture check's two-particle one); the rates come from the committed results and
     from the finished rows in ``out``."""
-    from powderpack import cost
     from powderpack.deposit import prepare
 
     rates = cost.measured_rates(("results/**/result.json", str(out.resolve() / "*" / "result.json")))
@@ -262,7 +266,6 @@ def estimate_rows(rows: list[dict], out: Path) -> dict:
 
 def print_cost_table(rows: list[dict], costs: dict, out: Path, jobs: int, ranks: int) -> float:
     """The dry-run table; returns the expected wall time (h) of the rows still to run."""
-    from powderpack import cost
 
     print(f"{'row':<28} {'N':>6} {'S':>7} {'dt (s)':>9} {'falls':>5} {'steps':>9} "
           f"{'particle-steps':>14} {'core-h':>7} {'(limit)':>8}  state")
@@ -306,9 +309,86 @@ def select_rows(rows: list[dict], patterns: str | None) -> list[dict]:
     return [r for r in rows if any(fnmatch.fnmatchcase(r["name"], pat) for pat in chosen)]
 
 
-def run(args) -> int:
-    from powderpack import cost
+PROGRESS_PREFIX = "["    # a run's progress lines in run.log: "[sample model preset] t = ..."
 
+
+def last_progress_line(log: Path) -> str | None:
+    """The last progress line a run has written to its log (None before the first)."""
+    try:
+        with open(log, "rb") as fh:
+            fh.seek(max(0, fh.seek(0, os.SEEK_END) - 4096))
+            lines = fh.read().decode("utf-8", "replace").splitlines()
+    except OSError:
+        return None
+    return next((ln.strip() for ln in reversed(lines) if ln.startswith(PROGRESS_PREFIX)), None)
+
+
+class BatchProgress:
+    """Rows done, failed, running and left, the elapsed time and the ETA
+    (:func:`powderpack.cost.batch_eta_hours`) of a batch, shared by the threads that
+    run its rows."""
+
+    def __init__(self, todo: list[dict], costs: dict, done_before: int, n_rows: int,
+                 jobs: int, ranks: int):
+        self.row_hours = {r["name"]: (0.0 if isinstance(costs[r["name"]], str) else costs[r["name"]].core_hours)
+                          for r in todo}
+        self.done_before, self.n_rows, self.jobs, self.ranks = done_before, n_rows, jobs, ranks
+        self.done, self.failed, self.started, self.running = 0, [], set(), {}   # running: name -> log
+        self.measured_core_h = self.expected_core_h = 0.0
+        self.lock, self.t0 = threading.Lock(), time.time()
+
+    def start(self, name: str, log: Path):
+        with self.lock:
+            self.started.add(name)
+            self.running[name] = log
+
+    def end(self, name: str, run_dir: Path, returncode: int, stopping: bool) -> str:
+        """Book a row that ended; its outcome: ok, interrupted (checkpoint kept) or FAILED."""
+        with self.lock:
+            self.running.pop(name, None)
+            if returncode == 0 and (run_dir / "result.json").exists():
+                self.done += 1
+                wall_s = json.loads((run_dir / "result.json").read_text()).get("wall_s", 0.0)
+                self.measured_core_h += wall_s * self.ranks / 3600.0
+                self.expected_core_h += self.row_hours[name]
+                return "ok"
+            if returncode == 3 or stopping:
+                return "interrupted (checkpoint kept)"
+            tail = (run_dir / "run.log").read_text().strip().splitlines()[-1:] or ["?"]
+            self.failed.append({"name": name, "exit_status": returncode, "error": tail[0],
+                                "log": str(run_dir / "run.log")})
+            return "FAILED"
+
+    def status(self, event: str = "") -> str:
+        """"[k/n done, f failed, r running, l left] EVENT  elapsed T  ETA T"."""
+        with self.lock:
+            elapsed_h = (time.time() - self.t0) / 3600.0
+            not_started = [h for n, h in self.row_hours.items() if n not in self.started]
+            eta_h = cost.batch_eta_hours(list(self.row_hours.values()), not_started,
+                                         self.measured_core_h, self.expected_core_h, elapsed_h,
+                                         self.jobs, self.ranks)
+            return (f"[{self.done_before + self.done}/{self.n_rows} done, {len(self.failed)} failed, "
+                    f"{len(self.running)} running, {len(not_started)} left] {event}  "
+                    f"elapsed {cost.format_hours(elapsed_h)}  ETA {cost.format_hours(eta_h)}")
+
+    def monitor(self, interval_s: float) -> threading.Event:
+        """Every ``interval_s`` (none if <= 0), print the status and each running row's
+        last progress line; set the returned event to stop."""
+        stop = threading.Event()
+
+        def loop():
+            while not stop.wait(interval_s):
+                with self.lock:
+                    running = dict(self.running)
+                lines = [f"  {name}: {last_progress_line(log) or 'starting'}" for name, log in running.items()]
+                print("\n".join([self.status("running:")] + lines), flush=True)
+
+        if interval_s > 0:
+            threading.Thread(target=loop, daemon=True).start()
+        return stop
+
+
+def run(args) -> int:
     table = Path(args.table)
     rows = read_table(table, args.set)
     if args.jobs < 1:
@@ -329,11 +409,7 @@ def run(args) -> int:
     print(f"{table}: {len(selected)} rows{'' if args.rows is None else f' of {len(rows)} (--rows {args.rows})'}, "
           f"{done_before} already finished, {len(todo)} to run with {args.jobs} jobs"
           f"{'' if args.ranks == 1 else f' of {args.ranks} MPI ranks'} -> {out}", flush=True)
-    lock = threading.Lock()
-    state = {"done": 0, "failed": [], "running": 0, "started": set(),
-             "measured_core_h": 0.0, "expected_core_h": 0.0}
-    row_hours = {r["name"]: (0.0 if isinstance(costs[r["name"]], str) else costs[r["name"]].core_hours)
-                 for r in todo}
+    progress = BatchProgress(todo, costs, done_before, len(selected), args.jobs, args.ranks)
     children = set()
     stopping = {"signal": None}
 
@@ -346,55 +422,30 @@ def run(args) -> int:
     import signal
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, on_signal)
-    t0 = time.time()
 
     def one(row):
         if stopping["signal"] is not None:
             return
         run_dir = out / row["name"]
         run_dir.mkdir(parents=True, exist_ok=True)
-        with lock:
-            state["running"] += 1
-            state["started"].add(row["name"])
+        progress.start(row["name"], run_dir / "run.log")
         with open(run_dir / "run.log", "a") as log:
             argv = row_argv(row, run_dir, args.ranks)
             log.write(f"# {time.strftime('%Y-%m-%d %H:%M:%S')} {' '.join(argv)}\n")
             log.flush()
             proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT)
-            with lock:
-                children.add(proc)
+            children.add(proc)
             proc.wait()
-            with lock:
-                children.discard(proc)
-        with lock:
-            state["running"] -= 1
-            if proc.returncode == 0 and (run_dir / "result.json").exists():
-                state["done"] += 1
-                wall_s = json.loads((run_dir / "result.json").read_text()).get("wall_s", 0.0)
-                state["measured_core_h"] += wall_s * args.ranks / 3600.0
-                state["expected_core_h"] += row_hours[row["name"]]
-            elif proc.returncode == 3 or stopping["signal"] is not None:
-                state.setdefault("interrupted", []).append(row["name"])
-            else:
-                tail = (run_dir / "run.log").read_text().strip().splitlines()[-1:] or ["?"]
-                state["failed"].append({"name": row["name"], "exit_status": proc.returncode,
-                                        "error": tail[0], "log": str(run_dir / "run.log")})
-            finished = state["done"] + len(state["failed"])
-            elapsed = time.time() - t0
-            eta_h = cost.batch_eta_hours(
-                list(row_hours.values()), [h for n, h in row_hours.items() if n not in state["started"]],
-                state["measured_core_h"], state["expected_core_h"], elapsed / 3600.0, args.jobs, args.ranks)
-            outcome = ("ok" if proc.returncode == 0 else
-                       "interrupted (checkpoint kept)" if row["name"] in state.get("interrupted", []) else "FAILED")
-            left = len(todo) - finished - state["running"]
-            print(f"[{done_before + state['done']}/{len(selected)} done, {len(state['failed'])} failed, "
-                  f"{state['running']} running, {left} left] {row['name']}: "
-                  f"{outcome}  elapsed {elapsed / 60:.1f} min  "
-                  f"ETA {cost.format_hours(eta_h)}", flush=True)
+            children.discard(proc)
+        outcome = progress.end(row["name"], run_dir, proc.returncode, stopping["signal"] is not None)
+        print(progress.status(f"{row['name']}: {outcome}"), flush=True)
+        with progress.lock:    # one writer at a time
             write_csv_atomic(out / "results.csv", collect(out, rows))
 
+    monitor = progress.monitor(args.progress_minutes * 60.0)
     with cf.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         list(pool.map(one, todo))
+    monitor.set()
     results = collect(out, rows)
     write_csv_atomic(out / "results.csv", results)
     if stopping["signal"] is not None:
@@ -402,9 +453,9 @@ def run(args) -> int:
               f"{out / 'results.csv'}; rerun the same command to continue "
               f"(interrupted rows resume from their checkpoints)", file=sys.stderr)
         return 3
-    if state["failed"]:
-        write_csv_atomic(out / "failed.csv", state["failed"])
-        print(f"{len(state['failed'])} rows failed: see {out / 'failed.csv'}", file=sys.stderr)
+    if progress.failed:
+        write_csv_atomic(out / "failed.csv", progress.failed)
+        print(f"{len(progress.failed)} rows failed: see {out / 'failed.csv'}", file=sys.stderr)
         return 1
     if (out / "failed.csv").exists():
         os.replace(out / "failed.csv", out / "failed.previous.csv")

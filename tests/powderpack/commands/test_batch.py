@@ -113,16 +113,20 @@ def test_batch_skips_finished_rows(tmp_path):
     with open(table, "a") as fh:
         fh.write(f"broken,,{tmp_path / 'missing_psd.csv'},none,3,5,1e-3\n")
     res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(table), "--jobs", "2",
-                          "--out", str(out)], capture_output=True, text=True, timeout=600)
+                          "--out", str(out), "--progress-minutes", "0.005"],
+                         capture_output=True, text=True, timeout=600)
     assert res.returncode == 1, res.stdout + res.stderr
     import pandas as pd
     failed = pd.read_csv(out / "failed.csv")
     assert list(failed["name"]) == ["broken"] and "missing_psd.csv" in failed["error"][0]
     assert "1 already finished, 2 to run" in res.stdout
     # the progress over the table: rows done, failed, running, left, and a finite ETA
-    progress = [ln for ln in res.stdout.splitlines() if ln.startswith("[")]
+    progress = [ln for ln in res.stdout.splitlines() if ln.startswith("[") and "running:" not in ln]
     assert len(progress) == 2 and all("ETA " in ln and "ETA ?" not in ln for ln in progress)
     assert any(ln.startswith("[2/3 done, ") and "new: ok" in ln for ln in progress)
+    # every 0.3 s the running rows, each with the last line of its run.log
+    lines = res.stdout.splitlines()
+    assert any("running:" in ln and lines[k + 1].startswith("  new: ") for k, ln in enumerate(lines[:-1]))
     assert (out / "done" / "result.json").stat().st_mtime_ns == before
     assert not (out / "done" / "run.log").exists()
     assert (out / "new" / "result.json").exists()
@@ -229,3 +233,17 @@ def test_unknown_column_and_cli_exit_status(tmp_path):
                           str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
     assert res.returncode == 2
     assert "speed" in res.stderr and str(path) in res.stderr
+
+
+def test_last_progress_line_of_a_run_log(tmp_path):
+    """The batch shows a running row's last progress line, not the command or a warning
+    written after it; nothing before the first one or for a missing log."""
+    from powderpack.commands.batch import last_progress_line
+
+    log = tmp_path / "run.log"
+    assert last_progress_line(log) is None
+    log.write_text("# 2026-01-01 12:00:00 python -m powderpack.cli run\n")
+    assert last_progress_line(log) is None
+    log.write_text(log.read_text() + "x" * 5000 + "\n[i none quick] t = 1.0 ms  KE = 1e-13 J\n"
+                   "[i none quick] t = 2.0 ms  KE = 5e-14 J  ETA ~3 min   \nwarning: something\n")
+    assert last_progress_line(log) == "[i none quick] t = 2.0 ms  KE = 5e-14 J  ETA ~3 min"
