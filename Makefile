@@ -54,10 +54,11 @@ study: $(PLUGIN)
 	  $(VENV)/bin/powderpack table $(OUT)/results.csv; exit $$status
 
 CONVERGENCE ?= results/convergence/results.csv
-# the quick preset's Y_used/Y for samples whose quick-study row has not run yet: sample a's
-# quick scale with gamma kept (the rule of analysis.model.presets.auto_stiffness_scale under
-# adhesion-scaling none, the convergence study's) was run in the convergence study only
-# (studies/convergence.csv, a_S0.05_box5.5)
+# the convergence study (gamma kept) checks the softening of the previous quick table, so
+# its quick rows are marked at that table's Y_used/Y; sample a's scale with gamma kept (the
+# rule of analysis.model.presets.auto_stiffness_scale under adhesion-scaling none) was run
+# in the convergence study only (studies/convergence.csv, a_S0.05_box5.5)
+CONVERGENCE_QUICK ?= $(PREVIOUS)
 QUICK_SCALES ?= a=0.05
 
 # the committed runs whose structure (powderpack structure) is measured and drawn
@@ -70,12 +71,14 @@ structure: $(VENV)/.installed
 figures: $(VENV)/.installed structure
 	$(PY) -m analysis.post.figures --results $(RESULTS) --out figures \
 	  $(if $(wildcard $(CONVERGENCE)),--convergence $(CONVERGENCE)) --quick-scales '$(QUICK_SCALES)' \
+	  $(if $(wildcard $(CONVERGENCE_QUICK)),--convergence-quick $(CONVERGENCE_QUICK)) \
 	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS))
 	$(PY) -m analysis.post.figures_structure --out figures
 
 report: figures
 	$(PY) -m analysis.post.report --results $(RESULTS) --out docs/results.md --figures figures \
 	  --convergence $(CONVERGENCE) --quick-scales '$(QUICK_SCALES)' \
+	  $(if $(wildcard $(CONVERGENCE_QUICK)),--convergence-quick $(CONVERGENCE_QUICK)) \
 	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS))
 
 # the time-step capture check of STUDY.md for two pairs (equal fines; fine on coarse)

@@ -523,6 +523,9 @@ def main(argv=None) -> int:
     p.add_argument("--quick-scales", default="", metavar="SAMPLE=S,...",
                    help="quick preset's Y_used/Y for samples whose quick run is not in "
                         "--results yet (Fig. 4's dotted line), e.g. a=0.05")
+    p.add_argument("--convergence-quick", default=None, metavar="RESULTS_CSV",
+                   help="results.csv whose stiffness scales Fig. 4 marks as the quick "
+                        "preset's (the table the convergence study checks; default --results)")
     p.add_argument("--previous", default=None, metavar="RESULTS_CSV",
                    help="results.csv of the previous model: its set III in Fig. 3 as faint "
                         "open markers (skipped if the file does not exist)")
@@ -548,7 +551,8 @@ def main(argv=None) -> int:
             from analysis.post.convergence import (figure_convergence, parse_quick_scales,
                                                    quick_scales_from)
 
-            quick = quick_scales_from(args.results, parse_quick_scales(args.quick_scales))
+            quick = quick_scales_from(args.convergence_quick or args.results,
+                                      parse_quick_scales(args.quick_scales))
             for path in figure_convergence(args.convergence, out / FIGURE_STEMS["convergence"], quick):
                 print(f"wrote {path}")
     except ParameterError as exc:

@@ -607,13 +607,13 @@ def _flatten(d, prefix=""):
     return out
 
 
-def _convergence_section(path, res, extra_quick_scales=None):
+def _convergence_section(path, res, extra_quick_scales=None, quick_table=None):
     if path is None or not Path(path).is_file():
         return []
     from analysis.post.convergence import (TOLERANCE, convergence_summary, convergence_table,
                                            paired_differences, quick_scales_from, stiffness_trend)
 
-    quick = quick_scales_from(res, extra_quick_scales)
+    quick = quick_scales_from(res if quick_table is None else quick_table, extra_quick_scales)
     tab = convergence_table(path)
     runs = pd.DataFrame({
         "sample": tab["sample"], "Y_used/Y": tab["stiffness_scale"].map(lambda v: f"{v:g}"),
@@ -637,7 +637,9 @@ def _convergence_section(path, res, extra_quick_scales=None):
     blocks = [_h(2, "Stiffness convergence of the quick preset"),
               _p(f"From `{path}` (`make convergence`). The quick preset must lie within {TOLERANCE} "
                  "of the converged Φ; a difference counts only where it exceeds the seed-to-seed "
-                 "scatter and the sub-box standard error."),
+                 "scatter and the sub-box standard error."
+                 + ("" if quick_table is None else
+                    f" “quick” marks the stiffness scale of the runs of `{quick_table}`.")),
               _table(summary)]
     if len(trend):
         pm = "±"
@@ -702,7 +704,7 @@ def _cost_section(path):
 # ---------------------------------------------------------------------------
 def build_report(results, figures_dir="figures", report_dir="reports", paper_cost=None,
                  samples=None, phi_inf=PHI_INF_DEFAULT, convergence=None, quick_scales=None,
-                 previous=None):
+                 previous=None, convergence_quick=None):
     """The report as a list of blocks (see :func:`render_markdown`, :func:`render_html`).
 
     Parameters
@@ -727,6 +729,9 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
     previous : str, Path or None
         Results table of the previous model: one line per set with its RMS distance to
         the experiment in the fit section; skipped if None or absent.
+    convergence_quick : str, Path or None
+        Results table whose stiffness scales mark the quick rows of the convergence
+        section (the table the convergence study checks); default ``results``.
 
     Returns
     -------
@@ -751,7 +756,7 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
     blocks += _structure_section(res, results, figures_dir, report_dir)
     blocks += _settings_section(res)
     blocks += _provenance_section(res)
-    blocks += _convergence_section(convergence, res, quick_scales)
+    blocks += _convergence_section(convergence, res, quick_scales, convergence_quick)
     blocks += _cost_section(paper_cost)
     return blocks
 
@@ -767,7 +772,7 @@ def splice_generated(old: str, generated: str, begin: str, end: str) -> str:
 
 def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPER_COST,
                  samples=None, phi_inf=PHI_INF_DEFAULT, convergence=DEFAULT_CONVERGENCE,
-                 quick_scales=None, previous=None):
+                 quick_scales=None, previous=None, convergence_quick=None):
     """Write the Markdown report ``out_md`` and the HTML page beside it.
 
     Parameters
@@ -777,7 +782,7 @@ def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPE
     out_md : str or Path
         Markdown output path (its text outside the generated markers is kept); the HTML
         goes to the same path with suffix ``.html``.
-    figures_dir, paper_cost, samples, phi_inf, convergence, quick_scales, previous
+    figures_dir, paper_cost, samples, phi_inf, convergence, quick_scales, previous, convergence_quick
         See :func:`build_report`.
 
     Returns
@@ -790,7 +795,7 @@ def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPE
     blocks = build_report(results, figures_dir=figures_dir, report_dir=out_md.parent,
                           paper_cost=paper_cost, samples=samples, phi_inf=phi_inf,
                           convergence=convergence, quick_scales=quick_scales,
-                          previous=previous)
+                          previous=previous, convergence_quick=convergence_quick)
     out_html = out_md.with_suffix(".html")
     old = out_md.read_text(encoding="utf-8") if out_md.is_file() else ""
     md = splice_generated(old, render_markdown(blocks), GENERATED_BEGIN, GENERATED_END)
@@ -822,6 +827,9 @@ def main(argv=None) -> int:
     p.add_argument("--previous", default=None, metavar="RESULTS_CSV",
                    help="results.csv of the previous model: its RMS distance to the "
                         "experiment per set beside the present one (skipped if absent)")
+    p.add_argument("--convergence-quick", default=None, metavar="RESULTS_CSV",
+                   help="results.csv whose stiffness scales mark the quick rows of the "
+                        "convergence section (default --results)")
     p.add_argument("--make-figures", action="store_true",
                    help="make the figures first (python -m analysis.post.figures)")
     p.add_argument("--run-dir", default=None, help="run folder for Fig. 2 (--make-figures)")
@@ -844,12 +852,15 @@ def main(argv=None) -> int:
                 argv_f += ["--quick-scales", args.quick_scales]
             if args.previous:
                 argv_f += ["--previous", args.previous]
+            if args.convergence_quick:
+                argv_f += ["--convergence-quick", args.convergence_quick]
             rc = figures.main(argv_f)
             if rc:
                 return rc
         md, page = write_report(args.results, args.out, figures_dir=args.figures,
                                 paper_cost=args.paper_cost, convergence=args.convergence,
-                                quick_scales=extra_quick, previous=args.previous)
+                                quick_scales=extra_quick, previous=args.previous,
+                                convergence_quick=args.convergence_quick)
     except ParameterError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2

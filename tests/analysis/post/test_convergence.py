@@ -119,6 +119,27 @@ def test_quick_scales_given_for_samples_the_quick_table_lacks(tmp_path):
     assert re.search(r"\| [+-]0\.\d{3} ± 0\.\d{3} \|", row), row
 
 
+def test_convergence_quick_rows_from_the_table_it_checks(tmp_path):
+    """The convergence study checks one table's softening: with ``convergence_quick`` the
+    report marks that table's scale (0.05 for sample x), not the scale of the results it
+    reports (0.001, a softening the study never ran), and names the table."""
+    conv = convergence_table(tmp_path)
+    now = pd.DataFrame({"sample": "x", "stiffness_scale": [0.001], "model": "jkr+vdw",
+                        "mean_d_um": 10.0, "phi_mean": 0.5, "seed": 1})
+    checked = tmp_path / "checked.csv"
+    now.assign(stiffness_scale=0.05).to_csv(checked, index=False)
+
+    def quick_rows(**kw):
+        md = report.render_markdown(report.build_report(now, figures_dir=tmp_path, report_dir=tmp_path,
+                                                        convergence=conv, **kw))
+        return md, [ln for ln in md.splitlines() if ln.startswith("| x | 0.") and "| yes |" in ln]
+
+    md, rows = quick_rows(convergence_quick=checked)
+    assert len(rows) == 1 and rows[0].startswith("| x | 0.05 | yes |")
+    assert f"the runs of `{checked}`" in md
+    assert quick_rows()[1] == []
+
+
 def test_tolerance_verdict_at_one_standard_error():
     """Against the issue's 0.02: +0.009 +- 0.016 straddles it (open), +0.028 +- 0.007
     exceeds it by more than one s.e. (no), -0.005 +- 0.010 is inside (yes; the sign does
