@@ -172,11 +172,11 @@ def test_committed_bed_within_bounds(committed):
     Set I (friction mu = 0.5, no adhesion): the mean Z of the
     window lies between the frictional jamming limit 4 (Song, Wang, Makse, Nature 453, 629,
     2008) and the isostatic frictionless 6 plus 0.5 for the polydisperse bed's large spheres
-    (5.00 measured); under 5 % rattlers (0.7 %).  The radical-cell packing fraction of the
+    (4.97 measured); under 5 % rattlers (0.2 %).  The radical-cell packing fraction of the
     window (sum of sphere volumes over sum of cells, 0.666) agrees with the exact slab
-    fraction of result.json (0.662) to 0.03, the size of the edge effect of a ~4 <d> thick
+    fraction of result.json (0.665) to 0.03, the size of the edge effect of a ~4 <d> thick
     window (spheres in, their cells partly out).  Set III (JKR + vdW) packs looser with
-    fewer contacts (4.57, 0.466)."""
+    fewer contacts (4.47, 0.505)."""
     none, sticky = committed["i_none_quick_s1"], committed["i_jkrvdw_quick_s1"]
     info = json.loads((QUICK / "i_none_quick_s1" / "result.json").read_text())
     w = none["window"]
