@@ -264,8 +264,8 @@ def estimate_rows(rows: list[dict], out: Path) -> dict:
     return costs
 
 
-def print_cost_table(rows: list[dict], costs: dict, out: Path, jobs: int, ranks: int) -> float:
-    """The dry-run table; returns the expected wall time (h) of the rows still to run."""
+def print_cost_table(rows: list[dict], costs: dict, out: Path, jobs: int, ranks: int):
+    """The dry-run table, with the expected wall time of the rows still to run."""
 
     print(f"{'row':<28} {'N':>6} {'S':>7} {'dt (s)':>9} {'falls':>5} {'steps':>9} "
           f"{'particle-steps':>14} {'core-h':>7} {'(limit)':>8}  state")
@@ -289,7 +289,6 @@ def print_cost_table(rows: list[dict], costs: dict, out: Path, jobs: int, ranks:
           f"for the whole table "
           f"at its time limits); wall time about {cost.format_hours(wall)} with {jobs} jobs x "
           f"{ranks} ranks", flush=True)
-    return wall
 
 
 def select_rows(rows: list[dict], patterns: str | None) -> list[dict]:
