@@ -266,7 +266,6 @@ def estimate_rows(rows: list[dict], out: Path) -> dict:
 
 def print_cost_table(rows: list[dict], costs: dict, out: Path, jobs: int, ranks: int):
     """The dry-run table, with the expected wall time of the rows still to run."""
-
     print(f"{'row':<28} {'N':>6} {'S':>7} {'dt (s)':>9} {'falls':>5} {'steps':>9} "
           f"{'particle-steps':>14} {'core-h':>7} {'(limit)':>8}  state")
     todo_hours = []
@@ -433,9 +432,11 @@ def run(args) -> int:
             log.write(f"# {time.strftime('%Y-%m-%d %H:%M:%S')} {' '.join(argv)}\n")
             log.flush()
             proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT)
-            children.add(proc)
+            with progress.lock:
+                children.add(proc)
             proc.wait()
-            children.discard(proc)
+            with progress.lock:
+                children.discard(proc)
         outcome = progress.end(row["name"], run_dir, proc.returncode, stopping["signal"] is not None)
         print(progress.status(f"{row['name']}: {outcome}"), flush=True)
         with progress.lock:    # one writer at a time
