@@ -13,8 +13,9 @@ by relative paths.  Where the Markdown file exists and holds the lines
 and the hand-written text around them is kept; otherwise the whole file is written.
 Sections: packing fraction per sample and model beside the experiment, the Eq. 12 fits
 (:mod:`analysis.post.fit`) with each model set's RMS distance to the experiment (and, with
-``--previous``, that of the previous model's table), the figures, the run settings, the provenance, and, when the file
-exists, "Cost of the paper preset" (its JSON keys as a table).
+``--previous``, that of the previous model's table), the figures, the run settings, the
+provenance, the measured cost of the runs (core-hours per sample and model), and, when the
+file exists, "Cost of the paper preset" (its JSON keys as a table).
 
 The HTML is written with the standard library and :meth:`pandas.DataFrame.to_html` only.
 Units: micrometres for sizes, SI otherwise (times in the tables are converted to ns, ms,
@@ -592,6 +593,57 @@ def _provenance_section(res):
     return blocks
 
 
+def _core_hours(res):
+    """Measured core-hours of each run: wall time (s, summed over resumed checkpoints) x
+    MPI ranks / 3600; NaN where the table has no wall time."""
+    wall = pd.to_numeric(res.get("wall_s", pd.Series(np.nan, index=res.index)), errors="coerce")
+    ranks = pd.to_numeric(res.get("mpi_ranks", pd.Series(1, index=res.index)),
+                          errors="coerce").fillna(1)
+    return wall * ranks / 3600.0
+
+
+def _hours_cell(h):
+    """Core-hours of one cell: one run as is, several as 'mean (min – max)'."""
+    h = h.dropna()
+    if h.empty:
+        return "–"
+    if len(h) == 1:
+        return f"{h.iloc[0]:.2f}"
+    return f"{h.mean():.2f} ({h.min():.2f} – {h.max():.2f})"
+
+
+def _measured_cost_section(res):
+    """Per sample, what its runs cost (core-hours per model), and what the whole set of
+    runs takes on 2 cores and on a node with a core per run."""
+    if res is None or "wall_s" not in res.columns or "sample" not in res.columns:
+        return []
+    res = res.assign(core_h=_core_hours(res))
+    if not res["core_h"].notna().any():
+        return []
+    models = _models_present(res)
+    rows = []
+    for s, sel in res.groupby("sample", sort=True):
+        r = {"sample": s, "N": _values(sel, "n_particles", ".0f"),
+             "Y used / Y": _values(sel, "stiffness_scale", ".3g"),
+             "dt (ns)": _values(sel, "dt_s", ".3g", 1e9), "runs": str(len(sel))}
+        for m in models:
+            r[f"core-h, {_model_label(m)}"] = _hours_cell(sel.loc[sel["model"] == m, "core_h"])
+        r["core-h, all runs"] = f"{sel['core_h'].sum():.2f}"
+        rows.append(r)
+    h = res["core_h"].dropna()
+    longest = res.loc[h.idxmax()]
+    name = longest["name"] if "name" in res.columns else f"{longest['sample']} {longest['model']}"
+    total = h.sum()
+    text = (f"{len(h)} runs, {total:.3g} core-hours in all (wall time × MPI ranks of each "
+            f"result.json, resumed checkpoints included); the longest is `{name}`, "
+            f"{h.max():.2f} core-hours. On 2 cores, two runs at a time (`make study`, JOBS=2), "
+            f"they take about {max(total / 2, h.max()):.2f} h of wall time, the larger of half "
+            "the total and the longest run; with a core per run (JOBS at least the number of "
+            "runs, as on a 64-core node) they take the longest run's time. A cell of several "
+            "seeds gives their mean (min – max).")
+    return [_h(2, "Measured cost of the runs"), _table(pd.DataFrame(rows)), _p(text)]
+
+
 def _flatten(d, prefix=""):
     out = []
     for k, v in d.items():
@@ -756,6 +808,7 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
     blocks += _structure_section(res, results, figures_dir, report_dir)
     blocks += _settings_section(res)
     blocks += _provenance_section(res)
+    blocks += _measured_cost_section(res)
     blocks += _convergence_section(convergence, res, quick_scales, convergence_quick)
     blocks += _cost_section(paper_cost)
     return blocks

@@ -131,3 +131,24 @@ def test_report_fit_table_per_set(tmp_path):
     assert report.main(["--results", str(RESULTS_SMALL), "--out", str(out), "--figures",
                         str(tmp_path), "--previous", str(prev)]) == 0
     assert "Previous model" in out.read_text(encoding="utf-8")
+
+
+def test_report_measured_cost():
+    """The measured cost: core-hours = wall time x MPI ranks / 3600 per run.  Sample a,
+    one run of 2 h on 4 ranks (8 core-h); sample i, seeds of 0.1 and 0.3 core-h (mean 0.20,
+    min - max); 8.4 core-h in all.  Two at a time on 2 cores take the larger of half the
+    total and the longest run: 8.00 h here, and 0.30 h (not 0.25) when a takes 0.1 core-h.
+    The longest run is named.  A table without wall times has no such section."""
+    df = results_table({"jkr+vdw": {"a": [0.2], "i": [0.5, 0.5]}})
+    df["wall_s"] = [7200.0, 360.0, 1080.0]
+    df["mpi_ranks"] = [4, 1, 1]
+    md = report.render_markdown(report._measured_cost_section(df))
+    assert "| a |" in md and "| 8.00 | 8.00 |" in md
+    assert "| i |" in md and "| 0.20 (0.10 – 0.30) | 0.40 |" in md
+    assert "3 runs, 8.4 core-hours in all" in md
+    assert "about 8.00 h of wall time" in md and "`a_jkr+vdw_s1`, 8.00 core-hours" in md
+    df["wall_s"] = [360.0, 360.0, 1080.0]
+    df["mpi_ranks"] = [1, 1, 1]
+    md = report.render_markdown(report._measured_cost_section(df))
+    assert "about 0.30 h of wall time" in md and "`i_jkr+vdw_s2`, 0.30 core-hours" in md
+    assert report._measured_cost_section(df.drop(columns="wall_s")) == []
