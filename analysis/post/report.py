@@ -594,9 +594,9 @@ def _provenance_section(res):
 
 
 def _core_hours(res):
-    """Measured core-hours of each run: wall time (s, summed over resumed checkpoints) x
-    MPI ranks / 3600; NaN where the table has no wall time."""
-    wall = pd.to_numeric(res.get("wall_s", pd.Series(np.nan, index=res.index)), errors="coerce")
+    """Measured core-hours of each run (``res`` has ``wall_s``): wall time (s, summed over
+    resumed checkpoints) x MPI ranks / 3600; NaN where a run has no wall time."""
+    wall = pd.to_numeric(res["wall_s"], errors="coerce")
     ranks = pd.to_numeric(res.get("mpi_ranks", pd.Series(1, index=res.index)),
                           errors="coerce").fillna(1)
     return wall * ranks / 3600.0
