@@ -285,9 +285,13 @@ def print_cost_table(rows: list[dict], costs: dict, out: Path, jobs: int, ranks:
     wall = cost.makespan_hours(todo_hours, jobs, ranks)
     print(f"to run: {len(todo_hours)} of {len(rows)} rows, {sum(todo_hours):.1f} core-hours expected "
           f"(at most {sum(c.core_hours_limit for c in costs.values() if not isinstance(c, str)):.1f} "
-          f"for the whole table "
-          f"at its time limits); wall time about {cost.format_hours(wall)} with {jobs} jobs x "
-          f"{ranks} ranks", flush=True)
+          f"for all {len(rows)} at their time limits); wall time about {cost.format_hours(wall)} "
+          f"with {_count(jobs, 'job')} x {_count(ranks, 'rank')}", flush=True)
+
+
+def _count(n: int, noun: str) -> str:
+    """'1 job', '2 jobs'."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
 def select_rows(rows: list[dict], patterns: str | None) -> list[dict]:
