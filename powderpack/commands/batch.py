@@ -409,7 +409,7 @@ def run(args) -> int:
     todo = [r for r in selected if not (out / r["name"] / "result.json").exists()]
     done_before = len(selected) - len(todo)
     print(f"{table}: {len(selected)} rows{'' if args.rows is None else f' of {len(rows)} (--rows {args.rows})'}, "
-          f"{done_before} already finished, {len(todo)} to run with {args.jobs} jobs"
+          f"{done_before} already finished, {len(todo)} to run with {_count(args.jobs, 'job')}"
           f"{'' if args.ranks == 1 else f' of {args.ranks} MPI ranks'} -> {out}", flush=True)
     progress = BatchProgress(todo, costs, done_before, len(selected), args.jobs, args.ranks)
     children = set()
