@@ -283,9 +283,10 @@ def print_cost_table(rows: list[dict], costs: dict, out: Path, jobs: int, ranks:
               f"{c.expected_falls:>5.2f} {c.steps:>9.3g} {c.particle_steps:>14.3g} "
               f"{c.core_hours:>7.2f} {c.core_hours_limit:>8.2f}  {state}")
     wall = cost.makespan_hours(todo_hours, jobs, ranks)
-    print(f"to run: {len(todo_hours)} of {len(rows)} rows, {sum(todo_hours):.1f} core-hours expected "
+    every = "the row at its time limit" if len(rows) == 1 else f"all {len(rows)} at their time limits"
+    print(f"to run: {len(todo_hours)} of {_count(len(rows), 'row')}, {sum(todo_hours):.1f} core-hours expected "
           f"(at most {sum(c.core_hours_limit for c in costs.values() if not isinstance(c, str)):.1f} "
-          f"for all {len(rows)} at their time limits); wall time about {cost.format_hours(wall)} "
+          f"for {every}); wall time about {cost.format_hours(wall)} "
           f"with {_count(jobs, 'job')} x {_count(ranks, 'rank')}", flush=True)
 
 
@@ -366,7 +367,8 @@ class BatchProgress:
         with self.lock:
             elapsed_h = (time.time() - self.t0) / 3600.0
             not_started = [h for n, h in self.row_hours.items() if n not in self.started]
-            eta_h = cost.batch_eta_hours(list(self.row_hours.values()), not_started,
+            # every row ended: nothing is left, whatever wall time resumed rows brought along
+            eta_h = 0.0 if not (self.running or not_started) else cost.batch_eta_hours(list(self.row_hours.values()), not_started,
                                          self.measured_core_h, self.expected_core_h, elapsed_h,
                                          self.jobs, self.ranks)
             return (f"[{self.done_before + self.done}/{self.n_rows} done, {len(self.failed)} failed, "
@@ -408,7 +410,7 @@ def run(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     todo = [r for r in selected if not (out / r["name"] / "result.json").exists()]
     done_before = len(selected) - len(todo)
-    print(f"{table}: {len(selected)} rows{'' if args.rows is None else f' of {len(rows)} (--rows {args.rows})'}, "
+    print(f"{table}: {_count(len(selected), 'row')}{'' if args.rows is None else f' of {len(rows)} (--rows {args.rows})'}, "
           f"{done_before} already finished, {len(todo)} to run with {_count(args.jobs, 'job')}"
           f"{'' if args.ranks == 1 else f' of {args.ranks} MPI ranks'} -> {out}", flush=True)
     progress = BatchProgress(todo, costs, done_before, len(selected), args.jobs, args.ranks)

@@ -124,6 +124,7 @@ def test_batch_skips_finished_rows(tmp_path):
     progress = [ln for ln in res.stdout.splitlines() if ln.startswith("[") and "running:" not in ln]
     assert len(progress) == 2 and all("ETA " in ln and "ETA ?" not in ln for ln in progress)
     assert any(ln.startswith("[2/3 done, ") and "new: ok" in ln for ln in progress)
+    assert progress[-1].endswith("ETA 0 min")     # both rows ended: nothing left
     # every 0.3 s the running rows, each with the last line of its run.log
     lines = res.stdout.splitlines()
     assert any("running:" in ln and lines[k + 1].startswith("  new: ") for k, ln in enumerate(lines[:-1]))
