@@ -331,6 +331,9 @@ _FIT_LINESTYLE = {False: "-", True: "--"}   # Phi_inf fixed, free
 
 
 def _fit_label(name, f):
+    if f.step:
+        return (f"Eq. 12, {name}: a step ($\\alpha \\to \\infty$), plateau\n"
+                f"    $\\Phi_\\infty$ = {f.phi_const:.3f} ± {f.phi_const_err:.3f}, $r$ = {f.r:.3f}")
     if not f.determined:
         return (f"Eq. 12, {name}: parameters not determined ($\\alpha \\to 0$),\n"
                 f"    mean $\\Phi$ = {f.phi_const:.3f} ± {f.phi_const_err:.3f}, $r$ = {f.r:.3f}")
@@ -399,7 +402,9 @@ def _draw_fits(ax, fits, grid):
     for (data, free), f in fits.items():
         name = _set_name(data)
         if isinstance(f, ParameterError) or (free and not f.determined):
-            why = "no fit" if isinstance(f, ParameterError) else "not determined"
+            why = ("no fit" if isinstance(f, ParameterError) else
+                   rf"not determined: a step, $\Phi_\infty$ = {f.phi_const:.3f}" if f.step else
+                   "not determined")
             how = "free" if free else "fixed"
             left_out.append(rf"{name}, $\Phi_\infty$ {how} ({why})")
             continue

@@ -28,7 +28,12 @@ fixed by the data, and the covariance is singular (uncertainties of 1e5 and more
 Such a fit is flagged ``determined = False`` (the correlation matrix of the
 parameters has a condition number above 1e8, about ``1/sqrt(eps)``, beyond which its
 inverse has no significant digits), and ``phi_const +- phi_const_err``, the
-(weighted) mean of the data, states what the data do fix.
+(weighted) mean of the data, states what the data do fix.  When the finest size alone
+lies below a flat rest, the fit runs the other way, to ``alpha -> inf``: Eq. 12 becomes
+a step, ``Phi_inf`` at every size but the finest, which ``C / <d>^alpha`` meets alone,
+and C and alpha again trade one for the other.  Such a fit (undetermined with
+``alpha > 1``) is flagged ``step = True``, and ``phi_const`` is then the plateau
+``Phi_inf``: the (weighted) mean of the data above the finest size.
 
 Per-sample statistics
 ---------------------
@@ -96,10 +101,13 @@ class Eq12Fit:
         Whether the data fix the parameters separately (see "Undetermined fits" in the
         module docstring); when false, ``phi_inf``, ``C``, ``alpha`` and their errors
         are not meaningful one by one.
+    step : bool
+        Undetermined with ``alpha -> inf``: a step at the finest size (module notes).
     phi_const, phi_const_err : float
         Mean of the data (weighted by ``1/sigma^2`` when ``sigma`` is given) and its
         standard error, scaled by the reduced chi-square of that constant unless
-        ``absolute_sigma``: the ``alpha = 0`` limit of Eq. 12.
+        ``absolute_sigma``: the ``alpha = 0`` limit of Eq. 12; when ``step``, the same
+        over the data above the finest size, the plateau of the ``alpha -> inf`` limit.
     """
 
     phi_inf: float
@@ -118,6 +126,7 @@ class Eq12Fit:
     covariance: np.ndarray = dataclasses.field(repr=False, compare=False)
     label: str = ""
     determined: bool = True
+    step: bool = False
     phi_const: float = math.nan
     phi_const_err: float = math.nan
 
@@ -142,6 +151,11 @@ class Eq12Fit:
 
     def describe(self, digits: int = 3) -> str:
         """One-line text, e.g. ``Phi_inf = 0.64 (fixed), C = 1.05 +- 0.11, ...``."""
+        if self.step:
+            return (f"Phi_inf, C, alpha not determined (alpha -> inf, a step at the finest "
+                    f"size, singular covariance); the data fix only the plateau Phi_inf = "
+                    f"{self.phi_const:.{digits}f} +- {self.phi_const_err:.{digits}f}, "
+                    f"r = {self.r:.4f}, rms = {self.rms:.3g}, n = {self.n}")
         if not self.determined:
             return (f"Phi_inf, C, alpha not determined (alpha -> {self.alpha:.2g}, singular "
                     f"covariance); the data fix only Phi = {self.phi_const:.{digits}f} "
@@ -171,11 +185,14 @@ def _parameters_determined(pcov) -> bool:
 
 def _weighted_mean(y, s, absolute_sigma):
     """Mean of ``y`` (weights ``1/s^2``, or equal if ``s`` is None) and its standard
-    error, scaled by the reduced chi-square about the mean unless ``absolute_sigma``."""
+    error, scaled by the reduced chi-square about the mean unless ``absolute_sigma``
+    (NaN for a single point)."""
     w = np.ones_like(y) if s is None else 1.0 / s ** 2
     mean = float(np.sum(w * y) / np.sum(w))
     if s is not None and absolute_sigma:
         return mean, float(np.sqrt(1.0 / np.sum(w)))
+    if y.size < 2:
+        return mean, math.nan
     chi2_red = np.sum(w * (y - mean) ** 2) / (y.size - 1)
     return mean, float(np.sqrt(chi2_red / np.sum(w)))
 
@@ -319,14 +336,18 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
         r = float(np.corrcoef(y, fitted)[0, 1])
     else:
         r = math.nan
-    phi_const, phi_const_err = _weighted_mean(y, s, absolute_sigma)
+    determined = _parameters_determined(pcov)
+    step = bool(not determined and alpha > 1.0)
+    keep = d > d.min() if step else np.ones(d.size, bool)   # the plateau of a step
+    phi_const, phi_const_err = _weighted_mean(y[keep], None if s is None else s[keep],
+                                              absolute_sigma)
     return Eq12Fit(phi_inf=float(pi), C=float(C), alpha=float(alpha),
                    phi_inf_err=float(pi_err), C_err=float(C_err), alpha_err=float(a_err),
                    r=r, rms=float(np.sqrt(np.mean(res ** 2))), n=int(d.size),
                    free_phi_inf=bool(free_phi_inf), weighted=s is not None,
                    absolute_sigma=bool(absolute_sigma), chi2_red=chi2_red,
                    covariance=np.asarray(pcov, dtype=float), label=str(label),
-                   determined=_parameters_determined(pcov), phi_const=phi_const,
+                   determined=determined, step=step, phi_const=phi_const,
                    phi_const_err=phi_const_err)
 
 

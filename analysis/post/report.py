@@ -266,6 +266,9 @@ def _fit_columns(f, free, phi_inf):
     tag = "Φ∞ free" if free else f"Φ∞ = {phi_inf:g}"
     if isinstance(f, ParameterError):
         status, C, alpha, r = "not fitted‡", "–", "–", "–"
+    elif f.step:
+        # a step at the finest size: only the plateau Phi_inf is fixed
+        status, C, alpha, r = f"{_pm(f.phi_const, f.phi_const_err)}†", "–", "→ ∞", f"{f.r:.4f}"
     elif not f.determined:
         # a singular covariance: the printed errors would be 1e5 and more
         status, C, alpha, r = "not determined†", "–", f"→ {f.alpha:.2g}", f"{f.r:.4f}"
@@ -288,21 +291,29 @@ def _rms_columns(rms, model, cells):
 
 def _fit_notes(fits):
     """The footnotes of the fit table: undetermined (†) and failed (‡) fits."""
-    undetermined, failed = [], []
+    constant, step, failed = [], [], []
     for (data, free), f in fits.items():
         what = ("experiment" if data == "experiment" else _model_label(data)) + (
             ", Φ∞ free" if free else ", Φ∞ fixed")
         if isinstance(f, ParameterError):
             failed.append(f"{what}: {f}")
         elif not f.determined:
-            undetermined.append(f"{what}: Φ = {f.phi_const:.3f} ± {f.phi_const_err:.3f}")
-    blocks = []
-    if undetermined:
-        blocks.append(_p("† The fit runs to α → 0, where Eq. 12 is the constant Φ∞ − C: "
-                         "these data show no size dependence that separates the parameters "
-                         "(their covariance is singular), and fix only the mean Φ (weighted "
-                         "as the fit, ± its standard error): " + "; ".join(undetermined)
-                         + ". Fig. 3 does not draw such a fit with Φ∞ free."))
+            (step if f.step else constant).append(
+                f"{what}: {'Φ∞' if f.step else 'Φ'} = {f.phi_const:.3f} ± {f.phi_const_err:.3f}")
+    blocks, why = [], []
+    if constant:
+        why.append("Where the fit runs to α → 0, Eq. 12 is the constant Φ∞ − C: the data "
+                   "show no size dependence and fix only the mean Φ (weighted as the fit, "
+                   "± its standard error): " + "; ".join(constant) + ".")
+    if step:
+        why.append("Where it runs to α → ∞, Eq. 12 is a step: Φ∞ at every sample but the "
+                   "finest, which C/⟨d⟩^α meets alone; the data fix only the plateau Φ∞, "
+                   "the mean of the runs above the finest sample (weighted as the fit, ± its "
+                   "standard error): " + "; ".join(step) + ".")
+    if why:
+        blocks.append(_p("† Eq. 12's parameters are not fixed one by one by these data (their "
+                         "covariance is singular). " + " ".join(why)
+                         + " Fig. 3 does not draw such a fit with Φ∞ free."))
     if failed:
         blocks.append(_p("‡ Not fitted (and not drawn in Fig. 3):\n"
                          + "\n".join(f"- {n}" for n in failed)))

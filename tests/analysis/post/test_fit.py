@@ -94,6 +94,24 @@ def test_fit_flags_size_independent_data_as_undetermined():
     assert fit_experiment(free_phi_inf=True).determined
 
 
+def test_fit_flags_a_step_at_the_finest_size():
+    """The finest of six sizes at 0.30, the other five flat at 0.46 plus noise of 0.01
+    (set III's pattern): with Phi_inf free Eq. 12 reaches them only as a step, alpha ->
+    inf, where C and alpha trade one for the other.  The fit is flagged undetermined and
+    a step, and phi_const is the plateau: the plain mean of the five coarser points with
+    the standard error s/sqrt(5) (to 1e-12), which the fitted Phi_inf matches to 1e-4."""
+    rng = np.random.default_rng(7)
+    d = np.array([6.03, 13.96, 19.87, 32.83, 44.38, 52.04])
+    phi = np.r_[0.30, 0.46 + 0.01 * rng.standard_normal(5)]
+    f = fit_eq12(d, phi, free_phi_inf=True)
+    assert not f.determined and f.step and f.alpha > 5
+    assert f.phi_const == pytest.approx(phi[1:].mean(), rel=1e-12)
+    assert f.phi_const_err == pytest.approx(phi[1:].std(ddof=1) / np.sqrt(5), rel=1e-12)
+    assert f.phi_inf == pytest.approx(f.phi_const, abs=1e-4)
+    assert "a step" in f.describe() and f.as_dict()["step"] is True
+    assert not fit_eq12(d[1:], phi[1:], free_phi_inf=True).step   # flat: alpha -> 0
+
+
 def test_fit_weights():
     """Equal sigma = unweighted estimates; absolute_sigma=True with the true noise gives
     errors close to the chi2-scaled ones (reduced chi2 ~ 1); weights change the fit when
