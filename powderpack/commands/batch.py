@@ -367,10 +367,12 @@ class BatchProgress:
         with self.lock:
             elapsed_h = (time.time() - self.t0) / 3600.0
             not_started = [h for n, h in self.row_hours.items() if n not in self.started]
-            # every row ended: nothing is left, whatever wall time resumed rows brought along
-            eta_h = 0.0 if not (self.running or not_started) else cost.batch_eta_hours(list(self.row_hours.values()), not_started,
-                                         self.measured_core_h, self.expected_core_h, elapsed_h,
-                                         self.jobs, self.ranks)
+            if self.running or not_started:
+                eta_h = cost.batch_eta_hours(list(self.row_hours.values()), not_started,
+                                             self.measured_core_h, self.expected_core_h,
+                                             elapsed_h, self.jobs, self.ranks)
+            else:   # every row ended, whatever wall time resumed rows brought along
+                eta_h = 0.0
             return (f"[{self.done_before + self.done}/{self.n_rows} done, {len(self.failed)} failed, "
                     f"{len(self.running)} running, {len(not_started)} left] {event}  "
                     f"elapsed {cost.format_hours(elapsed_h)}  ETA {cost.format_hours(eta_h)}")
