@@ -95,6 +95,18 @@ class RowCost:
     particle_steps: float
     core_hours: float
     core_hours_limit: float
+    steps_done: float = 0.0          # a checkpointed run: the steps it has made
+    spent_core_hours: float = 0.0    # ... and what they cost
+    left_core_hours: float | None = None    # expected for the rest (None: core_hours)
+
+    @property
+    def core_hours_left(self) -> float:
+        return self.core_hours if self.left_core_hours is None else self.left_core_hours
+
+
+# a checkpointed run past its expected steps has not relaxed yet: its rest is expected
+# at this fraction of the steps it has made (up to its time limit)
+PAST_EXPECTED_FRACTION = 0.1
 
 
 def row_cost(setup, rates: Rates) -> RowCost:
@@ -109,6 +121,24 @@ def row_cost(setup, rates: Rates) -> RowCost:
     return RowCost(n, setup.preset.stiffness_scale, setup.dt_s, setup.fall_time_s, falls, limit,
                    steps, n * steps, rate * n * steps / 3600.0,
                    rate * n * limit * setup.fall_time_s / setup.dt_s / 3600.0)
+
+
+def resumed_cost(row: RowCost, checkpoint: dict, rates: Rates, model: str) -> RowCost:
+    """The cost of the rest of a checkpointed run (``checkpoint``: its checkpoint.json):
+    the steps from the checkpoint to the expected ones (at least PAST_EXPECTED_FRACTION of
+    those made, at most to the time limit), at the larger of the run's own cost per
+    particle-step so far and the model's median (the cost per step rises as the bed
+    closes and its contacts multiply)."""
+    state = checkpoint.get("state", {})
+    done = float(state.get("steps", 0))
+    spent_core_s = float(state.get("wall_before_s", 0.0)) * float(checkpoint.get("mpi_ranks") or 1)
+    if done <= 0:
+        return row
+    rate = max(spent_core_s / (row.n_particles * done), rates.rate(model))
+    limit_steps = row.limit_falls * row.fall_time_s / row.dt_s
+    left_steps = min(max(row.steps - done, PAST_EXPECTED_FRACTION * done), max(limit_steps - done, 0.0))
+    return dataclasses.replace(row, steps_done=done, spent_core_hours=spent_core_s / 3600.0,
+                               left_core_hours=rate * row.n_particles * left_steps / 3600.0)
 
 
 def makespan_hours(row_hours, jobs: int, ranks: int) -> float:

@@ -261,6 +261,11 @@ def estimate_rows(rows: list[dict], out: Path) -> dict:
             costs[row["name"]] = cost.row_cost(prepare(row_config(row), log=lambda *a: None), rates)
         except (ParameterError, SystemExit) as exc:    # SystemExit: argparse refused a value
             costs[row["name"]] = str(exc) or "invalid row"
+            continue
+        ck = out / row["name"] / "checkpoint.json"
+        if ck.exists() and not (out / row["name"] / "result.json").exists():
+            costs[row["name"]] = cost.resumed_cost(costs[row["name"]], json.loads(ck.read_text()),
+                                                   rates, row["model"])
     return costs
 
 
@@ -275,10 +280,11 @@ def print_cost_table(rows: list[dict], costs: dict, out: Path, jobs: int, ranks:
             print(f"{row['name']:<28} cannot run: {c}")
             continue
         done = (out / row["name"] / "result.json").exists()
-        state = ("done" if done else
-                 "checkpointed" if (out / row["name"] / "checkpoint.json").exists() else "to run")
+        state = ("done" if done else "to run" if c.steps_done == 0 else
+                 f"checkpointed at {c.steps_done:.3g} steps, {c.spent_core_hours:.2f} core-h spent, "
+                 f"{c.core_hours_left:.2f} left")
         if not done:
-            todo_hours.append(c.core_hours)
+            todo_hours.append(c.core_hours_left)
         print(f"{row['name']:<28} {c.n_particles:>6} {c.stiffness_scale:>7.3g} {c.dt_s:>9.3g} "
               f"{c.expected_falls:>5.2f} {c.steps:>9.3g} {c.particle_steps:>14.3g} "
               f"{c.core_hours:>7.2f} {c.core_hours_limit:>8.2f}  {state}")
@@ -333,8 +339,11 @@ class BatchProgress:
 
     def __init__(self, todo: list[dict], costs: dict, done_before: int, n_rows: int,
                  jobs: int, ranks: int):
-        self.row_hours = {r["name"]: (0.0 if isinstance(costs[r["name"]], str) else costs[r["name"]].core_hours)
+        # expected core-hours of each row's rest, and what a checkpointed row had spent
+        self.row_hours = {r["name"]: (0.0 if isinstance(costs[r["name"]], str) else costs[r["name"]].core_hours_left)
                           for r in todo}
+        self.spent_before = {r["name"]: (0.0 if isinstance(costs[r["name"]], str) else costs[r["name"]].spent_core_hours)
+                             for r in todo}
         self.done_before, self.n_rows, self.jobs, self.ranks = done_before, n_rows, jobs, ranks
         self.done, self.failed, self.started, self.running = 0, [], set(), {}   # running: name -> log
         self.measured_core_h = self.expected_core_h = 0.0
@@ -352,7 +361,7 @@ class BatchProgress:
             if returncode == 0 and (run_dir / "result.json").exists():
                 self.done += 1
                 wall_s = json.loads((run_dir / "result.json").read_text()).get("wall_s", 0.0)
-                self.measured_core_h += wall_s * self.ranks / 3600.0
+                self.measured_core_h += max(wall_s * self.ranks / 3600.0 - self.spent_before[name], 0.0)
                 self.expected_core_h += self.row_hours[name]
                 return "ok"
             if returncode == 3 or stopping:

@@ -165,6 +165,7 @@ class Checkpointer:
         write_json_atomic(self.out_dir / CHECKPOINT_JSON, {
             "config": config_to_json(self.cfg), "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s,
             "dt_capture_s": s.dt_capture_s, "state": dict(state, wall_before_s=self.clock.total_s()),
+            "mpi_ranks": self.nranks,    # the cost of wall_before_s: wall x ranks
             "written": time.strftime("%Y-%m-%d %H:%M:%S"), "code_version": code_version()})
 
     def after_chunk(self, state: dict, stop_signal):

@@ -1,5 +1,7 @@
 """What a batch costs before it runs (powderpack.cost)."""
 
+import math
+
 
 def test_cost_of_a_table_in_table_order():
     """Rows start on the first free slot in table order: 4 rows of 1 h on 2 jobs take 2 h,
@@ -24,3 +26,23 @@ def test_batch_eta_from_the_estimate_corrected_by_finished_rows():
     assert cost.batch_eta_hours(todo, [1, 1], 0.5, 1, 0.5, jobs=2, ranks=1) == 2.5
     assert cost.batch_eta_hours(todo, [1], 1, 1, 7.0, jobs=2, ranks=1) == 1
     assert cost.batch_eta_hours(todo, [], 1, 1, 7.0, jobs=2, ranks=1) == 0
+
+
+def test_a_checkpointed_run_costs_its_rest():
+    """A run of 1000 particles expected to take 1e6 steps (limit 3e6), checkpointed at
+    4e5 steps after 200 s on 2 ranks (1e-6 core-s per particle-step, above the model's
+    5e-7): its rest is 6e5 steps at 1e-6, 1/6 core-hour; 400 s spent.  Past its expected
+    steps (at 2e6) it is given 10 % more (2e5 steps), and at its limit nothing."""
+    from powderpack import cost
+
+    rates = cost.Rates({"jkr": 5e-7}, {"jkr": 2.0}, 1)
+    row = cost.RowCost(1000, 0.01, 1e-9, 5e-4, 2.0, 6.0, 1e6, 1e9, 5e-7 * 1e9 / 3600, 5e-7 * 3e9 / 3600)
+    ck = {"state": {"steps": 4e5, "wall_before_s": 200.0}, "mpi_ranks": 2}
+    rest = cost.resumed_cost(row, ck, rates, "jkr")
+    assert math.isclose(rest.core_hours_left, 6e5 * 1000 * 1e-6 / 3600)
+    assert math.isclose(rest.spent_core_hours, 400 / 3600) and rest.core_hours == row.core_hours
+    past = cost.resumed_cost(row, {"state": {"steps": 2e6, "wall_before_s": 200.0}}, rates, "jkr")
+    assert math.isclose(past.core_hours_left, 2e5 * 1000 * 5e-7 / 3600)    # the model's rate
+    at_limit = cost.resumed_cost(row, {"state": {"steps": 3e6, "wall_before_s": 200.0}}, rates, "jkr")
+    assert at_limit.core_hours_left == 0
+    assert cost.resumed_cost(row, {"state": {"steps": 0}}, rates, "jkr").core_hours_left == row.core_hours

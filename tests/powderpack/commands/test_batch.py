@@ -248,3 +248,21 @@ def test_last_progress_line_of_a_run_log(tmp_path):
     log.write_text(log.read_text() + "x" * 5000 + "\n[i none quick] t = 1.0 ms  KE = 1e-13 J\n"
                    "[i none quick] t = 2.0 ms  KE = 5e-14 J  ETA ~3 min   \nwarning: something\n")
     assert last_progress_line(log) == "[i none quick] t = 2.0 ms  KE = 5e-14 J  ETA ~3 min"
+
+
+def test_batch_progress_books_only_this_batch_of_a_resumed_row(tmp_path):
+    """A row resumed from a checkpoint that had cost 1 core-hour, expected to need 0.5 more,
+    finishes with wall_s = 1.5 h in its result.json: the batch books 0.5 measured against
+    0.5 expected: the ratio that corrects the ETA is 1, not 3, and the ETA is the two rows'
+    1 h less the (here negligible) time elapsed."""
+    from powderpack import cost
+
+    row = cost.RowCost(1000, 0.01, 1e-9, 5e-4, 2.0, 6.0, 1e6, 1e9, 1.0, 3.0,
+                       steps_done=5e5, spent_core_hours=1.0, left_core_hours=0.5)
+    progress = batch.BatchProgress([{"name": "r"}, {"name": "s"}], {"r": row, "s": row}, 0, 2,
+                                   jobs=1, ranks=1)
+    (tmp_path / "result.json").write_text(json.dumps({"wall_s": 1.5 * 3600}))
+    progress.start("r", tmp_path / "run.log")
+    assert progress.end("r", tmp_path, 0, stopping=False) == "ok"
+    assert progress.measured_core_h == pytest.approx(0.5) and progress.expected_core_h == 0.5
+    assert progress.status("r: ok").endswith("ETA 60 min")
