@@ -18,6 +18,7 @@ import statistics
 from pathlib import Path
 
 from analysis.paths import REPO_ROOT
+from analysis.sample.relaxation import HISTORY_INTERVAL
 
 # used only where no finished run of any model is known (a fresh study folder)
 FALLBACK_CORE_S_PER_PARTICLE_STEP = 2.0e-7
@@ -104,11 +105,6 @@ class RowCost:
         return self.core_hours if self.left_core_hours is None else self.left_core_hours
 
 
-# a checkpointed run past its expected steps has not relaxed yet: its rest is expected
-# at this fraction of the steps it has made (up to its time limit)
-PAST_EXPECTED_FRACTION = 0.1
-
-
 def row_cost(setup, rates: Rates) -> RowCost:
     """Expected cost of the run that ``setup`` (powderpack.deposit.Setup) describes."""
     limit = setup.preset.time_limit_falls
@@ -125,8 +121,9 @@ def row_cost(setup, rates: Rates) -> RowCost:
 
 def resumed_cost(row: RowCost, checkpoint: dict, rates: Rates, model: str) -> RowCost:
     """The cost of the rest of a checkpointed run (``checkpoint``: its checkpoint.json):
-    the steps from the checkpoint to the expected ones (at least PAST_EXPECTED_FRACTION of
-    those made, at most to the time limit), at the larger of the run's own cost per
+    the steps from the checkpoint to the expected ones or, past them, to the next row of
+    the packing history (every HISTORY_INTERVAL fall times, where the frozen rules are
+    checked), at most to the time limit; at the larger of the run's own cost per
     particle-step so far and the model's median (the cost per step rises as the bed
     closes and its contacts multiply)."""
     state = checkpoint.get("state", {})
@@ -136,7 +133,9 @@ def resumed_cost(row: RowCost, checkpoint: dict, rates: Rates, model: str) -> Ro
         return row
     rate = max(spent_core_s / (row.n_particles * done), rates.rate(model))
     limit_steps = row.limit_falls * row.fall_time_s / row.dt_s
-    left_steps = min(max(row.steps - done, PAST_EXPECTED_FRACTION * done), max(limit_steps - done, 0.0))
+    row_steps = HISTORY_INTERVAL * row.fall_time_s / row.dt_s
+    next_row = (math.floor(done / row_steps) + 1) * row_steps
+    left_steps = min(max(row.steps, next_row), limit_steps) - done
     return dataclasses.replace(row, steps_done=done, spent_core_hours=spent_core_s / 3600.0,
                                left_core_hours=rate * row.n_particles * left_steps / 3600.0)
 

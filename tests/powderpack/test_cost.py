@@ -32,7 +32,8 @@ def test_a_checkpointed_run_costs_its_rest():
     """A run of 1000 particles expected to take 1e6 steps (limit 3e6), checkpointed at
     4e5 steps after 200 s on 2 ranks (1e-6 core-s per particle-step, above the model's
     5e-7): its rest is 6e5 steps at 1e-6, 1/6 core-hour; 400 s spent.  Past its expected
-    steps (at 2e6) it is given 10 % more (2e5 steps), and at its limit nothing."""
+    steps (at 1.1e6, not relaxed) it runs to the next history row (every half fall time,
+    2.5e5 steps: at 1.25e6), and at its limit nothing."""
     from powderpack import cost
 
     rates = cost.Rates({"jkr": 5e-7}, {"jkr": 2.0}, 1)
@@ -41,8 +42,8 @@ def test_a_checkpointed_run_costs_its_rest():
     rest = cost.resumed_cost(row, ck, rates, "jkr")
     assert math.isclose(rest.core_hours_left, 6e5 * 1000 * 1e-6 / 3600)
     assert math.isclose(rest.spent_core_hours, 400 / 3600) and rest.core_hours == row.core_hours
-    past = cost.resumed_cost(row, {"state": {"steps": 2e6, "wall_before_s": 200.0}}, rates, "jkr")
-    assert math.isclose(past.core_hours_left, 2e5 * 1000 * 5e-7 / 3600)    # the model's rate
+    past = cost.resumed_cost(row, {"state": {"steps": 1.1e6, "wall_before_s": 200.0}}, rates, "jkr")
+    assert math.isclose(past.core_hours_left, 1.5e5 * 1000 * 5e-7 / 3600)    # the model's rate
     at_limit = cost.resumed_cost(row, {"state": {"steps": 3e6, "wall_before_s": 200.0}}, rates, "jkr")
     assert at_limit.core_hours_left == 0
     assert cost.resumed_cost(row, {"state": {"steps": 0}}, rates, "jkr").core_hours_left == row.core_hours
