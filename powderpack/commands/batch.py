@@ -296,6 +296,16 @@ def print_cost_table(rows: list[dict], costs: dict, out: Path, jobs: int, ranks:
           f"with {_count(jobs, 'job')} x {_count(ranks, 'rank')}", flush=True)
 
 
+def rest_of_batch(rows: list[dict], out: Path, jobs: int, ranks: int) -> str:
+    """What the rows of ``rows`` not finished in ``out`` still cost, priced as
+    ``--dry-run`` prices them (checkpointed rows by their rest)."""
+    left = [r for r in rows if not (out / r["name"] / "result.json").exists()]
+    hours = [c.core_hours_left for c in estimate_rows(left, out).values() if not isinstance(c, str)]
+    return (f"left: {_count(len(left), 'row')}, {sum(hours):.1f} core-hours expected; wall time "
+            f"about {cost.format_hours(cost.makespan_hours(hours, jobs, ranks))} with "
+            f"{_count(jobs, 'job')} x {_count(ranks, 'rank')}")
+
+
 def _count(n: int, noun: str) -> str:
     """'1 job', '2 jobs'."""
     return f"{n} {noun}{'' if n == 1 else 's'}"
@@ -346,6 +356,7 @@ class BatchProgress:
                              for r in todo}
         self.done_before, self.n_rows, self.jobs, self.ranks = done_before, n_rows, jobs, ranks
         self.done, self.failed, self.started, self.running = 0, [], set(), {}   # running: name -> log
+        self.interrupted = []
         self.measured_core_h = self.expected_core_h = 0.0
         self.lock, self.t0 = threading.Lock(), time.time()
 
@@ -365,6 +376,7 @@ class BatchProgress:
                 self.expected_core_h += self.row_hours[name]
                 return "ok"
             if returncode == 3 or stopping:
+                self.interrupted.append(name)
                 return "interrupted (checkpoint kept)"
             tail = (run_dir / "run.log").read_text().strip().splitlines()[-1:] or ["?"]
             self.failed.append({"name": name, "exit_status": returncode, "error": tail[0],
@@ -372,19 +384,21 @@ class BatchProgress:
             return "FAILED"
 
     def status(self, event: str = "") -> str:
-        """"[k/n done, f failed, r running, l left] EVENT  elapsed T  ETA T"."""
+        """"[k/n done, f failed, r running, l left] EVENT  elapsed T  ETA T"; a batch
+        whose last rows were interrupted ends with "ETA stopped" (the exit message gives
+        the rest)."""
         with self.lock:
             elapsed_h = (time.time() - self.t0) / 3600.0
             not_started = [h for n, h in self.row_hours.items() if n not in self.started]
             if self.running or not_started:
-                eta_h = cost.batch_eta_hours(list(self.row_hours.values()), not_started,
-                                             self.measured_core_h, self.expected_core_h,
-                                             elapsed_h, self.jobs, self.ranks)
+                eta = cost.format_hours(cost.batch_eta_hours(
+                    list(self.row_hours.values()), not_started, self.measured_core_h,
+                    self.expected_core_h, elapsed_h, self.jobs, self.ranks))
             else:   # every row ended, whatever wall time resumed rows brought along
-                eta_h = 0.0
+                eta = "stopped" if self.interrupted else cost.format_hours(0.0)
             return (f"[{self.done_before + self.done}/{self.n_rows} done, {len(self.failed)} failed, "
                     f"{len(self.running)} running, {len(not_started)} left] {event}  "
-                    f"elapsed {cost.format_hours(elapsed_h)}  ETA {cost.format_hours(eta_h)}")
+                    f"elapsed {cost.format_hours(elapsed_h)}  ETA {eta}")
 
     def monitor(self, interval_s: float) -> threading.Event:
         """Every ``interval_s`` (none if <= 0), print the status and each running row's
@@ -469,6 +483,7 @@ def run(args) -> int:
         print(f"interrupted by signal {stopping['signal']}: {len(results)} finished rows kept in "
               f"{out / 'results.csv'}; rerun the same command to continue "
               f"(interrupted rows resume from their checkpoints)", file=sys.stderr)
+        print(rest_of_batch(selected, out, args.jobs, args.ranks), file=sys.stderr)
         return 3
     if progress.failed:
         write_csv_atomic(out / "failed.csv", progress.failed)

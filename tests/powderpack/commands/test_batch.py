@@ -266,3 +266,28 @@ def test_batch_progress_books_only_this_batch_of_a_resumed_row(tmp_path):
     assert progress.end("r", tmp_path, 0, stopping=False) == "ok"
     assert progress.measured_core_h == pytest.approx(0.5) and progress.expected_core_h == 0.5
     assert progress.status("r: ok").endswith("ETA 60 min")
+
+
+def test_an_interrupted_batch_ends_with_its_rest(tmp_path, monkeypatch):
+    """A batch whose last row was interrupted does not claim "ETA 0 min": its last status
+    says it stopped, and the exit message prices the rows still unfinished (here the
+    interrupted one's 0.5 core-hours left and a fresh row's 2; the finished row is not
+    counted) as --dry-run would: 2.5 core-hours, and on one job a wall time of 2.5 h."""
+    from powderpack import cost
+
+    row = cost.RowCost(1000, 0.01, 1e-9, 5e-4, 2.0, 6.0, 1e6, 1e9, 1.0, 3.0,
+                       steps_done=5e5, spent_core_hours=1.0, left_core_hours=0.5)
+    progress = batch.BatchProgress([{"name": "r"}], {"r": row}, 0, 1, jobs=1, ranks=1)
+    progress.start("r", tmp_path / "run.log")
+    assert progress.end("r", tmp_path, 3, stopping=True) == "interrupted (checkpoint kept)"
+    assert progress.status("r: interrupted").endswith("ETA stopped")
+
+    fresh = cost.RowCost(1000, 0.01, 1e-9, 5e-4, 2.0, 6.0, 1e6, 1e9, 2.0, 3.0)
+    (tmp_path / "done").mkdir()
+    (tmp_path / "done" / "result.json").write_text("{}")
+    priced = []
+    monkeypatch.setattr(batch, "estimate_rows", lambda rows, out: (
+        priced.extend(r["name"] for r in rows) or {"r": row, "new": fresh}))
+    rest = batch.rest_of_batch([{"name": "done"}, {"name": "r"}, {"name": "new"}], tmp_path, 1, 1)
+    assert priced == ["r", "new"]
+    assert rest == "left: 2 rows, 2.5 core-hours expected; wall time about 2.5 h with 1 job x 1 rank"
