@@ -30,6 +30,7 @@ from analysis.model.variants import VARIANTS
 from analysis.sample.psd import PSD_SHAPES
 from powderpack import cost
 from powderpack.commands.run import RUN_OPTIONS, preset_names, sample_names
+from powderpack.deposit.progress import eta_from_line
 
 
 @functools.lru_cache(maxsize=None)
@@ -391,9 +392,12 @@ class BatchProgress:
             elapsed_h = (time.time() - self.t0) / 3600.0
             not_started = [h for n, h in self.row_hours.items() if n not in self.started]
             if self.running or not_started:
-                eta = cost.format_hours(cost.batch_eta_hours(
+                # a row running past its estimate: at least what its own line still expects
+                own_h = [(eta_from_line(last_progress_line(log)) or 0.0) / 3600.0
+                         for log in self.running.values()]
+                eta = cost.format_hours(max([cost.batch_eta_hours(
                     list(self.row_hours.values()), not_started, self.measured_core_h,
-                    self.expected_core_h, elapsed_h, self.jobs, self.ranks))
+                    self.expected_core_h, elapsed_h, self.jobs, self.ranks)] + own_h))
             else:   # every row ended, whatever wall time resumed rows brought along
                 eta = "stopped" if self.interrupted else cost.format_hours(0.0)
             return (f"[{self.done_before + self.done}/{self.n_rows} done, {len(self.failed)} failed, "

@@ -23,6 +23,21 @@ def fmt_time(s: float) -> str:
     return f"{s / 3600:.1f} h"
 
 
+_UNIT_S = {"s": 1.0, "min": 60.0, "h": 3600.0}
+
+
+def eta_from_line(line: str | None) -> float | None:
+    """The ETA (s) a progress line printed with :func:`fmt_time` ("ETA ~12.5 min"); None
+    if it has none or it is "?"."""
+    if not line or "ETA ~" not in line:
+        return None
+    value, _, unit = line.rsplit("ETA ~", 1)[1].strip().partition(" ")
+    try:
+        return float(value) * _UNIT_S[unit.strip()]
+    except (ValueError, KeyError):
+        return None
+
+
 class ProgressLine:
     """Prints the state of the run every LIVE_INTERVAL_S (``live``: over itself) or
     LOG_INTERVAL_S of wall time; the ETA is to max(2 T_fall, 1.2 t) at this segment's rate."""

@@ -254,7 +254,8 @@ def test_batch_progress_books_only_this_batch_of_a_resumed_row(tmp_path):
     """A row resumed from a checkpoint that had cost 1 core-hour, expected to need 0.5 more,
     finishes with wall_s = 1.5 h in its result.json: the batch books 0.5 measured against
     0.5 expected: the ratio that corrects the ETA is 1, not 3, and the ETA is the two rows'
-    1 h less the (here negligible) time elapsed."""
+    1 h less the (here negligible) time elapsed. Once the batch has run past that, a
+    running row's own ETA (its last progress line) is the batch's."""
     from powderpack import cost
 
     row = cost.RowCost(1000, 0.01, 1e-9, 5e-4, 2.0, 6.0, 1e6, 1e9, 1.0, 3.0,
@@ -266,6 +267,11 @@ def test_batch_progress_books_only_this_batch_of_a_resumed_row(tmp_path):
     assert progress.end("r", tmp_path, 0, stopping=False) == "ok"
     assert progress.measured_core_h == pytest.approx(0.5) and progress.expected_core_h == 0.5
     assert progress.status("r: ok").endswith("ETA 60 min")
+    # the other row runs past its estimate: the batch waits at least what its line expects
+    (tmp_path / "s.log").write_text("[s] t = 9.000 ms  wall 3.0 h  ETA ~3.5 h   \n")
+    progress.t0 -= 5 * 3600.0
+    progress.start("s", tmp_path / "s.log")
+    assert progress.status("running:").endswith("ETA 3.5 h")
 
 
 def test_an_interrupted_batch_ends_with_its_rest(tmp_path, monkeypatch):
