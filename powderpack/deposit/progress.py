@@ -23,15 +23,16 @@ def fmt_time(s: float) -> str:
     return f"{s / 3600:.1f} h"
 
 
+ETA_MARK = "ETA ~"     # precedes the ETA in the line; eta_from_line reads it back
 _UNIT_S = {"s": 1.0, "min": 60.0, "h": 3600.0}
 
 
 def eta_from_line(line: str | None) -> float | None:
     """The ETA (s) a progress line printed with :func:`fmt_time` ("ETA ~12.5 min"); None
     if it has none or it is "?"."""
-    if not line or "ETA ~" not in line:
+    if not line or ETA_MARK not in line:
         return None
-    value, _, unit = line.rsplit("ETA ~", 1)[1].strip().partition(" ")
+    value, _, unit = line.rsplit(ETA_MARK, 1)[1].strip().partition(" ")
     try:
         return float(value) * _UNIT_S[unit.strip()]
     except (ValueError, KeyError):
@@ -60,7 +61,7 @@ class ProgressLine:
               f"(fall {self.fall_time_s * 1e3:.2f} ms, limit {self.time_limit_s * 1e3:.0f} ms)  "
               f"KE = {ke:.3e} J, w/o {self.n_rattlers} rattlers {ke_bulk:.3e} J (target {self.ke_target_j:.1e})  "
               f"drift {drift:.1e} m/s  springs' net work {spring_net_work_j(*springs_j, held_j):+.1e} J  "
-              f"wall {fmt_time(wall)}  ETA ~{fmt_time(eta)}   ",
+              f"wall {fmt_time(wall)}  {ETA_MARK}{fmt_time(eta)}   ",
               end="" if self.live else "\n", file=sys.stderr, flush=True)
 
     def finish(self):
