@@ -396,13 +396,16 @@ def _draw_previous(ax, previous_results_csv):
 
 def _draw_fits(ax, fits, grid):
     """Eq. 12 fits (:func:`analysis.post.fit.fit_sets`) as lines, Phi_inf fixed solid and
-    free dashed; a free fit that is undetermined, and any fit that failed, is left out
-    and named in a note.  Returns the legend handles."""
+    free dashed; a free fit that is undetermined, a fixed one that runs to a step (the
+    runs above Phi_inf), and any fit that failed, are left out and named in a note.  Returns the legend handles."""
     handles, left_out = [], []
     for (data, free), f in fits.items():
         name = _set_name(data)
-        if isinstance(f, ParameterError) or (free and not f.determined):
-            why = ("no fit" if isinstance(f, ParameterError) else
+        failed = isinstance(f, ParameterError)
+        if failed or (free and not f.determined) or (f.step and not free):
+            # a fixed fit runs to a step when the runs lie above Phi_inf (C > 0)
+            why = ("no fit" if failed else
+                   rf"the runs lie above $\Phi_\infty$ = {f.phi_inf:g}" if not free else
                    rf"not determined: a step, $\Phi_\infty$ = {f.phi_const:.3f}" if f.step else
                    "not determined")
             how = "free" if free else "fixed"

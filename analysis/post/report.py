@@ -266,6 +266,9 @@ def _fit_columns(f, free, phi_inf):
     tag = "Φ∞ free" if free else f"Φ∞ = {phi_inf:g}"
     if isinstance(f, ParameterError):
         status, C, alpha, r = "not fitted‡", "–", "–", "–"
+    elif f.step and not free:
+        # the runs above the finest size lie at or above the fixed Phi_inf (C > 0)
+        status, C, alpha, r = None, "above Φ∞†", "→ ∞", "–"
     elif f.step:
         # a step at the finest size: only the plateau Phi_inf is fixed
         status, C, alpha, r = f"{_pm(f.phi_const, f.phi_const_err)}†", "–", "→ ∞", f"{f.r:.4f}"
@@ -289,14 +292,16 @@ def _rms_columns(rms, model, cells):
     return {"samples": n, "runs": runs, "RMS Φ − Φ exp": _fmt(value, ".3f")}
 
 
-def _fit_notes(fits):
+def _fit_notes(fits, phi_inf):
     """The footnotes of the fit table: undetermined (†) and failed (‡) fits."""
-    constant, step, failed = [], [], []
+    constant, step, above, failed = [], [], [], []
     for (data, free), f in fits.items():
         what = ("experiment" if data == "experiment" else _model_label(data)) + (
             ", Φ∞ free" if free else ", Φ∞ fixed")
         if isinstance(f, ParameterError):
             failed.append(f"{what}: {f}")
+        elif f.step and not free:
+            above.append(f"{what}: Φ = {f.phi_const:.3f} ± {f.phi_const_err:.3f}")
         elif not f.determined:
             (step if f.step else constant).append(
                 f"{what}: {'Φ∞' if f.step else 'Φ'} = {f.phi_const:.3f} ± {f.phi_const_err:.3f}")
@@ -310,6 +315,11 @@ def _fit_notes(fits):
                    "finest, which C/⟨d⟩^α meets alone; the data fix only the plateau Φ∞, "
                    "the mean of the runs above the finest sample (weighted as the fit, ± its "
                    "standard error): " + "; ".join(step) + ".")
+    if above:
+        why.append(f"Where the fit with Φ∞ = {phi_inf:g} runs to α → ∞, the runs above the "
+                   f"finest sample lie at or above Φ∞ = {phi_inf:g} (their mean, weighted as "
+                   "the fit, ± its standard error), which Eq. 12 with C > 0 cannot reach: "
+                   + "; ".join(above) + ".")
     if why:
         blocks.append(_p("† Eq. 12's parameters are not fixed one by one by these data (their "
                          "covariance is singular). " + " ".join(why)
@@ -369,7 +379,7 @@ def _fit_section(res, samples, phi_inf, cells, previous=None):
                  "unweighted. Models: one point per run at the run's ⟨d⟩, weighted by "
                  "1/phi_std when all phi_std > 0. Fig. 3 draws the fits, Φ∞ fixed solid "
                  "and Φ∞ free dashed.")]
-    blocks += _fit_notes(fits)
+    blocks += _fit_notes(fits, phi_inf)
     if res is not None and "relaxed" in res.columns:
         bad = {m: int((~res.loc[res["model"] == m, "relaxed"]).sum())
                for m in MODELS if m in set(res["model"])}

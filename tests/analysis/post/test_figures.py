@@ -150,3 +150,17 @@ def test_figure_phi_previous_model_overlay(tmp_path):
         assert not [c for c in ax.collections if c.get_label() == figures.PREVIOUS_LABEL]
         assert figures.PREVIOUS_LABEL not in _legend_texts(ax)
     _check_pair(figures.figure_phi(now, tmp_path / "fig3", previous_results_csv=path))
+
+
+def test_figure_phi_fixed_fit_above_phi_inf():
+    """Set I at 0.66-0.68 above the finest sample (0.60): Eq. 12 with Phi_inf = 0.64 and
+    C > 0 cannot reach it and runs to a step, so Fig. 3 draws no fixed set I line and
+    names the reason in the note (the free fit, Phi_inf = 0.672, is drawn)."""
+    phi = {"a": 0.60, "c": 0.66, "d": 0.67, "e": 0.68, "f": 0.66, "g": 0.67, "h": 0.68,
+           "i": 0.67}
+    ax = figures.phi_figure(results_table({"none": {s: [p] for s, p in phi.items()}})).axes[0]
+    labels = [ln.get_label() for ln in ax.get_lines()
+              if ln.get_label().startswith("Eq. 12, set I:") and "(fixed)" in ln.get_label()]
+    assert labels == []
+    assert any("set I, $\\Phi_\\infty$ fixed (the runs lie above $\\Phi_\\infty$ = 0.64)" in t
+               for t in _legend_texts(ax))

@@ -152,3 +152,22 @@ def test_report_measured_cost():
     md = report.render_markdown(report._measured_cost_section(df))
     assert "about 0.30 h of wall time" in md and "`i_jkr+vdw_s2`, 0.30 core-hours" in md
     assert report._measured_cost_section(df.drop(columns="wall_s")) == []
+
+
+def test_report_fixed_fit_above_phi_inf(tmp_path):
+    """Set I at 0.66-0.68 on c-i and 0.60 on the finest sample, a: Eq. 12 with Phi_inf = 0.64
+    and C > 0 cannot reach points above 0.64, so the fixed fit runs to a step.  The table
+    says so ('above Phi_inf', no r) instead of printing the plateau as C, and the footnote
+    gives the runs' mean above the finest sample, 0.670 (the data's mean, unweighted:
+    equal sub-box stds)."""
+    from analysis.post import report
+
+    phi = {"a": 0.60, "c": 0.66, "d": 0.67, "e": 0.68, "f": 0.66, "g": 0.67, "h": 0.68,
+           "i": 0.67}
+    df = results_table({"none": {s: [p] for s, p in phi.items()}})
+    md = report.render_markdown(report.build_report(df, figures_dir=tmp_path,
+                                                    report_dir=tmp_path))
+    f = fit_sets(df)["none", False]
+    assert f.step
+    assert "| above Φ∞† | → ∞ | – |" in md
+    assert "lie at or above Φ∞ = 0.64" in md and "set I (none), Φ∞ fixed: Φ = 0.670 ±" in md
