@@ -397,7 +397,8 @@ def _draw_previous(ax, previous_results_csv):
 def _draw_fits(ax, fits, grid):
     """Eq. 12 fits (:func:`analysis.post.fit.fit_sets`) as lines, Phi_inf fixed solid and
     free dashed; a free fit that is undetermined, a fixed one that runs to a step (the
-    runs above Phi_inf), and any fit that failed, are left out and named in a note.  Returns the legend handles."""
+    runs above Phi_inf), and any fit that failed, are left out and named in a note.
+    Returns the legend handles."""
     handles, left_out = [], []
     for (data, free), f in fits.items():
         name = _set_name(data)
