@@ -403,10 +403,9 @@ def _draw_fits(ax, fits, grid):
     for (data, free), f in fits.items():
         name = _set_name(data)
         failed = isinstance(f, ParameterError)
-        if failed or (free and not f.determined) or (f.step and not free):
-            # a fixed fit runs to a step when the runs lie above Phi_inf (C > 0)
+        if failed or (free and not f.determined) or f.above_phi_inf:
             why = ("no fit" if failed else
-                   rf"the runs lie above $\Phi_\infty$ = {f.phi_inf:g}" if not free else
+                   rf"the runs lie above $\Phi_\infty$ = {f.phi_inf:g}" if f.above_phi_inf else
                    rf"not determined: a step, $\Phi_\infty$ = {f.phi_const:.3f}" if f.step else
                    "not determined")
             how = "free" if free else "fixed"

@@ -130,6 +130,12 @@ class Eq12Fit:
     phi_const: float = math.nan
     phi_const_err: float = math.nan
 
+    @property
+    def above_phi_inf(self) -> bool:
+        """A step with ``phi_inf`` fixed: the data above the finest size lie at or above
+        that ``phi_inf``, which Eq. 12 with ``C > 0`` cannot reach (no plateau is fitted)."""
+        return self.step and not self.free_phi_inf
+
     def __call__(self, d_um):
         """Fitted ``Phi`` at the mean sizes ``d_um`` (um, array_like, any shape)."""
         return eq12(d_um, self.phi_inf, self.C, self.alpha)
@@ -151,6 +157,11 @@ class Eq12Fit:
 
     def describe(self, digits: int = 3) -> str:
         """One-line text, e.g. ``Phi_inf = 0.64 (fixed), C = 1.05 +- 0.11, ...``."""
+        if self.above_phi_inf:
+            return (f"C, alpha not determined (alpha -> inf, singular covariance): the data "
+                    f"above the finest size lie at or above the fixed Phi_inf = "
+                    f"{self.phi_inf:g} (mean {self.phi_const:.{digits}f} +- "
+                    f"{self.phi_const_err:.{digits}f}), n = {self.n}")
         if self.step:
             return (f"Phi_inf, C, alpha not determined (alpha -> inf, a step at the finest "
                     f"size, singular covariance); the data fix only the plateau Phi_inf = "

@@ -266,8 +266,7 @@ def _fit_columns(f, free, phi_inf):
     tag = "Φ∞ free" if free else f"Φ∞ = {phi_inf:g}"
     if isinstance(f, ParameterError):
         status, C, alpha, r = "not fitted‡", "–", "–", "–"
-    elif f.step and not free:
-        # the runs above the finest size lie at or above the fixed Phi_inf (C > 0)
+    elif f.above_phi_inf:
         status, C, alpha, r = None, "above Φ∞†", "→ ∞", "–"
     elif f.step:
         # a step at the finest size: only the plateau Phi_inf is fixed
@@ -300,7 +299,7 @@ def _fit_notes(fits, phi_inf):
             ", Φ∞ free" if free else ", Φ∞ fixed")
         if isinstance(f, ParameterError):
             failed.append(f"{what}: {f}")
-        elif f.step and not free:
+        elif f.above_phi_inf:
             above.append(f"{what}: Φ = {f.phi_const:.3f} ± {f.phi_const_err:.3f}")
         elif not f.determined:
             (step if f.step else constant).append(

@@ -168,6 +168,6 @@ def test_report_fixed_fit_above_phi_inf(tmp_path):
     md = report.render_markdown(report.build_report(df, figures_dir=tmp_path,
                                                     report_dir=tmp_path))
     f = fit_sets(df)["none", False]
-    assert f.step
+    assert f.step and f.above_phi_inf and "at or above the fixed Phi_inf = 0.64" in f.describe()
     assert "| above Φ∞† | → ∞ | – |" in md
     assert "lie at or above Φ∞ = 0.64" in md and "set I (none), Φ∞ fixed: Φ = 0.670 ±" in md
