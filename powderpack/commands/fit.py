@@ -88,7 +88,16 @@ def run(args) -> int:
     w = "weighted by 1/phi_std" if f.weighted else "unweighted"
     print(f"Eq. 12 fit, Phi = Phi_inf - C / <d>^alpha (<d> in um), {what} ({source}), "
           f"{f.n} points, {w}:")
-    if not f.determined:
+    if f.above_phi_inf:
+        print(f"  C and alpha are not determined: the fit runs to alpha -> inf and its "
+              f"covariance is singular; the data above the finest size lie at or above the "
+              f"fixed Phi_inf = {f.phi_inf:g} (mean {f.phi_const:.4f} +- "
+              f"{f.phi_const_err:.4f}), which Eq. 12 with C > 0 cannot reach.")
+    elif f.step:
+        print(f"  Phi_inf, C and alpha are not determined: the fit runs to alpha -> inf, a "
+              f"step at the finest size, and its covariance is singular. The data fix only "
+              f"the plateau, Phi_inf = {f.phi_const:.4f} +- {f.phi_const_err:.4f}.")
+    elif not f.determined:
         print(f"  Phi_inf, C and alpha are not determined: the fit runs to alpha -> "
               f"{f.alpha:.2g}, where Eq. 12 is the constant Phi_inf - C, and its covariance "
               f"is singular. The data fix only their mean, Phi = {f.phi_const:.4f} +- "

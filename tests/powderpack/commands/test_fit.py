@@ -37,3 +37,20 @@ def test_fit_command(capsys):
         assert _fit_cli(argv) == 2
         err = capsys.readouterr().err
         assert err.startswith("powderpack fit: error:") and msg in err
+
+
+def test_fit_command_names_a_step(tmp_path, capsys):
+    """Set I at 0.66-0.68 above the finest sample (0.60): with Phi_inf = 0.64 fixed the fit
+    runs to a step, and the text says the data lie above Phi_inf (mean 0.670 +- 0.003:
+    seven points of std 0.0082 give a standard error of 0.0031), not that Eq. 12 is a
+    constant."""
+    from tests.helpers.data import results_table
+
+    phi = {"a": 0.60, "c": 0.66, "d": 0.67, "e": 0.68, "f": 0.66, "g": 0.67, "h": 0.68,
+           "i": 0.67}
+    csv = tmp_path / "results.csv"
+    results_table({"none": {s: [p] for s, p in phi.items()}}).to_csv(csv, index=False)
+    assert _fit_cli([str(csv), "--model", "none"]) == 0
+    out = capsys.readouterr().out
+    assert "at or above the fixed Phi_inf = 0.64 (mean 0.6700 +- 0.003" in out
+    assert "constant" not in out
