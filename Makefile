@@ -21,7 +21,7 @@ RESULTS ?= results/quick/results.csv
 PREVIOUS ?= results/quick_v1/results.csv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all venv plugin test test-fast study structure figures report bench clean capture-check convergence paper-cost quick-cost psd-shape tangential-form yade sensitivity validate-stiffness fine-box
+.PHONY: all venv plugin test test-fast study structure figures report bench clean capture-check convergence paper-cost quick-cost cost-check psd-shape tangential-form yade sensitivity validate-stiffness fine-box
 
 all: test
 
@@ -109,6 +109,10 @@ paper-cost: $(PLUGIN)
 ADHESION_SCALING ?= similar
 quick-cost: $(PLUGIN)
 	$(VENV)/bin/powderpack batch $(STUDY) --dry-run --set adhesion-scaling=$(ADHESION_SCALING) --out $(OUT)
+
+# how well the dry-run prices a row: each finished quick row priced from every other run
+cost-check:
+	$(PY) benchmarks/cost_check.py --results results/quick
 
 # does the U-shaped exact PSD fit raise Phi? samples e and i with the single-peaked fit (resumable)
 psd-shape: $(PLUGIN)

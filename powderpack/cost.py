@@ -1,12 +1,17 @@
 """What a deposition will cost before it runs: steps, particle-steps and core-hours.
 
-A run of N particles at time step dt that relaxes after T of simulated time takes
-T/dt steps and costs c N T/dt core-seconds, where c (core-seconds per particle-step) and
-the relaxation time in fall times T/t_fall are taken from finished runs (their
-result.json): the median over the runs of the same model, else over all runs.  MPI
-ranks are assumed to scale perfectly (the core-hours stay the same, the wall time
-divides); the estimate is an expectation, not a bound: the upper bound is the time
-limit (the preset's fall times).
+A run of N particles at time step dt that relaxes after T of simulated time takes T/dt
+steps and costs c N T/dt core-seconds, where c (core-seconds per particle-step) and the
+relaxation time in fall times T/t_fall are taken from measured runs (finished runs'
+result.json, and the checkpoints of the table's own rows for c): the median over the
+runs of the same model and bed (box and bed depth in <d>), else of the same model, else
+of all, times the sample's factor, the median ratio of the sample's own runs to their
+peers' medians among the other samples (1 for a sample that has not run). The cost per
+particle-step follows the model (an adhesive run costs about twice a cohesionless one
+per step), the fall times to relax follow the PSD (fines thrown off a wide PSD's surface
+land late). MPI ranks are assumed to scale perfectly (the core-hours stay the same, the
+wall time divides); the estimate is an expectation, not a bound: the upper bound is the
+time limit (the preset's fall times).
 """
 from __future__ import annotations
 
@@ -20,26 +25,69 @@ from pathlib import Path
 from analysis.paths import REPO_ROOT
 from analysis.sample.relaxation import HISTORY_INTERVAL
 
-# used only where no finished run of any model is known (a fresh study folder)
-FALLBACK_CORE_S_PER_PARTICLE_STEP = 2.0e-7
-FALLBACK_RELAX_FALLS = 2.5
+# used only where no measured run of any model is known (a fresh study folder)
+FALLBACK = {"core_s_per_particle_step": 2.0e-7, "relax_falls": 2.5}
+
+
+@dataclasses.dataclass(frozen=True)
+class MeasuredRun:
+    """What one run was (sample, model, bed: box and bed depth in <d>) and what it
+    took: core-seconds per particle-step, and fall times to relax (None: it has not
+    relaxed, or is still running)."""
+
+    sample: str | None
+    model: str | None
+    bed: tuple
+    core_s_per_particle_step: float
+    relax_falls: float | None = None
 
 
 @dataclasses.dataclass(frozen=True)
 class Rates:
-    """Measured medians: core-seconds per particle-step and relaxation time in fall
-    times, per model (key None: over every model), and how many runs gave them."""
+    """The measured runs an estimate is taken from."""
 
-    core_s_per_particle_step: dict
-    relax_falls: dict
-    n_runs: int
+    runs: tuple = ()
 
-    def rate(self, model: str) -> float:
-        return self.core_s_per_particle_step.get(model, self.core_s_per_particle_step.get(
-            None, FALLBACK_CORE_S_PER_PARTICLE_STEP))
+    @property
+    def n_runs(self) -> int:
+        return len(self.runs)
 
-    def falls(self, model: str) -> float:
-        return self.relax_falls.get(model, self.relax_falls.get(None, FALLBACK_RELAX_FALLS))
+    def with_runs(self, more) -> "Rates":
+        return Rates(self.runs + tuple(more))
+
+    def rate(self, sample, model, bed) -> float:
+        """Expected core-seconds per particle-step of a run of ``sample``, ``model``, ``bed``."""
+        return self._expected("core_s_per_particle_step", sample, model, bed)
+
+    def falls(self, sample, model, bed) -> float:
+        """Expected fall times to relax of a run of ``sample``, ``model``, ``bed``."""
+        return self._expected("relax_falls", sample, model, bed)
+
+    def _values(self, what, model=None, bed=None, other_than=None):
+        return [getattr(r, what) for r in self.runs if getattr(r, what) is not None
+                and (model is None or r.model == model) and (bed is None or r.bed == bed)
+                and (other_than is None or r.sample != other_than)]
+
+    def _peer_median(self, what, model, bed, other_than=None) -> float | None:
+        """Median over the runs (of samples other than ``other_than``) of the same model
+        and bed, else model, else all."""
+        for values in (self._values(what, model, tuple(bed), other_than),
+                       self._values(what, model, None, other_than),
+                       self._values(what, None, None, other_than)):
+            if values:
+                return statistics.median(values)
+        return None
+
+    def _expected(self, what, sample, model, bed) -> float:
+        """The peers' median times the sample's factor: the median ratio of its own runs
+        to their peers among the other samples (no factor where no other sample has run)."""
+        peer = self._peer_median(what, model, bed, sample) if sample is not None else None
+        if peer is None:
+            peer = self._peer_median(what, model, bed)
+            return FALLBACK[what] if peer is None else peer
+        own = [getattr(r, what) / self._peer_median(what, r.model, r.bed, sample)
+               for r in self.runs if r.sample == sample and getattr(r, what) is not None]
+        return peer * (statistics.median(own) if own else 1.0)
 
 
 def _result_files(patterns) -> list[Path]:
@@ -53,33 +101,57 @@ def _result_files(patterns) -> list[Path]:
     return list(found)
 
 
+def measured_run(result: dict) -> MeasuredRun | None:
+    """The MeasuredRun of a finished run (its result.json as a dict); None for a run
+    with no steps, wall time or particles."""
+    try:
+        steps, wall, npart = float(result["steps"]), float(result["wall_s"]), float(result["n_particles"])
+    except (KeyError, ValueError, TypeError):
+        return None
+    if not (steps > 0 and wall > 0 and npart > 0):
+        return None
+    cores = float(result.get("mpi_ranks") or 1)
+    falls = (float(result["sim_time_s"]) / float(result["fall_time_s"])
+             if result.get("relaxed") and result.get("fall_time_s") else None)
+    return MeasuredRun(result.get("sample"), result.get("model"),
+                       (result.get("box_factor"), result.get("bed_depth_factor")),
+                       wall * cores / (npart * steps), falls)
+
+
 def measured_rates(patterns=("results/**/result.json",)) -> Rates:
     """Rates from every result.json matching the glob patterns (relative to the
     repository root unless absolute); runs with no steps or no wall time are skipped."""
-    per_step, falls = {}, {}
-    n = 0
+    runs = []
     for f in _result_files(patterns):
         try:
-            r = json.loads(f.read_text())
-            steps, wall, npart = float(r["steps"]), float(r["wall_s"]), float(r["n_particles"])
-            model = r.get("model")
-        except (OSError, ValueError, KeyError, TypeError):
+            run = measured_run(json.loads(f.read_text()))
+        except (OSError, ValueError):
             continue
-        if not (steps > 0 and wall > 0 and npart > 0):
-            continue
-        n += 1
-        cores = float(r.get("mpi_ranks") or 1)
-        per_step.setdefault(model, []).append(wall * cores / (npart * steps))
-        if r.get("relaxed") and r.get("fall_time_s"):
-            falls.setdefault(model, []).append(float(r["sim_time_s"]) / float(r["fall_time_s"]))
+        if run is not None:
+            runs.append(run)
+    return Rates(tuple(runs))
 
-    def medians(d):
-        out = {k: statistics.median(v) for k, v in d.items() if v}
-        every = [x for v in d.values() for x in v]
-        if every:
-            out[None] = statistics.median(every)
-        return out
-    return Rates(medians(per_step), medians(falls), n)
+
+def _steps_and_core_s(checkpoint: dict) -> tuple[float, float]:
+    """(steps made, core-seconds spent) of a checkpointed run (its checkpoint.json)."""
+    state = checkpoint.get("state", {})
+    return (float(state.get("steps", 0)),
+            float(state.get("wall_before_s", 0.0)) * float(checkpoint.get("mpi_ranks") or 1))
+
+
+def checkpointed_run(setup, checkpoint: dict) -> MeasuredRun | None:
+    """The cost per particle-step so far of the run ``setup`` describes, from its
+    checkpoint.json (None before its first step)."""
+    steps, core_s = _steps_and_core_s(checkpoint)
+    if not (steps > 0 and core_s > 0):
+        return None
+    return MeasuredRun(setup.config.sample, setup.config.model, bed_of(setup),
+                       core_s / (len(setup.diameters_m) * steps))
+
+
+def bed_of(setup) -> tuple:
+    """(box factor, bed depth factor) of the run ``setup`` describes: the peers it is priced by."""
+    return (setup.preset.box_factor, setup.preset.bed_depth_factor)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -96,6 +168,7 @@ class RowCost:
     particle_steps: float
     core_hours: float
     core_hours_limit: float
+    core_s_per_particle_step: float = 0.0    # the rate it is priced at
     steps_done: float = 0.0          # a checkpointed run: the steps it has made
     spent_core_hours: float = 0.0    # ... and what they cost
     left_core_hours: float | None = None    # expected for the rest (None: core_hours)
@@ -110,28 +183,35 @@ def row_cost(setup, rates: Rates) -> RowCost:
     limit = setup.preset.time_limit_falls
     if setup.config.time_limit_s is not None:
         limit = setup.config.time_limit_s / setup.fall_time_s
-    falls = min(rates.falls(setup.config.model), limit)
-    n = len(setup.diameters_m)
-    steps = falls * setup.fall_time_s / setup.dt_s
-    rate = rates.rate(setup.config.model)
-    return RowCost(n, setup.preset.stiffness_scale, setup.dt_s, setup.fall_time_s, falls, limit,
-                   steps, n * steps, rate * n * steps / 3600.0,
-                   rate * n * limit * setup.fall_time_s / setup.dt_s / 3600.0)
+    return expected_cost(rates, (setup.config.sample, setup.config.model, bed_of(setup)),
+                         len(setup.diameters_m), setup.dt_s, setup.fall_time_s, limit,
+                         setup.preset.stiffness_scale)
 
 
-def resumed_cost(row: RowCost, checkpoint: dict, rates: Rates, model: str) -> RowCost:
+def expected_cost(rates: Rates, who: tuple, n_particles: int, dt_s: float, fall_time_s: float,
+                  limit_falls: float, stiffness_scale: float = math.nan) -> RowCost:
+    """Expected cost of a run of ``who`` = (sample, model, bed) with N particles at time
+    step dt (s), fall time t_fall (s) and a time limit of ``limit_falls`` fall times:
+    steps = min(falls, limit) t_fall / dt, core-hours = c N steps / 3600."""
+    falls = min(rates.falls(*who), limit_falls)
+    steps = falls * fall_time_s / dt_s
+    rate = rates.rate(*who)
+    return RowCost(n_particles, stiffness_scale, dt_s, fall_time_s, falls, limit_falls,
+                   steps, n_particles * steps, rate * n_particles * steps / 3600.0,
+                   rate * n_particles * limit_falls * fall_time_s / dt_s / 3600.0, rate)
+
+
+def resumed_cost(row: RowCost, checkpoint: dict) -> RowCost:
     """The cost of the rest of a checkpointed run (``checkpoint``: its checkpoint.json):
     the steps from the checkpoint to the expected ones or, past them, to the next row of
     the packing history (every HISTORY_INTERVAL fall times, where the frozen rules are
     checked), at most to the time limit; at the larger of the run's own cost per
-    particle-step so far and the model's median (the cost per step rises as the bed
+    particle-step so far and the row's expected one (the cost per step rises as the bed
     closes and its contacts multiply)."""
-    state = checkpoint.get("state", {})
-    done = float(state.get("steps", 0))
-    spent_core_s = float(state.get("wall_before_s", 0.0)) * float(checkpoint.get("mpi_ranks") or 1)
+    done, spent_core_s = _steps_and_core_s(checkpoint)
     if done <= 0:
         return row
-    rate = max(spent_core_s / (row.n_particles * done), rates.rate(model))
+    rate = max(spent_core_s / (row.n_particles * done), row.core_s_per_particle_step)
     limit_steps = row.limit_falls * row.fall_time_s / row.dt_s
     row_steps = HISTORY_INTERVAL * row.fall_time_s / row.dt_s
     next_row = (math.floor(done / row_steps) + 1) * row_steps

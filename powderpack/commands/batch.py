@@ -251,23 +251,28 @@ def check_rules(rows: list[dict], out: Path):
 
 def estimate_rows(rows: list[dict], out: Path) -> dict:
     """{row name: powderpack.cost.RowCost} from each row's set-up (no LAMMPS run but the
-    capture check's two-particle one); the rates come from the committed results and
-    from the finished rows in ``out``."""
+    capture check's two-particle one); the rates come from the committed results, from
+    the finished rows in ``out`` and from its checkpointed rows' cost so far."""
     from powderpack.deposit import prepare
 
     rates = cost.measured_rates(("results/**/result.json", str(out.resolve() / "*" / "result.json")))
-    costs = {}
+    setups, checkpoints, costs = {}, {}, {}
     for row in rows:
         try:
-            costs[row["name"]] = cost.row_cost(prepare(row_config(row), log=lambda *a: None), rates)
+            setups[row["name"]] = prepare(row_config(row), log=lambda *a: None)
         except (ParameterError, SystemExit) as exc:    # SystemExit: argparse refused a value
             costs[row["name"]] = str(exc) or "invalid row"
             continue
         ck = out / row["name"] / "checkpoint.json"
         if ck.exists() and not (out / row["name"] / "result.json").exists():
-            costs[row["name"]] = cost.resumed_cost(costs[row["name"]], json.loads(ck.read_text()),
-                                                   rates, row["model"])
-    return costs
+            checkpoints[row["name"]] = json.loads(ck.read_text())
+    rates = rates.with_runs(run for run in (cost.checkpointed_run(setups[name], ck)
+                                            for name, ck in checkpoints.items()) if run)
+    for name, setup in setups.items():
+        costs[name] = cost.row_cost(setup, rates)
+        if name in checkpoints:
+            costs[name] = cost.resumed_cost(costs[name], checkpoints[name])
+    return {row["name"]: costs[row["name"]] for row in rows}
 
 
 def print_cost_table(rows: list[dict], costs: dict, out: Path, jobs: int, ranks: int):

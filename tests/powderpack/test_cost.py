@@ -36,14 +36,43 @@ def test_a_checkpointed_run_costs_its_rest():
     2.5e5 steps: at 1.25e6), and at its limit nothing."""
     from powderpack import cost
 
-    rates = cost.Rates({"jkr": 5e-7}, {"jkr": 2.0}, 1)
-    row = cost.RowCost(1000, 0.01, 1e-9, 5e-4, 2.0, 6.0, 1e6, 1e9, 5e-7 * 1e9 / 3600, 5e-7 * 3e9 / 3600)
+    row = cost.RowCost(1000, 0.01, 1e-9, 5e-4, 2.0, 6.0, 1e6, 1e9, 5e-7 * 1e9 / 3600,
+                       5e-7 * 3e9 / 3600, core_s_per_particle_step=5e-7)
     ck = {"state": {"steps": 4e5, "wall_before_s": 200.0}, "mpi_ranks": 2}
-    rest = cost.resumed_cost(row, ck, rates, "jkr")
+    rest = cost.resumed_cost(row, ck)
     assert math.isclose(rest.core_hours_left, 6e5 * 1000 * 1e-6 / 3600)
     assert math.isclose(rest.spent_core_hours, 400 / 3600) and rest.core_hours == row.core_hours
-    past = cost.resumed_cost(row, {"state": {"steps": 1.1e6, "wall_before_s": 200.0}}, rates, "jkr")
+    past = cost.resumed_cost(row, {"state": {"steps": 1.1e6, "wall_before_s": 200.0}})
     assert math.isclose(past.core_hours_left, 1.5e5 * 1000 * 5e-7 / 3600)    # the model's rate
-    at_limit = cost.resumed_cost(row, {"state": {"steps": 3e6, "wall_before_s": 200.0}}, rates, "jkr")
+    at_limit = cost.resumed_cost(row, {"state": {"steps": 3e6, "wall_before_s": 200.0}})
     assert at_limit.core_hours_left == 0
-    assert cost.resumed_cost(row, {"state": {"steps": 0}}, rates, "jkr").core_hours_left == row.core_hours
+    assert cost.resumed_cost(row, {"state": {"steps": 0}}).core_hours_left == row.core_hours
+
+
+def test_rates_from_peers_and_the_samples_own_runs():
+    """Runs (sample, model, bed: cost per particle-step in 1e-7 core-s, fall times):
+    x jkr 6x10 (2, 2), y jkr 6x10 (4, 3), z none 6x10 (1, 2), x jkr 3.5x10 (1, 1).
+    A new sample of jkr in the 6x10 bed costs its peers' median, 3.  Sample y costs
+    twice its peers among the other samples (4 against x's 2), so y of none costs 2 x 1
+    and relaxes in 2 x 3/2 fall times.  Sample x costs 0.5 (2 against y's 4) and 0.25
+    (1 against jkr's other runs, none in its bed) of its peers: x jkr 6x10 costs 4 x
+    0.375 = 1.5.  With no peer in the bed the model's runs price it (median of 2, 4, 1),
+    with no run of the model every run (1.5), with no run at all the fallback, with the
+    sample's own runs only those.  A checkpointed run counts for the cost, not for the
+    fall times."""
+    from powderpack import cost
+
+    B, S = (6.0, 10.0), (3.5, 10.0)
+    rates = cost.Rates((cost.MeasuredRun("x", "jkr", B, 2.0, 2.0), cost.MeasuredRun("y", "jkr", B, 4.0, 3.0),
+                        cost.MeasuredRun("z", "none", B, 1.0, 2.0), cost.MeasuredRun("x", "jkr", S, 1.0, 1.0)))
+    assert math.isclose(rates.rate("w", "jkr", B), 3.0)
+    assert math.isclose(rates.rate("y", "none", B), 2.0)
+    assert math.isclose(rates.falls("y", "none", B), 3.0)
+    assert math.isclose(rates.rate("x", "jkr", B), 1.5)
+    assert math.isclose(rates.rate("w", "jkr", (4.5, 6.0)), 2.0)
+    assert math.isclose(rates.rate("w", "jkr+vdw", B), 1.5)
+    assert cost.Rates().rate("w", "jkr", B) == cost.FALLBACK["core_s_per_particle_step"]
+    assert cost.Rates(rates.runs[:1]).rate("x", "jkr", B) == 2.0
+    running = rates.with_runs([cost.MeasuredRun("w", "none", B, 2.0)])
+    assert math.isclose(running.rate("w", "jkr", B), 3.0 * 2.0)
+    assert math.isclose(running.falls("w", "none", B), 2.0) and running.n_runs == 5
