@@ -3,9 +3,9 @@
 A run of N particles at time step dt that relaxes after T of simulated time takes T/dt
 steps and costs c N T/dt core-seconds, where c (core-seconds per particle-step) and the
 relaxation time in fall times T/t_fall are taken from measured runs (finished runs'
-result.json, and the checkpoints of the table's own rows for c): the median over the
-runs of the same model and bed (box and bed depth in <d>), else of the same model, else
-of all, times the sample's factor, the median ratio of the sample's own runs to their
+result.json, and for c the checkpoint.json of unfinished ones): the median over the runs
+of the same model and bed (box and bed depth in <d>), else of the same model, else of
+all, times the sample's factor, the median ratio of the sample's own runs to their
 peers' medians among the other samples (1 for a sample that has not run). The cost per
 particle-step follows the model (an adhesive run costs about twice a cohesionless one
 per step), the fall times to relax follow the PSD (fines thrown off a wide PSD's surface
@@ -40,6 +40,7 @@ class MeasuredRun:
     bed: tuple
     core_s_per_particle_step: float
     relax_falls: float | None = None
+    source: str | None = None    # the run's folder: a run found twice counts once
 
 
 @dataclasses.dataclass(frozen=True)
@@ -53,7 +54,9 @@ class Rates:
         return len(self.runs)
 
     def with_runs(self, more) -> "Rates":
-        return Rates(self.runs + tuple(more))
+        """These runs and ``more``, each folder once."""
+        known = {r.source for r in self.runs if r.source}
+        return Rates(self.runs + tuple(r for r in more if not (r.source and r.source in known)))
 
     def rate(self, sample, model, bed) -> float:
         """Expected core-seconds per particle-step of a run of ``sample``, ``model``, ``bed``."""
@@ -101,7 +104,7 @@ def _result_files(patterns) -> list[Path]:
     return list(found)
 
 
-def measured_run(result: dict) -> MeasuredRun | None:
+def measured_run(result: dict, source: str | None = None) -> MeasuredRun | None:
     """The MeasuredRun of a finished run (its result.json as a dict); None for a run
     with no steps, wall time or particles."""
     try:
@@ -115,21 +118,44 @@ def measured_run(result: dict) -> MeasuredRun | None:
              if result.get("relaxed") and result.get("fall_time_s") else None)
     return MeasuredRun(result.get("sample"), result.get("model"),
                        (result.get("box_factor"), result.get("bed_depth_factor")),
-                       wall * cores / (npart * steps), falls)
+                       wall * cores / (npart * steps), falls, source)
 
 
-def measured_rates(patterns=("results/**/result.json",)) -> Rates:
-    """Rates from every result.json matching the glob patterns (relative to the
-    repository root unless absolute); runs with no steps or no wall time are skipped."""
+def checkpointed_run(checkpoint: dict, setup=None, source: str | None = None) -> MeasuredRun | None:
+    """The cost per particle-step so far of a checkpointed run (its checkpoint.json as a
+    dict; the particle count and bed from it or, where it has none, from ``setup``, the
+    run's powderpack.deposit.Setup).  None before its first step, or where neither knows
+    the particle count."""
+    steps, core_s = _steps_and_core_s(checkpoint)
+    n = checkpoint.get("n_particles") or (len(setup.diameters_m) if setup is not None else None)
+    bed = ((checkpoint["box_factor"], checkpoint["bed_depth_factor"]) if "box_factor" in checkpoint
+           else bed_of(setup) if setup is not None else None)
+    if not (steps > 0 and core_s > 0 and n and bed):
+        return None
+    cfg = checkpoint.get("config", {})
+    return MeasuredRun(cfg.get("sample"), cfg.get("model"), tuple(bed), core_s / (float(n) * steps),
+                       None, source)
+
+
+def measured_rates(patterns=("results/**/result.json",),
+                   checkpoints=("results/**/checkpoint.json",)) -> Rates:
+    """Rates from every result.json matching the glob patterns and every checkpoint.json
+    of an unfinished run matching ``checkpoints`` (both relative to the repository root
+    unless absolute); runs with no steps or no wall time are skipped."""
     runs = []
     for f in _result_files(patterns):
         try:
-            run = measured_run(json.loads(f.read_text()))
+            runs.append(measured_run(json.loads(f.read_text()), str(f.parent)))
         except (OSError, ValueError):
             continue
-        if run is not None:
-            runs.append(run)
-    return Rates(tuple(runs))
+    for f in _result_files(checkpoints):
+        if (f.parent / "result.json").exists():
+            continue
+        try:
+            runs.append(checkpointed_run(json.loads(f.read_text()), source=str(f.parent)))
+        except (OSError, ValueError):
+            continue
+    return Rates(tuple(r for r in runs if r is not None))
 
 
 def _steps_and_core_s(checkpoint: dict) -> tuple[float, float]:
@@ -137,16 +163,6 @@ def _steps_and_core_s(checkpoint: dict) -> tuple[float, float]:
     state = checkpoint.get("state", {})
     return (float(state.get("steps", 0)),
             float(state.get("wall_before_s", 0.0)) * float(checkpoint.get("mpi_ranks") or 1))
-
-
-def checkpointed_run(setup, checkpoint: dict) -> MeasuredRun | None:
-    """The cost per particle-step so far of the run ``setup`` describes, from its
-    checkpoint.json (None before its first step)."""
-    steps, core_s = _steps_and_core_s(checkpoint)
-    if not (steps > 0 and core_s > 0):
-        return None
-    return MeasuredRun(setup.config.sample, setup.config.model, bed_of(setup),
-                       core_s / (len(setup.diameters_m) * steps))
 
 
 def bed_of(setup) -> tuple:

@@ -266,8 +266,9 @@ def estimate_rows(rows: list[dict], out: Path) -> dict:
         ck = out / row["name"] / "checkpoint.json"
         if ck.exists() and not (out / row["name"] / "result.json").exists():
             checkpoints[row["name"]] = json.loads(ck.read_text())
-    rates = rates.with_runs(run for run in (cost.checkpointed_run(setups[name], ck)
-                                            for name, ck in checkpoints.items()) if run)
+    rates = rates.with_runs(run for run in (
+        cost.checkpointed_run(ck, setups[name], str((out / name).resolve()))
+        for name, ck in checkpoints.items()) if run)
     for name, setup in setups.items():
         costs[name] = cost.row_cost(setup, rates)
         if name in checkpoints:

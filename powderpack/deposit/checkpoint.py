@@ -166,6 +166,8 @@ class Checkpointer:
             "config": config_to_json(self.cfg), "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s,
             "dt_capture_s": s.dt_capture_s, "state": dict(state, wall_before_s=self.clock.total_s()),
             "mpi_ranks": self.nranks,    # the cost of wall_before_s: wall x ranks
+            "n_particles": len(s.diameters_m), "box_factor": s.preset.box_factor,
+            "bed_depth_factor": s.preset.bed_depth_factor,    # what the dry-run prices it by
             "written": time.strftime("%Y-%m-%d %H:%M:%S"), "code_version": code_version()})
 
     def after_chunk(self, state: dict, stop_signal):

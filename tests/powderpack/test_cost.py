@@ -76,3 +76,26 @@ def test_rates_from_peers_and_the_samples_own_runs():
     running = rates.with_runs([cost.MeasuredRun("w", "none", B, 2.0)])
     assert math.isclose(running.rate("w", "jkr", B), 3.0 * 2.0)
     assert math.isclose(running.falls("w", "none", B), 2.0) and running.n_runs == 5
+
+
+def test_a_checkpoint_prices_its_sample():
+    """A checkpoint of sample b (jkr+vdw, 6x10 bed) at 1e6 steps of 1000 particles after
+    400 s on 1 rank costs 4e-7 core-s per particle-step; one that does not record its
+    particles takes them from the run's set-up, or counts for nothing; before its first
+    step it counts for nothing.  The same folder found twice (committed and in the batch's
+    --out) counts once."""
+    from types import SimpleNamespace
+
+    from powderpack import cost
+
+    ck = {"config": {"sample": "b", "model": "jkr+vdw"}, "state": {"steps": 1e6, "wall_before_s": 400.0},
+          "mpi_ranks": 1, "n_particles": 1000, "box_factor": 6.0, "bed_depth_factor": 10.0}
+    run = cost.checkpointed_run(ck, source="/r/b")
+    assert (run.sample, run.model, run.bed, run.relax_falls) == ("b", "jkr+vdw", (6.0, 10.0), None)
+    assert math.isclose(run.core_s_per_particle_step, 4e-7)
+    old = {k: v for k, v in ck.items() if k not in ("n_particles", "box_factor", "bed_depth_factor")}
+    setup = SimpleNamespace(diameters_m=[1e-6] * 500, preset=SimpleNamespace(box_factor=6.0, bed_depth_factor=10.0))
+    assert math.isclose(cost.checkpointed_run(old, setup).core_s_per_particle_step, 8e-7)
+    assert cost.checkpointed_run(old) is None
+    assert cost.checkpointed_run(dict(ck, state={"steps": 0})) is None
+    assert cost.Rates((run,)).with_runs([run, cost.MeasuredRun("b", "none", (6.0, 10.0), 1e-7)]).n_runs == 2
