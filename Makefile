@@ -142,10 +142,10 @@ validate-stiffness: $(PLUGIN)
 	  --out results/stiffness_validation/summary.csv --figure figures/fig_stiffness_validation.png \
 	  --markdown docs/results.md --target validate-stiffness
 
-# can the fine samples use a smaller bed (box 4.5 <d>, bed 6 or 10 <d>)? sample c, 3 seeds each (resumable)
+# can the fine samples use a smaller bed (box 4.5 or 6 <d>, bed 6 or 10 <d>)? sample c, 3 seeds each (resumable)
 fine-box: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/fine_box.csv $(BATCH_OPTS) --out results/fine_box
-	$(PY) -m analysis.post.sensitivity --reference box6 --choices box6,box4.5,box4.5bed10 \
+	$(PY) -m analysis.post.sensitivity --reference box6 --choices box6,box4.5,box4.5bed10,box6bed6 \
 	  --results results/fine_box/results.csv --out results/fine_box/summary.csv \
 	  --figure figures/fig_fine_box.png --markdown docs/results.md --target fine-box
 
