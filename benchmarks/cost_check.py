@@ -10,28 +10,25 @@ ratio, the spread of log(ratio) and the ratio of the sums.  Runs nothing.
 from __future__ import annotations
 
 import argparse
-import glob
 import json
 import math
 import statistics
 from pathlib import Path
 
-from analysis.paths import REPO_ROOT
 from powderpack import cost
 
 
 def priced_runs(results: Path, rates_glob: str):
     """[(name, estimated core-hours, measured core-hours)] for each finished run of
-    ``results``, priced from the other runs matching ``rates_glob`` (repository-relative)."""
-    everything = {Path(f).resolve(): json.loads(Path(f).read_text())
-                  for f in glob.glob(str(REPO_ROOT / rates_glob), recursive=True)}
-    measured = {f: cost.measured_run(r) for f, r in everything.items()}
+    ``results``, priced from the other runs the dry-run would use (result.json files
+    matching ``rates_glob``, repository-relative, and the committed checkpoints)."""
+    rates = cost.measured_rates((rates_glob,))
     out = []
     for f in sorted(Path(results).resolve().glob("*/result.json")):
-        r = everything.get(f) or json.loads(f.read_text())
+        r = json.loads(f.read_text())
         if cost.measured_run(r) is None:
             continue
-        others = cost.Rates(tuple(run for g, run in measured.items() if g != f and run is not None))
+        others = cost.Rates(tuple(run for run in rates.runs if run.source != str(f.parent)))
         limit = float(r["time_limit_s"]) / float(r["fall_time_s"]) if r.get("time_limit_s") else math.inf
         who = (r.get("sample"), r.get("model"), (r.get("box_factor"), r.get("bed_depth_factor")))
         est = cost.expected_cost(others, who, int(r["n_particles"]), float(r["dt_s"]),
