@@ -21,7 +21,8 @@ from powderpack import cost
 def priced_runs(results: Path, rates_glob: str):
     """[(name, estimated core-hours, measured core-hours)] for each finished run of
     ``results``, priced from the other runs the dry-run would use (result.json files
-    matching ``rates_glob``, repository-relative, and the committed checkpoints)."""
+    matching ``rates_glob``, repository-relative, and the checkpoints of unfinished runs
+    under results/)."""
     rates = cost.measured_rates((rates_glob,))
     out = []
     for f in sorted(Path(results).resolve().glob("*/result.json")):
