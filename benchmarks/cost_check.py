@@ -22,7 +22,7 @@ def priced_runs(results: Path, rates_glob: str):
     """[(name, estimated core-hours, measured core-hours)] for each finished run of
     ``results``, priced from the other runs the dry-run would use (result.json files
     matching ``rates_glob``, repository-relative, and the checkpoints of unfinished runs
-    under results/)."""
+    under results/ past two fall times)."""
     rates = cost.measured_rates((rates_glob,))
     out = []
     for f in sorted(Path(results).resolve().glob("*/result.json")):

@@ -3,7 +3,8 @@
 A run of N particles at time step dt that relaxes after T of simulated time takes T/dt
 steps and costs c N T/dt core-seconds, where c (core-seconds per particle-step) and the
 relaxation time in fall times T/t_fall are taken from measured runs (finished runs'
-result.json, and for c the checkpoint.json of unfinished ones): the median over the runs
+result.json, and for c the checkpoint.json of unfinished ones past FROZEN_AFTER fall
+times, before which a run's cost so far is well below its mean): the median over the runs
 of the same model and bed (box and bed depth in <d>), else of the same model, else of
 all, times the sample's factor, the median ratio of the sample's own runs to their
 peers' medians among the other samples (1 for a sample that has not run). The cost per
@@ -23,7 +24,7 @@ import statistics
 from pathlib import Path
 
 from analysis.paths import REPO_ROOT
-from analysis.sample.relaxation import HISTORY_INTERVAL
+from analysis.sample.relaxation import FROZEN_AFTER, HISTORY_INTERVAL
 
 # used only where no measured run of any model is known (a fresh study folder)
 FALLBACK = {"core_s_per_particle_step": 2.0e-7, "relax_falls": 2.5}
@@ -124,8 +125,12 @@ def measured_run(result: dict, source: str | None = None) -> MeasuredRun | None:
 def checkpointed_run(checkpoint: dict, setup=None, source: str | None = None) -> MeasuredRun | None:
     """The cost per particle-step so far of a checkpointed run (its checkpoint.json as a
     dict; the particle count and bed from it or, where it has none, from ``setup``, the
-    run's powderpack.deposit.Setup).  None before its first step, or where neither knows
-    the particle count."""
+    run's powderpack.deposit.Setup).  None where neither knows the particle count, and
+    before the run has made FROZEN_AFTER fall times (its rows of packing history): the
+    cost per step rises as the bed forms, so a younger one would price its sample low
+    (benchmarks/checkpoint_maturity.py measures by how much)."""
+    if len(checkpoint.get("state", {}).get("phi_history", ())) * HISTORY_INTERVAL < FROZEN_AFTER:
+        return None
     steps, core_s = _steps_and_core_s(checkpoint)
     n = checkpoint.get("n_particles") or (len(setup.diameters_m) if setup is not None else None)
     bed = ((checkpoint["box_factor"], checkpoint["bed_depth_factor"]) if "box_factor" in checkpoint

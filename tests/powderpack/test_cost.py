@@ -80,15 +80,19 @@ def test_rates_from_peers_and_the_samples_own_runs():
 
 def test_a_checkpoint_prices_its_sample():
     """A checkpoint of sample b (jkr+vdw, 6x10 bed) at 1e6 steps of 1000 particles after
-    400 s on 1 rank costs 4e-7 core-s per particle-step; one that does not record its
-    particles takes them from the run's set-up, or counts for nothing; before its first
-    step it counts for nothing.  The same folder found twice (committed and in the batch's
-    --out) counts once."""
+    400 s on 1 rank, past two fall times (four rows of packing history, one per half fall
+    time), costs 4e-7 core-s per particle-step; one that does not record its particles
+    takes them from the run's set-up, or counts for nothing; before its first step it
+    counts for nothing, and so it does at 1.5 fall times (three rows), where a run's cost
+    per step so far is still well below its mean (the frozen rules start at two).  The
+    same folder found twice (committed and in the batch's --out) counts once."""
     from types import SimpleNamespace
 
     from powderpack import cost
 
-    ck = {"config": {"sample": "b", "model": "jkr+vdw"}, "state": {"steps": 1e6, "wall_before_s": 400.0},
+    rows = [[0.0] * 6] * 4
+    ck = {"config": {"sample": "b", "model": "jkr+vdw"},
+          "state": {"steps": 1e6, "wall_before_s": 400.0, "phi_history": rows},
           "mpi_ranks": 1, "n_particles": 1000, "box_factor": 6.0, "bed_depth_factor": 10.0}
     run = cost.checkpointed_run(ck, source="/r/b")
     assert (run.sample, run.model, run.bed, run.relax_falls) == ("b", "jkr+vdw", (6.0, 10.0), None)
@@ -97,5 +101,6 @@ def test_a_checkpoint_prices_its_sample():
     setup = SimpleNamespace(diameters_m=[1e-6] * 500, preset=SimpleNamespace(box_factor=6.0, bed_depth_factor=10.0))
     assert math.isclose(cost.checkpointed_run(old, setup).core_s_per_particle_step, 8e-7)
     assert cost.checkpointed_run(old) is None
-    assert cost.checkpointed_run(dict(ck, state={"steps": 0})) is None
+    assert cost.checkpointed_run(dict(ck, state={"steps": 0, "phi_history": rows})) is None
+    assert cost.checkpointed_run(dict(ck, state=dict(ck["state"], phi_history=rows[:3]))) is None
     assert cost.Rates((run,)).with_runs([run, cost.MeasuredRun("b", "none", (6.0, 10.0), 1e-7)]).n_runs == 2

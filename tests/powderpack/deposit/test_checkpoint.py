@@ -12,7 +12,6 @@ import time
 import numpy as np
 import pytest
 
-from powderpack import cost
 from powderpack.deposit import checkpoint
 
 
@@ -75,7 +74,7 @@ def test_sigterm_checkpoint_and_resume(tmp_path):
     assert c["steps"] == ck["state"]["steps"]
     # the checkpoint records what the dry-run prices the rest of the run by
     assert ck["n_particles"] == c["n_particles"] and ck["box_factor"] == c["box_factor"]
-    assert cost.checkpointed_run(ck).bed == (c["box_factor"], c["bed_depth_factor"])
+    assert ck["bed_depth_factor"] == c["bed_depth_factor"]
     change, = json.loads(c["time_limit_changes"])
     # from the quick preset's 5 fall times of the column top, which the run had until then
     assert change["from_s"] == pytest.approx(5.0 * c["fall_time_s"], rel=1e-12) and change["to_s"] == 1e-6
