@@ -228,7 +228,9 @@ def resumed_cost(row: RowCost, checkpoint: dict) -> RowCost:
     the packing history (every HISTORY_INTERVAL fall times, where the frozen rules are
     checked), at most to the time limit; at the larger of the run's own cost per
     particle-step so far and the row's expected one (the cost per step rises as the bed
-    closes and its contacts multiply)."""
+    closes and its contacts multiply).  Before its expected steps the rest is no less
+    than the row's expected core-hours minus those spent: a young run's early steps ran
+    cheap (benchmarks/checkpoint_maturity.py), so its rest costs more than the mean."""
     done, spent_core_s = _steps_and_core_s(checkpoint)
     if done <= 0:
         return row
@@ -237,8 +239,11 @@ def resumed_cost(row: RowCost, checkpoint: dict) -> RowCost:
     row_steps = HISTORY_INTERVAL * row.fall_time_s / row.dt_s
     next_row = (math.floor(done / row_steps) + 1) * row_steps
     left_steps = min(max(row.steps, next_row), limit_steps) - done
+    left_core_h = rate * row.n_particles * left_steps / 3600.0
+    if done < row.steps:
+        left_core_h = max(left_core_h, row.core_hours - spent_core_s / 3600.0)
     return dataclasses.replace(row, steps_done=done, spent_core_hours=spent_core_s / 3600.0,
-                               left_core_hours=rate * row.n_particles * left_steps / 3600.0)
+                               left_core_hours=left_core_h)
 
 
 def makespan_hours(row_hours, jobs: int, ranks: int) -> float:

@@ -33,7 +33,9 @@ def test_a_checkpointed_run_costs_its_rest():
     4e5 steps after 200 s on 2 ranks (1e-6 core-s per particle-step, above the model's
     5e-7): its rest is 6e5 steps at 1e-6, 1/6 core-hour; 400 s spent.  Past its expected
     steps (at 1.1e6, not relaxed) it runs to the next history row (every half fall time,
-    2.5e5 steps: at 1.25e6), and at its limit nothing."""
+    2.5e5 steps: at 1.25e6), and at its limit nothing.  A young run, at 2e5 steps after
+    20 s on 1 rank (1e-7: its cheap start), costs what the row expects minus what it spent,
+    500 - 20 core-s, not its 8e5 steps left at the model's rate (400 core-s)."""
     from powderpack import cost
 
     row = cost.RowCost(1000, 0.01, 1e-9, 5e-4, 2.0, 6.0, 1e6, 1e9, 5e-7 * 1e9 / 3600,
@@ -46,6 +48,8 @@ def test_a_checkpointed_run_costs_its_rest():
     assert math.isclose(past.core_hours_left, 1.5e5 * 1000 * 5e-7 / 3600)    # the model's rate
     at_limit = cost.resumed_cost(row, {"state": {"steps": 3e6, "wall_before_s": 200.0}})
     assert at_limit.core_hours_left == 0
+    young = cost.resumed_cost(row, {"state": {"steps": 2e5, "wall_before_s": 20.0}})
+    assert math.isclose(young.core_hours_left, (500 - 20) / 3600)
     assert cost.resumed_cost(row, {"state": {"steps": 0}}).core_hours_left == row.core_hours
 
 
