@@ -169,14 +169,17 @@ def packing_fraction_exact(positions_m, radii_m, lx_m, ly_m, window=(0.3, 0.7), 
 def airborne_mask(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1e-3):
     """Particles in flight above the bed, which a relaxed packing must not have.
 
-    A particle is airborne when it touches nothing -- no sphere j with a surface gap
-    ``|r_i - r_j| - R_i - R_j <= contact_tol * min(R_i, R_j)`` and not the floor
-    (``z_i - R_i - z_floor <= contact_tol * R_i``) -- and nothing lies above it: no sphere j
-    with ``z_j > z_i`` whose horizontal distance (minimum image in x, y) is below
-    ``R_i + R_j``.  The second condition keeps rattlers, loose particles caged *inside*
-    the bed, out of the mask: a particle with something above it cannot leave.  So a
-    particle bouncing on the surface, or thrown out of it, is airborne; the Eq. 11
-    window, set by the highest particle, would be stretched by it.
+    Particles touching (surface gap ``|r_i - r_j| - R_i - R_j <= contact_tol * min(R_i,
+    R_j)``, adhesive overlaps included) form clusters; the bed is the largest cluster (by
+    volume, :func:`bed_lift`).  A cluster other than the bed is airborne when it touches
+    neither the bed nor the floor (``z_i - R_i - z_floor <= contact_tol * R_i``) and
+    nothing of another cluster lies above any of its members: no sphere j with ``z_j >
+    z_i`` whose horizontal distance (minimum image in x, y) is below ``R_i + R_j``.  The
+    second condition keeps rattlers, loose particles or clusters caged *inside* the bed,
+    out of the mask: what has something above it cannot leave.  So a particle bouncing on
+    the surface, or thrown out of it, is airborne, and so is a doublet or a small cluster
+    that formed in flight (adhesive particles released at a speed collide above the bed
+    and stick); the Eq. 11 window, set by the highest particle, would be stretched by it.
 
     Parameters
     ----------
@@ -218,20 +221,41 @@ def _min_image(d_xy, box_xy):
 
 def _airborne(pos, r, box_xy, z_floor_m, contact_tol, pairs):
     """:func:`airborne_mask` on wrapped positions, given the touching ``pairs`` (i, j)."""
-    touching = np.zeros(r.size, dtype=bool)
-    touching[pairs[0]] = True
-    touching |= floor_contacts(pos, r, z_floor_m, contact_tol)
+    label = _clusters(r.size, pairs)
+    volume = np.bincount(label, weights=r ** 3, minlength=r.size)
+    bed = np.argmax(volume)
+    grounded = np.zeros(r.size, dtype=bool)    # per cluster label: touches the floor
+    grounded[label[floor_contacts(pos, r, z_floor_m, contact_tol)]] = True
+    # a lone sphere is never the bed: with no contact at all, every sphere may fly
+    bed_members = np.count_nonzero(label == bed)
+    loose = np.flatnonzero(~grounded[label] & ((label != bed) | (bed_members == 1)))
     airborne = np.zeros(r.size, dtype=bool)
-    loose = np.flatnonzero(~touching)
     if loose.size:
-        airborne[loose] = ~_covered(pos, r, box_xy, loose)
+        covered = np.zeros(r.size, dtype=bool)    # per cluster label: something lies above it
+        covered[label[loose[_covered(pos, r, box_xy, loose, label)]]] = True
+        airborne[loose] = ~covered[label[loose]]
     return airborne
 
 
-def _covered(pos, r, box_xy, idx):
-    """For each particle k of ``idx``: is there a sphere j above it (z_j > z_k) within
-    horizontal reach, |x_j - x_k|_xy < R_j + R_k (minimum image)?  A column search in x, y
-    (k-d tree when SciPy is there, else all pairs, _FALLBACK_CHUNK rows at a time)."""
+def _clusters(n, pairs):
+    """(n,) cluster labels of spheres connected by the touching ``pairs`` (i, j), both
+    orders: label propagation with pointer jumping (no SciPy needed)."""
+    i, j = pairs
+    label = np.arange(n)
+    while True:
+        new = label.copy()
+        np.minimum.at(new, i, label[j])
+        new = new[new]
+        if np.array_equal(new, label):
+            return label
+        label = new
+
+
+def _covered(pos, r, box_xy, idx, label):
+    """For each particle k of ``idx``: is there a sphere j of another cluster (``label``,
+    (N,)) above it (z_j > z_k) within horizontal reach, |x_j - x_k|_xy < R_j + R_k (minimum
+    image)?  A column search in x, y (k-d tree when SciPy is there, else all pairs,
+    _FALLBACK_CHUNK rows at a time)."""
     try:
         from scipy.spatial import cKDTree
     except ImportError:
@@ -239,7 +263,8 @@ def _covered(pos, r, box_xy, idx):
         for lo in range(0, idx.size, _FALLBACK_CHUNK):
             k = idx[lo:lo + _FALLBACK_CHUNK]
             h2 = (_min_image(pos[None, :, :2] - pos[k, None, :2], box_xy) ** 2).sum(axis=2)
-            above = pos[None, :, 2] > pos[k, None, 2]    # excludes k itself
+            # excludes k itself and its own cluster
+            above = (pos[None, :, 2] > pos[k, None, 2]) & (label[None, :] != label[k, None])
             out[lo:lo + k.size] = np.any(above & (h2 < (r[k, None] + r[None, :]) ** 2), axis=1)
         return out
     tree_xy = cKDTree(pos[:, :2], boxsize=box_xy)
@@ -247,7 +272,7 @@ def _covered(pos, r, box_xy, idx):
     hits = tree_xy.query_ball_point(pos[idx, :2], r[idx] + float(r.max()))
     for m, (k, col) in enumerate(zip(idx, hits)):
         col = np.asarray(col, dtype=np.int64)
-        col = col[pos[col, 2] > pos[k, 2]]
+        col = col[(pos[col, 2] > pos[k, 2]) & (label[col] != label[k])]
         h2 = (_min_image(pos[col, :2] - pos[k, :2], box_xy) ** 2).sum(axis=1)
         out[m] = bool(np.any(h2 < (r[col] + r[k]) ** 2))
     return out
@@ -315,16 +340,7 @@ def bed_lift(positions_m, radii_m, lx_m, ly_m, z_floor_m=0.0, contact_tol=1e-3):
 
 def _bed_lift(pos, r, z_floor_m, contact_tol, pairs):
     """:func:`bed_lift` on wrapped positions, given the touching ``pairs`` (i, j)."""
-    i, j = pairs
-    # connected components by label propagation with pointer jumping (no SciPy needed)
-    label = np.arange(r.size)
-    while True:
-        new = label.copy()
-        np.minimum.at(new, i, label[j])
-        new = new[new]
-        if np.array_equal(new, label):
-            break
-        label = new
+    label = _clusters(r.size, pairs)
     volume = np.bincount(label, weights=r ** 3, minlength=r.size)
     cake = label == np.argmax(volume)
     if np.any(floor_contacts(pos[cake], r[cake], z_floor_m, contact_tol)):

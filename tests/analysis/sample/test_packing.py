@@ -173,6 +173,27 @@ def test_airborne_only_the_particle_in_flight(monkeypatch):
         assert np.array_equal(airborne_mask(lifted, rad, L, L), np.isin(np.arange(rad.size), [16, 17]))
 
 
+def test_airborne_a_cluster_in_flight(monkeypatch):
+    """A doublet that formed in flight (two adhered spheres touching each other, nothing
+    else) is airborne: touching each other does not make them part of the bed, so they do
+    not set z_max.  Resting on the bed it is part of the bed's cluster, and the caged
+    rattler C stays in the bed."""
+    from analysis.sample import packing
+    from analysis.sample.packing import airborne_mask
+
+    R = 1e-5
+    pos, rad, L, hollow = bed_with_visitors(R)
+    doublet = np.array([[2 * R, 6 * R, 14 * R], [2 * R, 6 * R, 16 * R]])    # centres 2 R apart
+    flying = np.vstack([pos, doublet])
+    both = np.concatenate([rad, [R, R]])
+    assert np.flatnonzero(airborne_mask(flying, both, L, L)).tolist() == [17, 21, 22]
+    # lowered onto A (A at (2R, 2R, hollow); the doublet's lower sphere straight above it)
+    landed = np.vstack([pos, np.array([[2 * R, 2 * R, hollow + 2 * R], [2 * R, 2 * R, hollow + 4 * R]])])
+    assert np.flatnonzero(airborne_mask(landed, both, L, L)).tolist() == [17]
+    monkeypatch.setitem(sys.modules, "scipy.spatial", None)
+    assert np.flatnonzero(airborne_mask(flying, both, L, L)).tolist() == [17, 21, 22]
+
+
 def test_contact_network_and_its_changes(monkeypatch):
     """The contact network of the bed with visitors: the periodic 4 x 4 layer has 32
     side-by-side contacts, A, D and E rest on 4 spheres each, C and B touch nothing: 44.
