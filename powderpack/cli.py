@@ -13,12 +13,30 @@ import sys
 from analysis.errors import ParameterError
 
 
+class DefaultsHelpFormatter(argparse.HelpFormatter):
+    """Help that ends each option with its default, unless the option has none (None,
+    False, an empty list) or its help already says it."""
+
+    def _get_help_string(self, action):
+        text = (action.help or "").strip()
+        default = action.default
+        if ("default" in text or default in (None, False, [], argparse.SUPPRESS)
+                or not action.option_strings):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="powderpack", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     for name in ("forces", "restitution", "capture", "psd", "phi", "contacts", "run", "batch",
                  "table", "fit", "particles", "remeasure", "structure"):
         importlib.import_module(f"powderpack.commands.{name}").add_parser(sub)
+    for command in sub.choices.values():
+        command.formatter_class = DefaultsHelpFormatter
+        for action in command._actions:    # an option without help still shows its default
+            if not action.help and action.default not in (None, False, [], argparse.SUPPRESS):
+                action.help = "(default: %(default)s)"
     return parser
 
 

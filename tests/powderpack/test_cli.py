@@ -49,3 +49,19 @@ def test_every_subcommand_prints_its_help(capsys):
             main([name, "--help"])
         assert exc.value.code == 0, name
         assert f"powderpack {name}" in capsys.readouterr().out, name
+
+
+def test_every_option_help_gives_its_default(capsys):
+    """An option with a default (a number, a name, True) ends its help with it, or says it
+    in its own words; every positional argument of `batch` has a help text."""
+    from powderpack.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if a.__class__.__name__ == "_SubParsersAction")
+    for name, parser in sub.choices.items():
+        text = " ".join(parser.format_help().split())
+        for action in parser._actions:
+            if action.option_strings and action.default not in (None, False, [], "==SUPPRESS=="):
+                words = " ".join((action.help or "").split())
+                assert "default" in words or f"(default: {action.default})" in text, (name, action.dest)
+    batch = sub.choices["batch"]
+    assert all(a.help for a in batch._actions), [a.dest for a in batch._actions if not a.help]

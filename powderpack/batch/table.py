@@ -1,0 +1,121 @@
+"""The parameter table of a batch: its rows as {run option: value}, validated, and the
+default name of a row's folder."""
+from __future__ import annotations
+
+import csv
+import functools
+import io
+import math
+from pathlib import Path
+
+from analysis.errors import ParameterError
+from analysis.model.material import ADHESION_SCALING
+from analysis.model.parameters import SWITCHES
+from analysis.model.variants import VARIANTS
+from analysis.sample.psd import PSD_SHAPES
+from powderpack.commands.run import RUN_OPTIONS, preset_names, sample_names
+
+
+@functools.lru_cache(maxsize=None)
+def column_choices() -> dict[str, tuple[str, ...]]:
+    """The allowed values of each column that takes a name."""
+    return {**{switch.option: switch.choices for switch in SWITCHES},
+            "preset": preset_names(), "adhesion-scaling": ADHESION_SCALING,
+            "variant": tuple(VARIANTS),
+            "sample": sample_names(), "psd-shape": tuple(PSD_SHAPES)}
+
+
+def read_table(path: Path, overrides: list[str] = ()) -> list[dict]:
+    """Rows of a parameter table as {option: value}, validated; ParameterError names the
+    file, row (1 = first data row) and column of anything unknown or ill-typed.
+    ``overrides``: COLUMN=VALUE items that every row takes instead of the table's value."""
+    path = Path(path)
+    if not path.exists():
+        raise ParameterError(f"parameter table {path} does not exist")
+    with open(path, newline="") as fh:
+        lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
+    lines = _apply_overrides(lines, overrides)
+    reader = csv.DictReader(lines)
+    if reader.fieldnames is None:
+        raise ParameterError(f"{path}: empty table")
+    columns = {}
+    for col in reader.fieldnames:
+        key = col.strip().replace("_", "-")
+        if key != "name" and key not in RUN_OPTIONS:
+            raise ParameterError(f"{path}: unknown column {col!r} (known: name, {', '.join(RUN_OPTIONS)})")
+        columns[col] = key
+    rows, names = [], set()
+    for k, raw in enumerate(reader, start=1):
+        row = {}
+        for col, key in columns.items():
+            text = (raw.get(col) or "").strip()
+            if text == "":
+                continue
+            if key == "name":
+                row["name"] = text
+                continue
+            typ = RUN_OPTIONS[key][0]
+            try:
+                value = typ(float(text)) if typ is int and float(text).is_integer() else typ(text)
+            except ValueError:
+                raise ParameterError(f"{path}: row {k}, column {col!r}: {text!r} is not a {typ.__name__}")
+            if typ is float and not (math.isfinite(value) and value > 0):
+                raise ParameterError(f"{path}: row {k}, column {col!r}: {text!r} must be a positive number")
+            choices = column_choices().get(key)
+            if choices and value not in choices:
+                raise ParameterError(f"{path}: row {k}, column {col!r}: unknown value {text!r} "
+                                     f"(choose from {', '.join(choices)})")
+            row[key] = value
+        if "sample" not in row and "psd-file" not in row:
+            raise ParameterError(f"{path}: row {k} names neither a sample nor a psd-file")
+        row.setdefault("name", default_name(row))
+        if row["name"] in names:
+            raise ParameterError(f"{path}: row {k}: duplicate run name {row['name']!r}")
+        names.add(row["name"])
+        rows.append(row)
+    if not rows:
+        raise ParameterError(f"{path}: no rows")
+    return rows
+
+
+def _apply_overrides(lines: list[str], overrides) -> list[str]:
+    """The table's CSV lines with each COLUMN=VALUE of ``overrides`` set in every row."""
+    if not overrides or not lines:
+        return lines
+    rows = list(csv.reader(lines))
+    header = rows[0]
+    for item in overrides:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ParameterError(f"--set {item!r}: give COLUMN=VALUE")
+        key = key.strip()
+        col = next((k for k, h in enumerate(header) if h.strip().replace("_", "-") == key.replace("_", "-")),
+                   None)
+        if col is None:
+            header.append(key)
+            col = len(header) - 1
+        for row in rows[1:]:
+            row.extend([""] * (len(header) - len(row)))
+            row[col] = value.strip()
+    out = []
+    for row in rows:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow(row)
+        out.append(buf.getvalue())
+    return out
+
+
+def default_name(row: dict) -> str:
+    from powderpack.deposit import RunConfig
+
+    src = row.get("sample") or Path(row.get("psd-file", "psd")).stem
+    parts = [src, row.get("model", RunConfig.model).replace("+", ""),
+             row.get("preset", RunConfig.preset), f"s{row.get('seed', RunConfig.seed)}"]
+    for key in ("stiffness-scale", "box-factor", "bed-depth-factor"):
+        if key in row:
+            parts.append(f"{key.split('-')[0]}{row[key]:g}")
+    if row.get("psd-shape", "exact") != "exact":
+        parts.append(row["psd-shape"])
+    return "_".join(parts)
+
+
