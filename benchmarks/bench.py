@@ -41,7 +41,7 @@ import numpy as np
 from analysis.atomic_write import write_csv_atomic
 from analysis.paths import REPO_ROOT
 from powderpack import deposit
-from powderpack.engine import LAMMPS_VERSION, new_lammps
+from powderpack.engine import LAMMPS_VERSION, lammps_path, new_lammps
 from powderpack.lammps_input import (HEADER, LawSettings, neighbor_commands, neighbor_skin_m,
                                      pair_style_command)
 
@@ -132,7 +132,7 @@ def build_bed(kind: str, model: str = "jkr+vdw") -> Path:
         kes.append(float(lmp.extract_variable("ke")))
         print(f"{kind}: relaxation with {model}, step {done}, t = {done * s.dt_s * 1e6:.3f} us, "
               f"KE = {kes[-1]:.3e} J", flush=True)
-    lmp.command(f"write_dump all custom {out / 'final.dump'} id type radius x y z vx vy vz "
+    lmp.command(f"write_dump all custom {lammps_path(out / 'final.dump')} id type radius x y z vx vy vz "
                 f"modify sort id format float %.17g")
     dump_step = int(lmp.extract_global("ntimestep"))    # read_dump took the source's step
     lmp.close()
@@ -193,9 +193,9 @@ def setup_bed(lmp, bed: Path, res: dict, style: str, replicate=(1, 1), plain: bo
     skin = neighbor_skin_m(mat, LawSettings(model="jkr+vdw"), res["d_small_um"] * 1e-6)
     lmp.commands_string(f"""
 {HEADER.replace("newton off", "newton on") if plain else HEADER}
-read_data {bed / 'particles.data'}
+read_data {lammps_path(bed / 'particles.data')}
 """)
-    lmp.command(f"read_dump {bed / 'final.dump'} {res['steps']} x y z vx vy vz box no replace yes")
+    lmp.command(f"read_dump {lammps_path(bed / 'final.dump')} {res['steps']} x y z vx vy vz box no replace yes")
     if replicate != (1, 1):    # before any fix that stores per-atom state
         lmp.command(f"replicate {replicate[0]} {replicate[1]} 1")
     lmp.commands_string(f"""

@@ -19,7 +19,7 @@ import numpy as np
 
 from analysis.model import collision
 from analysis.model.material import GLASS
-from powderpack.engine import new_lammps
+from powderpack.engine import lammps_path, new_lammps
 from powderpack.lammps_input import LawSettings, header, neighbor_skin_m, pair_style_command
 
 D_M = 10e-6
@@ -94,14 +94,14 @@ def oblique(neigh_every: int = 1, restart_at: int | None = None, restart_file: s
         lmp.close()
         return state
     lmp.command(f"run {restart_at}")
-    lmp.command(f"write_restart {restart_file}")
+    lmp.command(f"write_restart {lammps_path(restart_file)}")
     zeta_written = float(lmp.extract_fix("POWDER_HISTORY", 0, 0))
     lmp.close()
     # a fresh instance: read the restart, redefine what restart files do not hold
     lmp = new_lammps()
     check = "yes" if neigh_every == 1 else "no"
     lmp.commands_string(f"""
-read_restart {restart_file}
+read_restart {lammps_path(restart_file)}
 comm_modify vel yes
 {pair_style_command(GLASS, law)}
 pair_coeff * *

@@ -12,6 +12,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from analysis.errors import ParameterError
 from analysis.paths import REPO_ROOT
 
 PLUGIN_PATH = Path(os.environ.get("POWDERPACK_PLUGIN", REPO_ROOT / "build" / "laws" / "powderpack.so"))
@@ -74,6 +75,20 @@ def ensure_plugin() -> Path:
     return PLUGIN_PATH
 
 
+UNQUOTABLE = '"\n\r*%'    # end a LAMMPS quote or line, or name several files (*: step, %: rank)
+
+
+def lammps_path(path) -> str:
+    """``path`` (absolute) as one LAMMPS argument: in triple quotes, so that a space, '$',
+    '#' or '&' stays part of the name; a character no quote protects is refused."""
+    text = str(Path(path).absolute())
+    bad = sorted({c for c in text if c in UNQUOTABLE})
+    if bad:
+        raise ParameterError(f"path {text!r} holds {', '.join(map(repr, bad))}, which LAMMPS "
+                             f"cannot take in a file name: choose another folder")
+    return f'"""{text}"""'
+
+
 def new_lammps(log: str | None = "none", screen: bool = False, comm=None):
     """A LAMMPS instance (SI units, sphere atoms) with the powderpack plugin loaded."""
     load_mpi_runtime()
@@ -84,7 +99,7 @@ def new_lammps(log: str | None = "none", screen: bool = False, comm=None):
     if not screen:
         args += ["-screen", "none"]
     lmp = lammps.lammps(cmdargs=args, comm=comm) if comm is not None else lammps.lammps(cmdargs=args)
-    lmp.command(f"plugin load {plugin}")
+    lmp.command(f"plugin load {lammps_path(plugin)}")
     return lmp
 
 
@@ -121,5 +136,5 @@ class ChunkRunner:
         self.setup_due = False
 
     def write_restart(self, path) -> None:
-        self.lmp.command(f"write_restart {path}")
+        self.lmp.command(f"write_restart {lammps_path(path)}")
         self.setup_due = True

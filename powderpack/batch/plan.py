@@ -37,6 +37,19 @@ def row_argv(row: dict, out_dir: Path, ranks: int = 1) -> list[str]:
     return argv
 
 
+def check_row_folders(rows: list[dict], out: Path):
+    """Every row's folder lies directly inside ``out`` and is its own (after resolving
+    links); otherwise ParameterError naming the row."""
+    root, seen = out.resolve(), {}
+    for row in rows:
+        folder = (out / row["name"]).resolve()
+        if folder.parent != root:
+            raise ParameterError(f"row {row['name']!r}: its folder {folder} is not inside --out {root}")
+        if folder in seen:
+            raise ParameterError(f"rows {seen[folder]!r} and {row['name']!r} share the folder {folder}")
+        seen[folder] = row["name"]
+
+
 def collect(out: Path, rows: list[dict]) -> list[dict]:
     results = []
     for row in rows:

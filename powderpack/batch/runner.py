@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from analysis.atomic_write import write_csv_atomic
+from powderpack import output_folder
 from powderpack.batch.plan import collect, row_argv
 from powderpack.batch.progress import BatchProgress
 
@@ -33,7 +34,7 @@ class Runner:
         if self.stopping is not None:
             return
         progress, run_dir = self.progress, self.out / row["name"]
-        run_dir.mkdir(parents=True, exist_ok=True)
+        output_folder.mark(run_dir)
         progress.start(row["name"], run_dir / "run.log")
         with open(run_dir / "run.log", "a") as log:
             argv = row_argv(row, run_dir, self.ranks)

@@ -6,6 +6,7 @@ import csv
 import functools
 import io
 import math
+import re
 from pathlib import Path
 
 from analysis.errors import ParameterError
@@ -14,6 +15,21 @@ from analysis.model.parameters import SWITCHES
 from analysis.model.variants import VARIANTS
 from analysis.sample.psd import PSD_SHAPES
 from powderpack.commands.run import RUN_OPTIONS, preset_names, sample_names
+
+
+# a row's folder name: letters, digits and _ . + -, not starting with a dot (so no '..',
+# no '/', nothing LAMMPS or a shell reads as syntax), and none of the batch's own files
+ROW_NAME = re.compile(r"[A-Za-z0-9_+-][A-Za-z0-9_.+-]*")
+BATCH_FILES = ("results.csv", "failed.csv", "failed.previous.csv", ".powderpack", ".powderpack.lock")
+
+
+def check_row_name(name: str, where: str) -> str:
+    """``name`` if it is a safe folder name (ROW_NAME, not a batch file); else ParameterError."""
+    if not ROW_NAME.fullmatch(name) or name in BATCH_FILES:
+        raise ParameterError(f"{where}: run name {name!r} is not a folder name of letters, digits "
+                             f"and _ . + - (not starting with '.', not one of {', '.join(BATCH_FILES)}); "
+                             f"give the row a name column")
+    return name
 
 
 @functools.lru_cache(maxsize=None)
@@ -69,9 +85,10 @@ def read_table(path: Path, overrides: list[str] = ()) -> list[dict]:
         if "sample" not in row and "psd-file" not in row:
             raise ParameterError(f"{path}: row {k} names neither a sample nor a psd-file")
         row.setdefault("name", default_name(row))
-        if row["name"] in names:
+        check_row_name(row["name"], f"{path}: row {k}")
+        if row["name"].casefold() in names:    # one folder on a case-blind file system
             raise ParameterError(f"{path}: row {k}: duplicate run name {row['name']!r}")
-        names.add(row["name"])
+        names.add(row["name"].casefold())
         rows.append(row)
     if not rows:
         raise ParameterError(f"{path}: no rows")

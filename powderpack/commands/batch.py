@@ -15,13 +15,14 @@ from pathlib import Path
 
 from analysis.atomic_write import write_csv_atomic
 from analysis.errors import ParameterError
-from powderpack.batch.plan import (check_rules, collect, count, estimate_rows, mpi_launcher,  # noqa: F401
+from powderpack.batch.plan import (check_row_folders, check_rules, collect, count, estimate_rows, mpi_launcher,  # noqa: F401
                                    print_cost_table, recorded_rule, row_argv, row_config,
                                    select_rows)
 from powderpack.batch.progress import PROGRESS_PREFIX, BatchProgress, last_progress_line  # noqa: F401
-from powderpack import cost
+from powderpack import cost, output_folder
 from powderpack.batch.runner import Runner
-from powderpack.batch.table import column_choices, default_name, read_table  # noqa: F401
+from powderpack.engine import lammps_path
+from powderpack.batch.table import BATCH_FILES, column_choices, default_name, read_table  # noqa: F401
 
 
 def add_parser(sub):
@@ -43,6 +44,9 @@ def add_parser(sub):
                    help="every MIN minutes print the table's progress and each running row's "
                         "last line (simulated time, kinetic energy, its ETA); 0: only when a "
                         "row ends")
+    p.add_argument("--force", action="store_true",
+                   help="write into --out even if it is a non-empty folder without powderpack "
+                        "output")
     p.add_argument("--dry-run", action="store_true",
                    help="print each row's particles, stiffness scale, time step, expected steps "
                         "and core-hours (from the measured cost of finished runs), and the total "
@@ -71,13 +75,16 @@ def run(args) -> int:
         raise ParameterError(f"--ranks={args.ranks} must be >= 1")
     mpi_launcher(args.ranks)    # refused here, before any row starts, if mpiexec is missing
     out = Path(args.out) if args.out else Path("results") / table.stem
+    lammps_path(out)    # a folder LAMMPS cannot name is refused before any row starts
+    check_row_folders(rows, out)
+    output_folder.check(out, args.force, known=[*BATCH_FILES, *(r["name"] for r in rows)])
     selected = select_rows(rows, args.rows)
     check_rules(selected, out)
     costs = estimate_rows(selected, out)
     print_cost_table(selected, costs, out, args.jobs, args.ranks)
     if args.dry_run:
         return 2 if any(isinstance(c, str) for c in costs.values()) else 0
-    out.mkdir(parents=True, exist_ok=True)
+    output_folder.mark(out)
     todo = [r for r in selected if not (out / r["name"] / "result.json").exists()]
     done_before = len(selected) - len(todo)
     print(f"{table}: {count(len(selected), 'row')}{'' if args.rows is None else f' of {len(rows)} (--rows {args.rows})'}, "

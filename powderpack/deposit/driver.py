@@ -12,6 +12,7 @@ import numpy as np
 from analysis.errors import ParameterError
 from analysis.model import forces as npforces
 from analysis.sample import packing, relaxation
+from powderpack import output_folder
 from powderpack.deposit import checkpoint, instance, setup
 from powderpack.deposit.checkpoint import Checkpointer, Interrupted, WallClock, stop_on_signal
 from powderpack.deposit.progress import ProgressLine
@@ -163,8 +164,10 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     final.vtk (ParaView) and result.json (written last, atomically)."""
     out_dir = Path(out_dir)
     cfg, s, state = _start(cfg, out_dir, resume, time_limit_s, time_limit_falls)
-    out_dir.mkdir(parents=True, exist_ok=True)
     root = instance.mpi_rank() == 0
+    if root:    # a resumed folder holds the run's checkpoint: it is a run's
+        output_folder.claim(out_dir, force=True if resume else None)
+    out_dir.mkdir(parents=True, exist_ok=True)
     if not resume:
         _share_particles(out_dir, s, root)
     snapshots = Snapshots(out_dir, cfg.snapshots, s.fall_time_s)

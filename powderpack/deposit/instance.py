@@ -53,11 +53,12 @@ timestep {s.dt_s:.17g}
 def open_instance(s: Setup, out_dir, resume: bool, steps: int):
     """A LAMMPS instance (log in out_dir/log.lammps) holding the column: from
     particles.data, or from checkpoint.restart at ``steps`` when resuming."""
-    from powderpack.engine import new_lammps
+    from powderpack.engine import lammps_path, new_lammps
 
+    # quoted first: a path LAMMPS cannot take is refused before LAMMPS starts
+    source = (f"read_restart {lammps_path(out_dir / 'checkpoint.restart')}" if resume
+              else f"read_data {lammps_path(out_dir / 'particles.data')}")
     lmp = new_lammps(log=str(out_dir / "log.lammps"))
-    source = (f"read_restart {out_dir / 'checkpoint.restart'}" if resume
-              else f"read_data {out_dir / 'particles.data'}")
     skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
     lmp.commands_string(lammps_setup(s, source, skin))
     if resume:
@@ -115,5 +116,7 @@ def check_state(lmp, steps: int, n: int, ke: float, ke_runaway: float):
 
 def write_dump(lmp, path, columns: str = "id type radius x y z", exact: bool = False):
     """``write_dump all custom`` of ``columns`` to path; exact: all 17 digits."""
-    lmp.command(f"write_dump all custom {path} {columns}"
+    from powderpack.engine import lammps_path
+
+    lmp.command(f"write_dump all custom {lammps_path(path)} {columns}"
                 + (" modify format float %.17g" if exact else ""))
