@@ -1,6 +1,7 @@
-"""Files written whole or not at all: the content goes to ``<name>.tmp`` beside the target,
-which ``os.replace`` then puts in its place (atomic on one file system), so a reader or a
-killed writer never sees half a file.
+"""Files written whole or not at all: the content goes to a temporary file of a name of its
+own beside the target (``<name>.<pid>-<random><suffix>``), which ``os.replace`` then puts
+in its place (atomic on one file system), so a reader, a killed writer or a second writer
+never sees half a file, and a failed write (a full disk) leaves the target as it was.
 
 Standard library only: the YADE scripts, under YADE's own Python, use it too.
 """
@@ -10,30 +11,44 @@ import contextlib
 import csv
 import json
 import os
+import secrets
 from pathlib import Path
 
 TMP_SUFFIX = ".tmp"
 
 
+def temporary_name(path: Path, suffix: str = TMP_SUFFIX) -> Path:
+    """A name beside ``path`` that no other writer uses: this process's id and a random
+    part (two writers with one fixed name would mix their contents)."""
+    return path.with_name(f"{path.name}.{os.getpid()}-{secrets.token_hex(4)}{suffix}")
+
+
 @contextlib.contextmanager
 def replacing(path, suffix: str = TMP_SUFFIX, commit: bool = True):
-    """Yield the temporary path ``path + suffix`` to write; on leaving without an error,
-    move it onto ``path`` (when ``commit``: under MPI every rank writes collectively, one
-    renames).  A failed write leaves the target as it was."""
+    """Yield a temporary path (:func:`temporary_name`) to write; on leaving without an
+    error, move it onto ``path`` (when ``commit``: under MPI every rank writes collectively,
+    one renames).  A failed write removes the temporary and leaves the target as it was."""
     path = Path(path)
-    tmp = path.with_name(path.name + suffix)
-    yield tmp
-    if commit:
-        os.replace(tmp, path)
+    tmp = temporary_name(path, suffix)
+    try:
+        yield tmp
+        if commit:
+            os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise
 
 
 @contextlib.contextmanager
 def atomic_open(path, mode: str = "w", **open_kw):
-    """``open(path + ".tmp", mode, **open_kw)``, moved onto ``path`` when closed without an
-    error."""
+    """``open`` of a temporary beside ``path``, flushed to disk and moved onto ``path`` when
+    closed without an error."""
     with replacing(path) as tmp:
-        with open(tmp, mode, **open_kw) as fh:
+        with open(tmp, mode.replace("w", "x"), **open_kw) as fh:
             yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
 
 
 def write_text_atomic(path, text: str, encoding: str = "utf-8") -> Path:

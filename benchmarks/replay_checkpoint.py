@@ -28,7 +28,7 @@ import numpy as np
 from analysis.sample import packing
 from powderpack import deposit
 from powderpack.deposit import checkpoint, instance
-from powderpack.engine import ChunkRunner, new_lammps
+from powderpack.engine import ChunkRunner, lammps_path, new_lammps
 from powderpack.lammps_input import neighbor_skin_m
 
 
@@ -39,7 +39,7 @@ def _lammps_from_checkpoint(run_dir: Path, log: str):
     s = deposit.prepare(cfg)
     skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
     lmp = new_lammps(log=log)
-    lmp.commands_string(instance.lammps_setup(s, f"read_restart {run_dir / 'checkpoint.restart'}", skin))
+    lmp.commands_string(instance.lammps_setup(s, f"read_restart {lammps_path(checkpoint.restart_file(run_dir))}", skin))
     return lmp, s, int(saved["state"]["steps"])
 
 

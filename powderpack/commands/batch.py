@@ -19,7 +19,7 @@ from powderpack.batch.plan import (check_row_folders, check_rules, collect, coun
                                    print_cost_table, recorded_rule, row_argv, row_config,
                                    select_rows)
 from powderpack.batch.progress import PROGRESS_PREFIX, BatchProgress, last_progress_line  # noqa: F401
-from powderpack import cost, output_folder
+from powderpack import cost, folder_lock, output_folder
 from powderpack.batch.runner import Runner
 from powderpack.engine import lammps_path
 from powderpack.batch.table import BATCH_FILES, column_choices, default_name, read_table  # noqa: F401
@@ -85,6 +85,12 @@ def run(args) -> int:
     if args.dry_run:
         return 2 if any(isinstance(c, str) for c in costs.values()) else 0
     output_folder.mark(out)
+    with folder_lock.held(out, "batch folder"):    # one batch per folder while it lives
+        return run_rows(table, rows, selected, costs, out, args)
+
+
+def run_rows(table: Path, rows: list[dict], selected: list[dict], costs: dict, out: Path, args) -> int:
+    """Run the rows of ``selected`` not finished in ``out``; the exit status."""
     todo = [r for r in selected if not (out / r["name"] / "result.json").exists()]
     done_before = len(selected) - len(todo)
     print(f"{table}: {count(len(selected), 'row')}{'' if args.rows is None else f' of {len(rows)} (--rows {args.rows})'}, "

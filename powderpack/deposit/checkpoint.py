@@ -1,6 +1,9 @@
-"""Checkpoint and resume of a deposition: checkpoint.restart (LAMMPS) + checkpoint.json
-(the configuration, the chosen time step and the driver's state), written every
-checkpoint_minutes of wall time and on SIGINT/SIGTERM, and read back by ``--resume``.
+"""Checkpoint and resume of a deposition: checkpoint.<generation>.restart (LAMMPS) +
+checkpoint.json (the configuration, the chosen time step, the driver's state and the
+generation of its restart), written every checkpoint_minutes of wall time and on
+SIGINT/SIGTERM, and read back by ``--resume``.  The restart of a new generation is written
+first, the json naming it last, then the older restarts go: a run killed between two of
+these steps resumes from the pair the json names.
 
 Under MPI rank 0 decides when to checkpoint and announces the chunk through the file
 .checkpoint_request.json, a few chunks ahead, so that every rank calls the collective
@@ -24,7 +27,7 @@ from powderpack.deposit.record import code_version
 from powderpack.deposit.setup import RunConfig, Setup, check_time_limits, effective_time_limit_s
 
 CHECKPOINT_JSON = "checkpoint.json"
-CHECKPOINT_RESTART = "checkpoint.restart"
+CHECKPOINT_RESTART = "checkpoint.restart"    # the one restart of a checkpoint without generations
 REQUEST_JSON = ".checkpoint_request.json"
 MPI_LEAD_CHUNKS = 5    # how many chunks ahead rank 0 announces a checkpoint
 
@@ -68,13 +71,48 @@ def new_state() -> dict:
             "phi_history": []}
 
 
+def restart_name(generation: int) -> str:
+    return f"checkpoint.{int(generation)}.restart"
+
+
+def latest_generation(out_dir: Path) -> int:
+    """The highest generation of the restarts in out_dir (0: none)."""
+    numbers = [p.name.split(".")[1] for p in out_dir.glob("checkpoint.*.restart")]
+    return max([int(n) for n in numbers if n.isdigit()], default=0)
+
+
+def load_json(path: Path) -> dict:
+    """A JSON record; an unreadable or truncated one is refused naming the file."""
+    try:
+        return json.loads(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ParameterError(f"{path} is unreadable ({exc}): move it aside to start the run again") from None
+
+
+def restart_file(out_dir: Path, saved: dict | None = None) -> Path:
+    """The restart that belongs to out_dir/checkpoint.json (``saved``, read if None): the
+    one of its generation, written before it; a pair that does not match is refused
+    naming both files."""
+    ck = out_dir / CHECKPOINT_JSON
+    saved = load_json(ck) if saved is None else saved
+    restart = out_dir / (restart_name(saved["generation"]) if "generation" in saved else CHECKPOINT_RESTART)
+    if not restart.exists():
+        raise ParameterError(f"{ck} names the restart {restart.name}, which is not there: "
+                             f"the checkpoint pair does not match")
+    if restart.stat().st_mtime_ns > ck.stat().st_mtime_ns:    # a restart is written before its json
+        raise ParameterError(f"{restart} is newer than {ck}: the checkpoint pair does not match "
+                             f"(the json holds the state of an older restart)")
+    return restart
+
+
 def read_checkpoint(out_dir: Path, time_limit_s=None, time_limit_falls=None):
     """(configuration, state, checkpoint.json) of the interrupted run in out_dir; the
     configuration carries the time step chosen at the start (so no capture check runs)."""
     ck = out_dir / CHECKPOINT_JSON
     if not ck.exists():
         raise ParameterError(f"--resume {out_dir}: no {CHECKPOINT_JSON} there")
-    saved = json.loads(ck.read_text())
+    saved = load_json(ck)
+    restart_file(out_dir, saved)
     cfg = config_from_json(saved["config"])
     cfg.dt_s = saved["dt_s"]
     state = dict(new_state(), **saved["state"])
@@ -153,22 +191,30 @@ class Checkpointer:
         self.root, self.nranks, self.minutes, self.clock = root, nranks, minutes, clock
         self.request = out_dir / REQUEST_JSON
         self.n_chunk, self.due, self.stop_now = 0, None, False
+        self.generation = latest_generation(out_dir)
         self.last = time.time()
 
     def write(self, state: dict):
-        """checkpoint.restart (collective) and, on rank 0, checkpoint.json."""
-        with replacing(self.out_dir / CHECKPOINT_RESTART, commit=self.root) as tmp:
+        """The restart of the next generation (collective) and, on rank 0, checkpoint.json
+        naming it; then the older restarts are removed."""
+        self.generation += 1
+        restart = restart_name(self.generation)
+        with replacing(self.out_dir / restart, commit=self.root) as tmp:
             self.runner.write_restart(tmp)
         if not self.root:
             return
         s = self.s
         write_json_atomic(self.out_dir / CHECKPOINT_JSON, {
+            "generation": self.generation, "restart": restart,
             "config": config_to_json(self.cfg), "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s,
             "dt_capture_s": s.dt_capture_s, "state": dict(state, wall_before_s=self.clock.total_s()),
             "mpi_ranks": self.nranks,    # the cost of wall_before_s: wall x ranks
             "n_particles": len(s.diameters_m), "box_factor": s.preset.box_factor,
             "bed_depth_factor": s.preset.bed_depth_factor,    # what the dry-run prices it by
             "written": time.strftime("%Y-%m-%d %H:%M:%S"), "code_version": code_version()})
+        for old in self.out_dir.glob("checkpoint*.restart"):
+            if old.name != restart:
+                old.unlink()
 
     def after_chunk(self, state: dict, stop_signal):
         """Count a chunk; write the checkpoint if it is due (all ranks in the same chunk)."""

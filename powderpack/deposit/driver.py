@@ -4,6 +4,7 @@
 """
 from __future__ import annotations
 
+import contextlib
 import time
 from pathlib import Path
 
@@ -12,7 +13,7 @@ import numpy as np
 from analysis.errors import ParameterError
 from analysis.model import forces as npforces
 from analysis.sample import packing, relaxation
-from powderpack import output_folder
+from powderpack import folder_lock, output_folder
 from powderpack.deposit import checkpoint, instance, setup
 from powderpack.deposit.checkpoint import Checkpointer, Interrupted, WallClock, stop_on_signal
 from powderpack.deposit.progress import ProgressLine
@@ -163,11 +164,28 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     SIGINT/SIGTERM, which then raises Interrupted), and at the end final.dump (OVITO),
     final.vtk (ParaView) and result.json (written last, atomically)."""
     out_dir = Path(out_dir)
-    cfg, s, state = _start(cfg, out_dir, resume, time_limit_s, time_limit_falls)
     root = instance.mpi_rank() == 0
-    if root:    # a resumed folder holds the run's checkpoint: it is a run's
-        output_folder.claim(out_dir, force=True if resume else None)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    with contextlib.ExitStack() as hold:
+        locked = root and out_dir.is_dir()
+        if locked:    # before its checkpoint is read: one writer per folder
+            hold.enter_context(_own(out_dir, resume))
+        cfg, s, state = _start(cfg, out_dir, resume, time_limit_s, time_limit_falls)
+        if root and not locked:
+            hold.enter_context(_own(out_dir, resume))
+        out_dir.mkdir(parents=True, exist_ok=True)
+        return _deposit(cfg, s, state, out_dir, root, progress, resume, checkpoint_minutes)
+
+
+def _own(out_dir: Path, resume: bool):
+    """Mark ``out_dir`` as a run's (an unrelated folder is refused; a resumed one holds the
+    run's checkpoint) and return the lock the run holds on it while it lives."""
+    output_folder.claim(out_dir, force=True if resume else None)
+    return folder_lock.held(out_dir, "run folder")
+
+
+def _deposit(cfg: RunConfig, s: Setup, state: dict, out_dir: Path, root: bool, progress: bool,
+             resume: bool, checkpoint_minutes: float) -> dict:
+    """The deposition of :func:`run` once its folder is held."""
     if not resume:
         _share_particles(out_dir, s, root)
     snapshots = Snapshots(out_dir, cfg.snapshots, s.fall_time_s)

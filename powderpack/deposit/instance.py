@@ -52,11 +52,12 @@ timestep {s.dt_s:.17g}
 
 def open_instance(s: Setup, out_dir, resume: bool, steps: int):
     """A LAMMPS instance (log in out_dir/log.lammps) holding the column: from
-    particles.data, or from checkpoint.restart at ``steps`` when resuming."""
+    particles.data, or from the checkpoint's restart at ``steps`` when resuming."""
+    from powderpack.deposit.checkpoint import restart_file
     from powderpack.engine import lammps_path, new_lammps
 
     # quoted first: a path LAMMPS cannot take is refused before LAMMPS starts
-    source = (f"read_restart {lammps_path(out_dir / 'checkpoint.restart')}" if resume
+    source = (f"read_restart {lammps_path(restart_file(out_dir))}" if resume
               else f"read_data {lammps_path(out_dir / 'particles.data')}")
     lmp = new_lammps(log=str(out_dir / "log.lammps"))
     skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))

@@ -159,6 +159,6 @@ def result_record(s, state: dict, bed: dict, end: RunEnd) -> dict:
 def write_result(out_dir: Path, result: dict):
     """result.json (atomically, last of a run's files); the checkpoint becomes *.done."""
     write_json_atomic(out_dir / "result.json", result)
-    for f in ("checkpoint.restart", "checkpoint.json"):
-        if (out_dir / f).exists():
-            os.replace(out_dir / f, out_dir / (f + ".done"))
+    for f in [*out_dir.glob("checkpoint*.restart"), out_dir / "checkpoint.json"]:
+        if f.exists():
+            os.replace(f, f.with_name(f.name + ".done"))
