@@ -7,6 +7,7 @@ results.  Bad input: a message naming the value, exit status 2.
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import sys
 
@@ -48,6 +49,13 @@ def main(argv=None) -> int:
     except ParameterError as exc:
         print(f"powderpack {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:    # an output that cannot be written: one line, not a traceback
+        full = exc.errno in (errno.ENOSPC, errno.EDQUOT)
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"powderpack {args.command}: error: cannot write{where}: {exc.strerror or exc}"
+              + (" (the disk is full: free space, then rerun to continue)" if full else ""),
+              file=sys.stderr)
+        return 3 if full else 2
 
 
 if __name__ == "__main__":

@@ -222,6 +222,19 @@ def expected_cost(rates: Rates, who: tuple, n_particles: int, dt_s: float, fall_
                    rate * n_particles * limit_falls * fall_time_s / dt_s / 3600.0, rate)
 
 
+# the most one row may be expected to take: five times the paper preset's largest row
+# (sample a, about 1,800 core-hours, results/paper_cost.json); more is a mistyped table
+MAX_ROW_CORE_HOURS = 10_000.0
+
+
+def refusal(row: RowCost) -> str | None:
+    """Why a row is not run though its set-up is valid (None: it may run)."""
+    if not row.core_hours <= MAX_ROW_CORE_HOURS:
+        return (f"expected {row.core_hours:,.0f} core-hours ({row.n_particles} particles, "
+                f"{row.steps:.3g} steps), over the {MAX_ROW_CORE_HOURS:,.0f} one row may take")
+    return None
+
+
 def resumed_cost(row: RowCost, checkpoint: dict) -> RowCost:
     """The cost of the rest of a checkpointed run (``checkpoint``: its checkpoint.json):
     the steps from the checkpoint to the expected ones or, past them, to the next row of

@@ -14,6 +14,7 @@ from pathlib import Path
 from analysis.errors import ParameterError
 from analysis.model import parameters
 from analysis.paths import GLASS_CSV
+from analysis.table_file import table_lines
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -77,17 +78,58 @@ def scaled_material(mat: "Material", stiffness_scale: float,
     return mat.replace(**changes)
 
 
+# the units a material table may give, each as (the SI unit of analysis.model.parameters,
+# the factor to it); a parameter in any other unit is refused
+UNITS = {
+    "Pa": ("Pa", 1.0), "kPa": ("Pa", 1e3), "MPa": ("Pa", 1e6), "GPa": ("Pa", 1e9),
+    "m": ("m", 1.0), "mm": ("m", 1e-3), "um": ("m", 1e-6), "\u00b5m": ("m", 1e-6), "nm": ("m", 1e-9),
+    "J": ("J", 1.0), "zJ": ("J", 1e-21),
+    "kg/m^3": ("kg/m^3", 1.0), "kg/m3": ("kg/m^3", 1.0), "g/cm^3": ("kg/m^3", 1e3), "g/cm3": ("kg/m^3", 1e3),
+    "J/m^2": ("J/m^2", 1.0), "J/m2": ("J/m^2", 1.0), "mJ/m^2": ("J/m^2", 1e-3), "N/m": ("J/m^2", 1.0),
+    "m/s^2": ("m/s^2", 1.0), "m/s2": ("m/s^2", 1.0), "1": ("1", 1.0), "": ("1", 1.0), "-": ("1", 1.0),
+}
+MATERIAL_COLUMNS = ("symbol", "value", "unit")
+
+
+def _si_value(path: Path, k: int, row: dict, param) -> float:
+    """Row ``k``'s value of ``param`` in SI, converted from its unit column."""
+    where = f"material file {path}, row {k} ({param.symbol})"
+    text, unit = (row.get("value") or "").strip(), (row.get("unit") or "").strip()
+    try:
+        value = float(text)
+    except ValueError:
+        raise ParameterError(f"{where}: value {text!r} is not a number") from None
+    si, factor = UNITS.get(unit, (None, None))
+    if si != param.unit:
+        raise ParameterError(f"{where}: unit {unit!r} is not one of {param.unit} "
+                             f"({', '.join(u for u, (v, _) in UNITS.items() if v == param.unit and u)})")
+    return value * factor
+
+
 def load_material(path: str | Path = GLASS_CSV) -> Material:
-    """Read a parameter table with columns ``parameter,symbol,value,unit`` (glass.csv); a
-    symbol is that of analysis.model.parameters, other rows are ignored."""
+    """Read a parameter table with columns ``parameter,symbol,value,unit`` (glass.csv): every
+    symbol of analysis.model.parameters once, its value converted from its unit to SI;
+    rows of other symbols are ignored.  Anything else is refused naming the file and row."""
+    path = Path(path)
     by_symbol = parameters.material_by_symbol()
+    reader = csv.DictReader(table_lines(path, "material file"))
+    missing_columns = [c for c in MATERIAL_COLUMNS if c not in (reader.fieldnames or ())]
+    if missing_columns:
+        raise ParameterError(f"material file {path}: no column {', '.join(missing_columns)} "
+                             f"(columns: parameter, symbol, value, unit)")
     values = {}
-    with open(path, newline="") as fh:
-        rows = [line for line in fh if not line.lstrip().startswith("#")]
-    for row in csv.DictReader(rows):
-        symbol = row["symbol"].strip()
-        if symbol in by_symbol:
-            values[by_symbol[symbol].attribute] = float(row["value"])
+    for k, row in enumerate(reader, start=1):
+        if None in row or None in row.values():
+            raise ParameterError(f"material file {path}, row {k}: {len(reader.fieldnames)} fields expected")
+        param = by_symbol.get(row["symbol"].strip())
+        if param is None:
+            continue
+        if param.attribute in values:
+            raise ParameterError(f"material file {path}, row {k}: {param.symbol} given twice")
+        values[param.attribute] = _si_value(path, k, row, param)
+    absent = [p.symbol for p in by_symbol.values() if p.attribute not in values]
+    if absent:
+        raise ParameterError(f"material file {path}: no value for {', '.join(absent)}")
     return Material(**values)
 
 

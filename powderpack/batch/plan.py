@@ -2,7 +2,7 @@
 folder against the table, and the expected cost of the rows (the dry-run table)."""
 from __future__ import annotations
 
-import json
+import os
 import sys
 from pathlib import Path
 
@@ -51,14 +51,40 @@ def check_row_folders(rows: list[dict], out: Path):
 
 
 def collect(out: Path, rows: list[dict]) -> list[dict]:
+    """The result.json of every finished row (an unreadable one is left out)."""
     results = []
     for row in rows:
-        f = out / row["name"] / "result.json"
-        if f.exists():
-            r = json.loads(f.read_text())
-            r["name"] = row["name"]
-            results.append(r)
+        r = read_record(out / row["name"] / "result.json")
+        if r is not None:
+            results.append({**r, "name": row["name"]})
     return results
+
+
+def read_record(path: Path) -> dict | None:
+    """A run's JSON record (None: missing or unreadable)."""
+    from powderpack.deposit.checkpoint import load_json
+
+    try:
+        return load_json(path) if path.exists() else None
+    except ParameterError:
+        return None
+
+
+def set_aside_unreadable(rows: list[dict], out: Path) -> list[str]:
+    """Move each unreadable result.json of ``rows`` to result.json.unreadable (the row then
+    runs again from scratch); one line per row moved."""
+    from powderpack.deposit.checkpoint import load_json
+
+    moved = []
+    for row in rows:
+        f = out / row["name"] / "result.json"
+        try:
+            if f.exists():
+                load_json(f)
+        except ParameterError as exc:
+            os.replace(f, f.with_name("result.json.unreadable"))
+            moved.append(f"row {row['name']}: {exc}; moved to result.json.unreadable, the row runs again")
+    return moved
 
 
 def row_config(row: dict):
@@ -81,8 +107,9 @@ def recorded_rule(run_dir: Path) -> tuple[str, float | None] | None:
     from powderpack.deposit.checkpoint import UNRECORDED_CHOICES
 
     for name, config in (("result.json", lambda d: d), ("checkpoint.json", lambda d: d["config"])):
-        if (run_dir / name).exists():
-            record = {**UNRECORDED_CHOICES, **config(json.loads((run_dir / name).read_text()))}
+        saved = read_record(run_dir / name)
+        if saved is not None:    # an unreadable record: the row is rerun or fails naming it
+            record = {**UNRECORDED_CHOICES, **config(saved)}
             return record["adhesion_scaling"], record.get("stiffness_scale")
     return None
 
@@ -125,16 +152,17 @@ def estimate_rows(rows: list[dict], out: Path) -> dict:
         except (ParameterError, SystemExit) as exc:    # SystemExit: argparse refused a value
             costs[row["name"]] = str(exc) or "invalid row"
             continue
-        ck = out / row["name"] / "checkpoint.json"
-        if ck.exists() and not (out / row["name"] / "result.json").exists():
-            checkpoints[row["name"]] = json.loads(ck.read_text())
+        ck = read_record(out / row["name"] / "checkpoint.json")    # unreadable: priced afresh
+        if ck is not None and not (out / row["name"] / "result.json").exists():
+            checkpoints[row["name"]] = ck
     rates = rates.with_runs(run for run in (
         cost.checkpointed_run(ck, setups[name], str((out / name).resolve()))
         for name, ck in checkpoints.items()) if run)
     for name, setup in setups.items():
-        costs[name] = cost.row_cost(setup, rates)
+        row_cost = cost.row_cost(setup, rates)
         if name in checkpoints:
-            costs[name] = cost.resumed_cost(costs[name], checkpoints[name])
+            row_cost = cost.resumed_cost(row_cost, checkpoints[name])
+        costs[name] = cost.refusal(row_cost) or row_cost    # a price past reason: not run
     return {row["name"]: costs[row["name"]] for row in rows}
 
 

@@ -2,13 +2,14 @@
 elapsed time and the ETA, and each running row's last progress line."""
 from __future__ import annotations
 
-import json
 import os
+import signal
 import threading
 import time
 from pathlib import Path
 
 from powderpack import cost
+from powderpack.batch.plan import read_record
 from powderpack.deposit.progress import eta_from_line
 
 
@@ -24,6 +25,21 @@ def last_progress_line(log: Path) -> str | None:
     except OSError:
         return None
     return next((ln.strip() for ln in reversed(lines) if ln.startswith(PROGRESS_PREFIX)), None)
+
+
+def last_error(log: Path, returncode: int) -> str:
+    """What a row that failed said last in its log after its command line (the runner's
+    '# DATE COMMAND'), or, if nothing, how it ended."""
+    try:
+        lines = log.read_text(errors="replace").splitlines()
+    except OSError:
+        lines = []
+    start = max((k for k, ln in enumerate(lines) if ln.startswith("# ")), default=-1)
+    said = [ln.strip() for ln in lines[start + 1:] if ln.strip()]
+    if said:
+        return said[-1]
+    how = f"killed by {signal.Signals(-returncode).name}" if returncode < 0 else f"exit status {returncode}"
+    return f"{how}, with no output"
 
 
 class BatchProgress:
@@ -55,15 +71,15 @@ class BatchProgress:
             self.running.pop(name, None)
             if returncode == 0 and (run_dir / "result.json").exists():
                 self.done += 1
-                wall_s = json.loads((run_dir / "result.json").read_text()).get("wall_s", 0.0)
+                wall_s = (read_record(run_dir / "result.json") or {}).get("wall_s", 0.0)
                 self.measured_core_h += max(wall_s * self.ranks / 3600.0 - self.spent_before[name], 0.0)
                 self.expected_core_h += self.row_hours[name]
                 return "ok"
             if returncode == 3 or stopping:
                 self.interrupted.append(name)
                 return "interrupted (checkpoint kept)"
-            tail = (run_dir / "run.log").read_text().strip().splitlines()[-1:] or ["?"]
-            self.failed.append({"name": name, "exit_status": returncode, "error": tail[0],
+            self.failed.append({"name": name, "exit_status": returncode,
+                                "error": last_error(run_dir / "run.log", returncode),
                                 "log": str(run_dir / "run.log")})
             return "FAILED"
 

@@ -95,7 +95,11 @@ class Runner:
         outcome = progress.end(row["name"], run_dir, returncode, self.stopping is not None)
         print(progress.status(f"{row['name']}: {outcome}"), flush=True)
         with progress.lock:    # one writer at a time
-            write_csv_atomic(self.out / "results.csv", collect(self.out, self.rows))
+            try:
+                write_csv_atomic(self.out / "results.csv", collect(self.out, self.rows))
+            except OSError as exc:    # a full disk: the rows go on, the table is written at the end
+                print(f"cannot write {self.out / 'results.csv'} now ({exc.strerror}); "
+                      f"the batch writes it again when the next row ends", file=sys.stderr, flush=True)
 
     def run(self, todo: list[dict], jobs: int, progress_minutes: float) -> list[dict]:
         """Run ``todo``; the results of every finished row of the table, also written to

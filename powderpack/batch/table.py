@@ -14,6 +14,7 @@ from analysis.model.material import ADHESION_SCALING
 from analysis.model.parameters import SWITCHES
 from analysis.model.variants import VARIANTS
 from analysis.sample.psd import PSD_SHAPES
+from analysis.table_file import table_lines
 from powderpack.commands.run import RUN_OPTIONS, preset_names, sample_names
 
 
@@ -46,10 +47,7 @@ def read_table(path: Path, overrides: list[str] = ()) -> list[dict]:
     file, row (1 = first data row) and column of anything unknown or ill-typed.
     ``overrides``: COLUMN=VALUE items that every row takes instead of the table's value."""
     path = Path(path)
-    if not path.exists():
-        raise ParameterError(f"parameter table {path} does not exist")
-    with open(path, newline="") as fh:
-        lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
+    lines = _check_shape(path, table_lines(path, "parameter table"))
     lines = _apply_overrides(lines, overrides)
     reader = csv.DictReader(lines)
     if reader.fieldnames is None:
@@ -59,6 +57,9 @@ def read_table(path: Path, overrides: list[str] = ()) -> list[dict]:
         key = col.strip().replace("_", "-")
         if key != "name" and key not in RUN_OPTIONS:
             raise ParameterError(f"{path}: unknown column {col!r} (known: name, {', '.join(RUN_OPTIONS)})")
+        twin = next((c for c, k in columns.items() if k == key), None)
+        if twin is not None:
+            raise ParameterError(f"{path}: columns {twin!r} and {col!r} are one option ({key})")
         columns[col] = key
     rows, names = [], set()
     for k, raw in enumerate(reader, start=1):
@@ -71,10 +72,7 @@ def read_table(path: Path, overrides: list[str] = ()) -> list[dict]:
                 row["name"] = text
                 continue
             typ = RUN_OPTIONS[key][0]
-            try:
-                value = typ(float(text)) if typ is int and float(text).is_integer() else typ(text)
-            except ValueError:
-                raise ParameterError(f"{path}: row {k}, column {col!r}: {text!r} is not a {typ.__name__}")
+            value = parse_value(text, typ, f"{path}: row {k}, column {col!r}")
             if typ is float and not (math.isfinite(value) and value > 0):
                 raise ParameterError(f"{path}: row {k}, column {col!r}: {text!r} must be a positive number")
             choices = column_choices().get(key)
@@ -93,6 +91,35 @@ def read_table(path: Path, overrides: list[str] = ()) -> list[dict]:
     if not rows:
         raise ParameterError(f"{path}: no rows")
     return rows
+
+
+def _check_shape(path: Path, lines: list[str]) -> list[str]:
+    """``lines`` if every row has as many fields as the header (a field too many or too
+    few would shift or drop values); else ParameterError naming the row."""
+    rows = list(csv.reader(lines))
+    for k, fields in enumerate(rows[1:], start=1):
+        if len(fields) != len(rows[0]):
+            raise ParameterError(f"{path}: row {k} has {len(fields)} fields, the header {len(rows[0])}")
+    return lines
+
+
+DECIMAL = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")    # no '3_5', no '0x10'
+EXACT_INT = 2 ** 53    # the largest integer below which every float is exact
+
+
+def parse_value(text: str, typ: type, where: str):
+    """``text`` as ``typ`` (str, int or float): numbers in decimal notation only, integers
+    exactly (digits as they stand; a float notation must be a whole number below 2^53)."""
+    if typ is str:
+        return text
+    if typ is int and re.fullmatch(r"[+-]?\d+", text):
+        return int(text)
+    if not DECIMAL.fullmatch(text) and text.lower().lstrip("+-") not in ("inf", "infinity", "nan"):
+        raise ParameterError(f"{where}: {text!r} is not a {typ.__name__}")
+    value = float(text)
+    if typ is int and not (value.is_integer() and abs(value) < EXACT_INT):
+        raise ParameterError(f"{where}: {text!r} is not a whole number below 2^53")
+    return typ(value)
 
 
 def _apply_overrides(lines: list[str], overrides) -> list[str]:

@@ -9,6 +9,7 @@ recorded in DIR/failed.csv with its error and the other rows still run (exit sta
 """
 from __future__ import annotations
 
+import math
 import os
 import sys
 from pathlib import Path
@@ -17,7 +18,7 @@ from analysis.atomic_write import write_csv_atomic
 from analysis.errors import ParameterError
 from powderpack.batch.plan import (check_row_folders, check_rules, collect, count, estimate_rows, mpi_launcher,  # noqa: F401
                                    print_cost_table, recorded_rule, row_argv, row_config,
-                                   select_rows)
+                                   select_rows, set_aside_unreadable)
 from powderpack.batch.progress import PROGRESS_PREFIX, BatchProgress, last_progress_line  # noqa: F401
 from powderpack import cost, folder_lock, output_folder
 from powderpack.batch.runner import Runner
@@ -73,6 +74,8 @@ def run(args) -> int:
         raise ParameterError(f"--jobs={args.jobs} must be >= 1")
     if args.ranks < 1:
         raise ParameterError(f"--ranks={args.ranks} must be >= 1")
+    if not (args.progress_minutes >= 0 and math.isfinite(args.progress_minutes)):
+        raise ParameterError(f"--progress-minutes={args.progress_minutes} must be a number >= 0")
     mpi_launcher(args.ranks)    # refused here, before any row starts, if mpiexec is missing
     out = Path(args.out) if args.out else Path("results") / table.stem
     lammps_path(out)    # a folder LAMMPS cannot name is refused before any row starts
@@ -82,8 +85,12 @@ def run(args) -> int:
     check_rules(selected, out)
     costs = estimate_rows(selected, out)
     print_cost_table(selected, costs, out, args.jobs, args.ranks)
+    invalid = [name for name, c in costs.items() if isinstance(c, str)]
     if args.dry_run:
-        return 2 if any(isinstance(c, str) for c in costs.values()) else 0
+        return 2 if invalid else 0
+    if invalid:    # known before any row starts: none does
+        raise ParameterError(f"{count(len(invalid), 'row')} cannot run ({', '.join(invalid)}, see "
+                             f"above): fix the table or leave them out with --rows; no row was started")
     output_folder.mark(out)
     with folder_lock.held(out, "batch folder"):    # one batch per folder while it lives
         return run_rows(table, rows, selected, costs, out, args)
@@ -91,6 +98,8 @@ def run(args) -> int:
 
 def run_rows(table: Path, rows: list[dict], selected: list[dict], costs: dict, out: Path, args) -> int:
     """Run the rows of ``selected`` not finished in ``out``; the exit status."""
+    for line in set_aside_unreadable(selected, out):
+        print(line, file=sys.stderr)
     todo = [r for r in selected if not (out / r["name"] / "result.json").exists()]
     done_before = len(selected) - len(todo)
     print(f"{table}: {count(len(selected), 'row')}{'' if args.rows is None else f' of {len(rows)} (--rows {args.rows})'}, "

@@ -21,7 +21,14 @@ def format_table(results_csv: Path) -> str:
     path = Path(results_csv)
     if not path.exists():
         raise ParameterError(f"results table {path} does not exist")
-    res = pd.read_csv(path)
+    try:
+        res = pd.read_csv(path)
+    except pd.errors.EmptyDataError:
+        res = pd.DataFrame()
+    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"results table {path} is not a readable CSV table ({exc})") from None
+    if res.empty or "phi_mean" not in res:    # an interrupted batch's table before its first row
+        raise ParameterError(f"results table {path} holds no finished run yet")
     exp = load_samples()
     lines = [f"{'sample':>6} {'<d>/um':>7} {'exp':>6} " + " ".join(f"{m:>17}" for m in MODELS)]
     for s, row in exp.iterrows():

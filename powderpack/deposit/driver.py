@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import contextlib
+import math
 import time
 from pathlib import Path
 
@@ -164,6 +165,8 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     SIGINT/SIGTERM, which then raises Interrupted), and at the end final.dump (OVITO),
     final.vtk (ParaView) and result.json (written last, atomically)."""
     out_dir = Path(out_dir)
+    if not (checkpoint_minutes > 0 and math.isfinite(checkpoint_minutes)):    # nan: never
+        raise ParameterError(f"--checkpoint-minutes={checkpoint_minutes} must be a positive number")
     root = instance.mpi_rank() == 0
     with contextlib.ExitStack() as hold:
         locked = root and out_dir.is_dir()

@@ -5,12 +5,16 @@ provenance), written last and atomically; the checkpoint then becomes *.done.
 from __future__ import annotations
 
 import dataclasses
+import errno
 import functools
 import json
 import math
 import os
 import platform
 import subprocess
+import sys
+import tempfile
+import time
 from pathlib import Path
 
 from analysis.atomic_write import write_json_atomic
@@ -156,9 +160,39 @@ def result_record(s, state: dict, bed: dict, end: RunEnd) -> dict:
             **_provenance_keys(end, state)}
 
 
+FULL_DISK_WAIT_S, FULL_DISK_RETRY_S = 1800.0, 30.0    # how long a finished result waits for space
+
+
+def _spare_copy(result: dict) -> str:
+    """Write ``result`` to the system's temporary folder; where, or why not."""
+    spare = Path(tempfile.gettempdir()) / f"powderpack-result-{os.getpid()}.json"
+    try:
+        write_json_atomic(spare, result)
+        return str(spare)
+    except OSError as exc:
+        return f"no file ({spare}: {exc.strerror})"
+
+
 def write_result(out_dir: Path, result: dict):
-    """result.json (atomically, last of a run's files); the checkpoint becomes *.done."""
-    write_json_atomic(out_dir / "result.json", result)
+    """result.json (atomically, last of a run's files); the checkpoint becomes *.done.  On
+    a full disk the result is held in memory and written once there is space (tried every
+    FULL_DISK_RETRY_S for FULL_DISK_WAIT_S); then a copy goes to the system's temporary
+    folder if it can and the error (errno ENOSPC) is raised naming it."""
+    waited = 0.0
+    while True:
+        try:
+            write_json_atomic(out_dir / "result.json", result)
+            break
+        except OSError as exc:
+            if exc.errno not in (errno.ENOSPC, errno.EDQUOT):
+                raise
+            if waited >= FULL_DISK_WAIT_S:
+                raise OSError(exc.errno, f"{exc.strerror}; the finished result is kept in "
+                                         f"{_spare_copy(result)}", str(out_dir / "result.json")) from None
+            print(f"{out_dir}: disk full; the finished result waits in memory "
+                  f"(next try in {FULL_DISK_RETRY_S:g} s)", file=sys.stderr, flush=True)
+            time.sleep(FULL_DISK_RETRY_S)
+            waited += FULL_DISK_RETRY_S
     for f in [*out_dir.glob("checkpoint*.restart"), out_dir / "checkpoint.json"]:
         if f.exists():
             os.replace(f, f.with_name(f.name + ".done"))

@@ -49,7 +49,8 @@ def test_a_second_batch_on_a_held_folder_names_the_holder(tmp_path, holder, monk
     the holder's process id; the held folder's files are untouched."""
     from powderpack.commands import batch
 
-    monkeypatch.setattr(batch, "estimate_rows", lambda rows, out: {r["name"]: "priced" for r in rows})
+    priced = types.SimpleNamespace(core_hours_left=1.0, spent_core_hours=0.0)
+    monkeypatch.setattr(batch, "estimate_rows", lambda rows, out: {r["name"]: priced for r in rows})
     monkeypatch.setattr(batch, "print_cost_table", lambda *a: None)
     table = tmp_path / "t.csv"
     table.write_text("name,sample\nr,i\n")

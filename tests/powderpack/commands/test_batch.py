@@ -99,8 +99,9 @@ def test_batch_refuses_to_mix_adhesion_rules(tmp_path):
 @pytest.mark.slow
 def test_batch_skips_finished_rows(tmp_path):
     """A rerun of a batch does not redo rows whose result.json exists (and does not touch
-    them); results.csv collects every finished row; a failing row is recorded with its
-    error in failed.csv, the other rows still run, and the exit status is 1."""
+    them); results.csv collects every finished row; a row failing as it runs (here: its
+    checkpoint.json is cut short) is recorded with its error, which names the file, in
+    failed.csv, the other rows still run, and the exit status is 1."""
     table = tmp_path / "t.csv"
     table.write_text("name,sample,psd_file,model,box_factor,bed_depth_factor,time_limit_s\n"
                      "done,i,,none,3.5,5,1e-3\nnew,i,,none,3.5,5,1e-3\n")
@@ -111,14 +112,17 @@ def test_batch_skips_finished_rows(tmp_path):
     (out / "done" / "result.json").write_text(json.dumps(fake))
     before = (out / "done" / "result.json").stat().st_mtime_ns
     with open(table, "a") as fh:
-        fh.write(f"broken,,{tmp_path / 'missing_psd.csv'},none,3,5,1e-3\n")
+        fh.write("broken,i,,none,3.5,5,1e-3\n")
+    (out / "broken").mkdir()
+    (out / "broken" / "checkpoint.json").write_text('{"config": {"sample": "i", "mo')
     res = subprocess.run([sys.executable, "-m", "powderpack.cli", "batch", str(table), "--jobs", "2",
                           "--out", str(out), "--progress-minutes", "0.005"],
                          capture_output=True, text=True, timeout=600)
     assert res.returncode == 1, res.stdout + res.stderr
     import pandas as pd
     failed = pd.read_csv(out / "failed.csv")
-    assert list(failed["name"]) == ["broken"] and "missing_psd.csv" in failed["error"][0]
+    assert list(failed["name"]) == ["broken"]
+    assert f"{out / 'broken' / 'checkpoint.json'} is unreadable" in failed["error"][0]
     assert "1 already finished, 2 to run" in res.stdout
     # the progress over the table: rows done, failed, running, left, and a finite ETA
     progress = [ln for ln in res.stdout.splitlines() if ln.startswith("[") and "running:" not in ln]
