@@ -304,3 +304,11 @@ def test_capture_says_time_cap_not_fail(capsys):
     status = main(["capture", "--d1", "1000", "--d2", "1000", "--json"])
     out = json.loads(capsys.readouterr().out)
     assert status == 1 and out["at_rest"] is False and out["verdict"].startswith("NO VERDICT: still moving")
+
+
+def test_progress_minutes_nan_is_refused(tmp_path, capsys):
+    """--progress-minutes nan would print never or always: exit 2 before anything runs."""
+    path = _table(tmp_path, "name,sample\nr,i\n")
+    assert main(["batch", str(path), "--progress-minutes", "nan", "--out", str(tmp_path / "o")]) == 2
+    assert "--progress-minutes=nan must be a number >= 0" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
