@@ -23,13 +23,16 @@ from powderpack.batch.progress import BatchProgress
 
 PR_SET_PDEATHSIG = 1    # linux/prctl.h
 ROW_LOCK_WAIT_S = 600.0    # how long a row waits for a run of an ended batch to checkpoint
+# resolved here, in the batch: between fork and exec the row only calls it (no dlopen there)
+_PRCTL = ctypes.CDLL(None, use_errno=True).prctl if sys.platform.startswith("linux") else None
 
 
 def die_with(parent_pid: int):
     """The preexec_fn of a row: SIGTERM when the thread that started it ends (the batch's
-    worker threads live as long as the batch), and at once if the batch is gone already."""
-    if sys.platform.startswith("linux"):
-        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+    worker threads live as long as the batch), and at once if the batch is gone already.
+    Only system calls: the child of a threaded parent must not take locks before exec."""
+    if _PRCTL is not None:
+        _PRCTL(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
     if os.getppid() != parent_pid:
         os.kill(os.getpid(), signal.SIGTERM)
 

@@ -91,15 +91,16 @@ def load_json(path: Path) -> dict:
 
 def restart_file(out_dir: Path, saved: dict | None = None) -> Path:
     """The restart that belongs to out_dir/checkpoint.json (``saved``, read if None): the
-    one of its generation, written before it; a pair that does not match is refused
-    naming both files."""
+    one its generation names (checkpoint.restart, written before it, for a checkpoint
+    without generations); a pair that does not match is refused naming both files."""
     ck = out_dir / CHECKPOINT_JSON
     saved = load_json(ck) if saved is None else saved
     restart = out_dir / (restart_name(saved["generation"]) if "generation" in saved else CHECKPOINT_RESTART)
     if not restart.exists():
         raise ParameterError(f"{ck} names the restart {restart.name}, which is not there: "
                              f"the checkpoint pair does not match")
-    if restart.stat().st_mtime_ns > ck.stat().st_mtime_ns:    # a restart is written before its json
+    # without generations only the order of writing ties them: the restart comes first
+    if "generation" not in saved and restart.stat().st_mtime_ns > ck.stat().st_mtime_ns:
         raise ParameterError(f"{restart} is newer than {ck}: the checkpoint pair does not match "
                              f"(the json holds the state of an older restart)")
     return restart

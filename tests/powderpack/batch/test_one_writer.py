@@ -195,3 +195,34 @@ def test_a_mismatched_checkpoint_pair_is_refused_naming_both(tmp_path):
         checkpoint.restart_file(tmp_path)
     os.utime(restart, ns=(time.time_ns() - 2 * 10 ** 9,) * 2)
     assert checkpoint.restart_file(tmp_path) == restart
+
+
+@pytest.mark.lammps
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="prctl(PR_SET_PDEATHSIG) is Linux's")
+def test_kill_9_of_a_batch_stops_its_row_and_a_rerun_finishes_it(tmp_path):
+    """A real batch is killed with SIGKILL while its row runs: the row checkpoints and
+    ends (its folder's lock is free within a minute, its checkpoint is there), and the
+    rerun of the batch resumes it to a result.json that results.csv agrees with."""
+    table = tmp_path / "t.csv"
+    table.write_text("name,sample,model,box_factor,bed_depth_factor,time_limit_s\nr,i,none,3.5,5,0.02\n")
+    out = tmp_path / "out"
+    argv = [sys.executable, "-m", "powderpack.cli", "batch", str(table), "--out", str(out)]
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    end = time.time() + 120
+    while "--no-progress" not in folder_lock.holder(out / "r") and time.time() < end:
+        time.sleep(0.1)
+    assert "--no-progress" in folder_lock.holder(out / "r")    # the row's run holds its folder
+    time.sleep(2.0)    # into its first chunks
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert runner.wait_for_lock(out / "r", timeout_s=120.0) is None
+    assert (out / "r" / "checkpoint.json").exists() and not (out / "r" / "result.json").exists()
+    table.write_text("name,sample,model,box_factor,bed_depth_factor,time_limit_s\nr,i,none,3.5,5,1e-3\n")
+    res = subprocess.run(argv, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stdout + res.stderr
+    import pandas as pd
+
+    result = json.loads((out / "r" / "result.json").read_text())
+    row = pd.read_csv(out / "results.csv").iloc[0]
+    assert result["resumed"] and row["steps"] == result["steps"] and row["phi_mean"] == result["phi_mean"]

@@ -165,3 +165,23 @@ def test_a_run_into_an_unrelated_folder_is_refused(tmp_path):
     with pytest.raises(ParameterError, match=f"--out {out} is not empty and holds no powderpack output"):
         deposit.run(small_config(), out, progress=False)
     assert sorted(p.name for p in out.iterdir()) == ["final.dump"]
+
+
+@pytest.mark.lammps
+@pytest.mark.slow
+def test_a_deposition_runs_in_a_folder_named_with_space_dollar_and_quote(tmp_path):
+    """A whole (tiny) run, checkpoints included, in a folder named "a b$x'c": the
+    particles.data it reads, the restarts and dumps it writes keep that name."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "a b$x'c" / "r"
+    res = subprocess.run([sys.executable, "-m", "powderpack.cli", "run", "--sample", "i", "--model", "none",
+                          "--box-factor", "3.5", "--bed-depth-factor", "5", "--time-limit-s", "2e-4",
+                          "--checkpoint-minutes", "0.001", "--no-progress", "--out", str(out)],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stdout + res.stderr
+    names = {p.name for p in out.iterdir()}
+    assert {"result.json", "final.dump", "particles.data", "log.lammps", ".powderpack"} <= names
+    assert any(n.startswith("checkpoint.") and n.endswith(".restart.done") for n in names)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a b$x'c"]
