@@ -73,11 +73,14 @@ class Runner:
         progress.start(row["name"], run_dir / "run.log")
         busy = wait_for_lock(run_dir)    # then its checkpoint, if any, is whole
         with open(run_dir / "run.log", "a") as log:
-            if busy is not None:
+            if busy is not None:    # booked as failed, with this as its error
                 log.write(f"{busy}\n")
+                returncode = 2
+            elif self.stopping is not None:    # a signal came while it waited
+                returncode = 3
             else:
                 returncode = self.launch(row_argv(row, run_dir, self.ranks), log)
-        self.book(row, run_dir, 2 if busy is not None else returncode)
+        self.book(row, run_dir, returncode)
 
     def launch(self, argv: list[str], log) -> int:
         """Run a row's command with its output in ``log``; its exit status."""

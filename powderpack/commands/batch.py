@@ -1,11 +1,16 @@
 """`powderpack batch TABLE.csv`: one `powderpack run` per row, N in parallel.
 
 Table columns are `run` options (``sample, model, preset, seed, stiffness-scale, ...``;
-dashes or underscores), plus an optional ``name`` column naming the row's folder.  Each
-row runs as its own process (output DIR/<name>/, log DIR/<name>/run.log).  Rows whose
-DIR/<name>/result.json exists are skipped, so a rerun continues a study.  The results of
-all finished rows are collected into DIR/results.csv (written atomically); a failed row is
-recorded in DIR/failed.csv with its error and the other rows still run (exit status 1).
+dashes or underscores), plus an optional ``name`` column naming the row's folder
+(powderpack.batch.table.ROW_NAME).  Each row runs as its own process (output
+DIR/<name>/, log DIR/<name>/run.log).  Rows whose DIR/<name>/result.json exists are
+skipped, so a rerun continues a study.  The results of all finished rows are collected
+into DIR/results.csv (written atomically); a failed row is recorded in DIR/failed.csv with
+its error and the other rows still run (exit status 1).  DIR is powderpack's (it holds
+the marker .powderpack) and one batch's at a time (DIR/.powderpack.lock).
+
+The work is in powderpack.batch: table (the reader), plan (each row's command and the
+checks), progress (the report) and runner; this module is the command line.
 """
 from __future__ import annotations
 
@@ -16,14 +21,14 @@ from pathlib import Path
 
 from analysis.atomic_write import write_csv_atomic
 from analysis.errors import ParameterError
-from powderpack.batch.plan import (check_row_folders, check_rules, collect, count, estimate_rows, mpi_launcher,  # noqa: F401
-                                   print_cost_table, recorded_rule, row_argv, row_config,
-                                   select_rows, set_aside_unreadable)
-from powderpack.batch.progress import PROGRESS_PREFIX, BatchProgress, last_progress_line  # noqa: F401
 from powderpack import cost, folder_lock, output_folder
+from powderpack.batch.plan import (check_row_folders, check_rules, collect, count,  # noqa: F401
+                                   estimate_rows, mpi_launcher, print_cost_table, recorded_rule,
+                                   row_argv, row_config, select_rows, set_aside_unreadable)
+from powderpack.batch.progress import PROGRESS_PREFIX, BatchProgress, last_progress_line  # noqa: F401
 from powderpack.batch.runner import Runner
-from powderpack.engine import lammps_path
 from powderpack.batch.table import BATCH_FILES, column_choices, default_name, read_table  # noqa: F401
+from powderpack.engine import lammps_path
 
 
 def add_parser(sub):
@@ -55,7 +60,6 @@ def add_parser(sub):
     p.set_defaults(func=run)
 
 
-
 def rest_of_batch(rows: list[dict], out: Path, jobs: int, ranks: int) -> str:
     """What the rows of ``rows`` not finished in ``out`` still cost, priced as
     ``--dry-run`` prices them (checkpointed rows by their rest)."""
@@ -66,17 +70,22 @@ def rest_of_batch(rows: list[dict], out: Path, jobs: int, ranks: int) -> str:
             f"{count(jobs, 'job')} x {count(ranks, 'rank')}")
 
 
-
-def run(args) -> int:
-    table = Path(args.table)
-    rows = read_table(table, args.set)
+def check_options(args):
+    """Refuse --jobs, --ranks and --progress-minutes out of range, and --ranks without
+    mpiexec, before any row starts."""
     if args.jobs < 1:
         raise ParameterError(f"--jobs={args.jobs} must be >= 1")
     if args.ranks < 1:
         raise ParameterError(f"--ranks={args.ranks} must be >= 1")
     if not (args.progress_minutes >= 0 and math.isfinite(args.progress_minutes)):
         raise ParameterError(f"--progress-minutes={args.progress_minutes} must be a number >= 0")
-    mpi_launcher(args.ranks)    # refused here, before any row starts, if mpiexec is missing
+    mpi_launcher(args.ranks)
+
+
+def run(args) -> int:
+    table = Path(args.table)
+    rows = read_table(table, args.set)
+    check_options(args)
     out = Path(args.out) if args.out else Path("results") / table.stem
     lammps_path(out)    # a folder LAMMPS cannot name is refused before any row starts
     check_row_folders(rows, out)
