@@ -27,7 +27,7 @@ from powderpack.batch.plan import (check_row_folders, check_rules, collect, coun
                                    row_argv, row_config, select_rows, set_aside_unreadable)
 from powderpack.batch.progress import PROGRESS_PREFIX, BatchProgress, last_progress_line  # noqa: F401
 from powderpack.batch.runner import Runner
-from powderpack.batch.table import BATCH_FILES, column_choices, default_name, read_table  # noqa: F401
+from powderpack.batch.table import column_choices, default_name, read_table  # noqa: F401
 from powderpack.engine import lammps_path
 
 
@@ -89,7 +89,8 @@ def run(args) -> int:
     out = Path(args.out) if args.out else Path("results") / table.stem
     lammps_path(out)    # a folder LAMMPS cannot name is refused before any row starts
     check_row_folders(rows, out)
-    output_folder.check(out, args.force, known=[*BATCH_FILES, *(r["name"] for r in rows)])
+    # a batch folder from before the marker: a row's run.log, which only a batch writes
+    output_folder.check(out, args.force, signs=[f"{r['name']}/run.log" for r in rows])
     selected = select_rows(rows, args.rows)
     check_rules(selected, out)
     costs = estimate_rows(selected, out)

@@ -129,18 +129,24 @@ def test_an_unrelated_out_folder_is_refused_unless_forced(tmp_path, capsys):
 
 
 def test_a_batch_folder_from_before_the_marker_is_recognised(tmp_path):
-    """A folder holding only the table's row folders and the batch's files is a batch's;
-    marking an output folder makes it powderpack's whatever it then holds."""
+    """A folder with a row's run.log (only a batch writes one) is a batch's, whatever else
+    it holds (a summary.csv, a log); a results.csv alone is not. Marking a folder makes it
+    powderpack's."""
     out = tmp_path / "out"
-    (out / "r").mkdir(parents=True)
+    out.mkdir()
     (out / "results.csv").write_text("name\n")
-    output_folder.check(out, known=["r", "results.csv"])
-    (out / "other").mkdir()
     with pytest.raises(ParameterError, match="holds no powderpack output"):
-        output_folder.check(out, known=["r", "results.csv"])
-    output_folder.mark(out)
-    output_folder.check(out)
-    assert (out / ".powderpack").exists()
+        output_folder.check(out, signs=["r/run.log"])
+    (out / "r").mkdir()
+    (out / "r" / "run.log").write_text("# 2026-01-01 00:00:00 run\n")
+    (out / "summary.csv").write_text("x\n")
+    output_folder.check(out, signs=["r/run.log"])
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine\n")
+    output_folder.mark(other)
+    output_folder.check(other)
+    assert (other / ".powderpack").exists()
 
 
 def test_out_at_a_file_is_one_line(tmp_path, capsys):
