@@ -13,6 +13,7 @@ import pytest
 from analysis.atomic_write import write_json_atomic
 from analysis.errors import ParameterError
 from analysis.model.material import GLASS, load_material
+from analysis.paths import GLASS_CSV
 from powderpack import cost
 from powderpack.batch import plan, progress, table
 from powderpack.cli import main
@@ -142,7 +143,7 @@ def test_output_errors_are_one_line(monkeypatch, capsys, code, status, says):
 # --------------------------------------------------------------- materials ----
 
 
-GLASS_ROWS = [line for line in open("data/glass.csv").read().splitlines() if not line.startswith("#")]
+GLASS_ROWS = [line for line in GLASS_CSV.read_text().splitlines() if not line.startswith("#")]
 
 
 def _material(tmp_path, lines, encoding="utf-8"):
@@ -151,15 +152,11 @@ def _material(tmp_path, lines, encoding="utf-8"):
     return path
 
 
-def test_material_units_are_converted():
+def test_material_units_are_converted(tmp_path):
     """63,GPa is 63e9 Pa; 2.5 g/cm^3 is 2500 kg/m^3; 0.165 nm is 1.65e-10 m."""
-    import tempfile
-    from pathlib import Path
-
     rows = [r.replace("63e9,Pa", "63,GPa").replace("2500,kg/m^3", "2.5,g/cm^3")
             .replace("1.65e-10,m", "0.165,nm") for r in GLASS_ROWS]
-    with tempfile.TemporaryDirectory() as d:
-        mat = load_material(_material(Path(d), rows))
+    mat = load_material(_material(tmp_path, rows))
     assert mat.youngs_pa == pytest.approx(63e9, rel=1e-15) and mat.density_kg_m3 == pytest.approx(2500.0)
     assert mat.d_min_m == pytest.approx(1.65e-10, rel=1e-15)
     assert mat.replace(youngs_pa=GLASS.youngs_pa, density_kg_m3=GLASS.density_kg_m3,
