@@ -21,6 +21,7 @@ from powderpack.deposit.progress import ProgressLine
 from powderpack.deposit.record import RunEnd, result_record, write_result
 from powderpack.deposit.setup import RunConfig, Setup, effective_time_limit_s, write_data_file
 from powderpack.deposit.snapshots import Snapshots, write_failure_dump, write_vtk
+from powderpack.engine import lammps_path
 
 CHECKS_PER_FALL = 200    # a check every 1/200 of the fall time ...
 MIN_CHUNK_STEPS = 200    # ... but at least every 200 steps
@@ -167,6 +168,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     out_dir = Path(out_dir)
     if not (checkpoint_minutes > 0 and math.isfinite(checkpoint_minutes)):    # nan: never
         raise ParameterError(f"--checkpoint-minutes={checkpoint_minutes} must be a positive number")
+    lammps_path(out_dir)    # a folder LAMMPS cannot name is refused before anything is written
     root = instance.mpi_rank() == 0
     with contextlib.ExitStack() as hold:
         locked = root and out_dir.is_dir()

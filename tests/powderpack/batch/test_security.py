@@ -191,3 +191,13 @@ def test_a_deposition_runs_in_a_folder_named_with_space_dollar_and_quote(tmp_pat
     assert {"result.json", "final.dump", "particles.data", "log.lammps", ".powderpack"} <= names
     assert any(n.startswith("checkpoint.") and n.endswith(".restart.done") for n in names)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a b$x'c"]
+
+
+def test_a_run_folder_lammps_cannot_name_is_refused_first(tmp_path):
+    """`run --out` at a folder with '*' (LAMMPS's step wildcard): refused before the
+    set-up, nothing written."""
+    from powderpack import deposit
+
+    with pytest.raises(ParameterError, match="LAMMPS cannot take in a file name"):
+        deposit.run(None, tmp_path / "a*b", progress=False, resume=True)
+    assert list(tmp_path.iterdir()) == []
