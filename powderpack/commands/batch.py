@@ -70,6 +70,9 @@ def rest_of_batch(rows: list[dict], out: Path, jobs: int, ranks: int) -> str:
             f"{count(jobs, 'job')} x {count(ranks, 'rank')}")
 
 
+ROW_SIGNS = ("run.log", "result.json", "checkpoint.json")    # files of a batch row's folder
+
+
 def check_options(args):
     """Refuse --jobs, --ranks and --progress-minutes out of range, and --ranks without
     mpiexec, before any row starts."""
@@ -89,8 +92,8 @@ def run(args) -> int:
     out = Path(args.out) if args.out else Path("results") / table.stem
     lammps_path(out)    # a folder LAMMPS cannot name is refused before any row starts
     check_row_folders(rows, out)
-    # a batch folder from before the marker: a row's run.log, which only a batch writes
-    output_folder.check(out, args.force, signs=[f"{r['name']}/run.log" for r in rows])
+    # a batch folder from before the marker: a row's own files, which only powderpack writes
+    output_folder.check(out, args.force, signs=[f"{r['name']}/{f}" for r in rows for f in ROW_SIGNS])
     selected = select_rows(rows, args.rows)
     check_rules(selected, out)
     costs = estimate_rows(selected, out)
