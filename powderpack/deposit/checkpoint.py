@@ -28,6 +28,7 @@ from powderpack.deposit.setup import RunConfig, Setup, check_time_limits, effect
 
 CHECKPOINT_JSON = "checkpoint.json"
 CHECKPOINT_RESTART = "checkpoint.restart"    # the one restart of a checkpoint without generations
+LEGACY_PAIR_SLACK_NS = 60 * 10**9    # a restart newer than its json by more is of a later checkpoint
 REQUEST_JSON = ".checkpoint_request.json"
 MPI_LEAD_CHUNKS = 5    # how many chunks ahead rank 0 announces a checkpoint
 
@@ -99,8 +100,11 @@ def restart_file(out_dir: Path, saved: dict | None = None) -> Path:
     if not restart.exists():
         raise ParameterError(f"{ck} names the restart {restart.name}, which is not there: "
                              f"the checkpoint pair does not match")
-    # without generations only the order of writing ties them: the restart comes first
-    if "generation" not in saved and restart.stat().st_mtime_ns > ck.stat().st_mtime_ns:
+    # without generations only the order of writing ties them: the restart comes first.  A
+    # restart of a later checkpoint is newer by a checkpoint interval (minutes); a checkout
+    # or a copy writes the two files within a second, in either order
+    if ("generation" not in saved
+            and restart.stat().st_mtime_ns > ck.stat().st_mtime_ns + LEGACY_PAIR_SLACK_NS):
         raise ParameterError(f"{restart} is newer than {ck}: the checkpoint pair does not match "
                              f"(the json holds the state of an older restart)")
     return restart

@@ -190,10 +190,14 @@ def test_a_mismatched_checkpoint_pair_is_refused_naming_both(tmp_path):
     ck.write_text(json.dumps({"state": {}}))
     restart = tmp_path / "checkpoint.restart"
     restart.write_bytes(b"newer")
-    os.utime(ck, ns=(time.time_ns() - 10 ** 9,) * 2)
+    # a restart of the next checkpoint, ten minutes after the json: refused
+    os.utime(ck, ns=(time.time_ns() - 600 * 10 ** 9,) * 2)
     with pytest.raises(ParameterError, match=f"{restart} is newer than {ck}"):
         checkpoint.restart_file(tmp_path)
-    os.utime(restart, ns=(time.time_ns() - 2 * 10 ** 9,) * 2)
+    os.utime(restart, ns=(time.time_ns() - 602 * 10 ** 9,) * 2)
+    assert checkpoint.restart_file(tmp_path) == restart
+    # a clone writes the committed pair within a second, in either order: accepted
+    os.utime(restart, ns=(time.time_ns() - 599 * 10 ** 9,) * 2)
     assert checkpoint.restart_file(tmp_path) == restart
 
 
