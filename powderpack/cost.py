@@ -202,6 +202,8 @@ class RowCost:
 def row_cost(setup, rates: Rates) -> RowCost:
     """Expected cost of the run that ``setup`` (powderpack.deposit.Setup) describes."""
     limit = setup.preset.time_limit_falls
+    if setup.rest_fall_time_s != setup.fall_time_s:    # released at a speed: limit in rest falls
+        limit *= setup.rest_fall_time_s / setup.fall_time_s
     if setup.config.time_limit_s is not None:
         limit = setup.config.time_limit_s / setup.fall_time_s
     return expected_cost(rates, (setup.config.sample, setup.config.model, bed_of(setup)),

@@ -24,7 +24,15 @@ from powderpack.lammps_input import (LawSettings, header, interaction_range_m, n
                                      pair_style_command)
 
 TIME_STEP_FRACTION = 50.0       # Eq. 13: dt = T_col / 50
-REFERENCE_IMPACT_M_S = 1.0      # Eq. 13: v_imp = 1 m/s
+REFERENCE_IMPACT_M_S = 1.0      # Eq. 13: v_imp = 1 m/s, the least reference impact speed
+
+
+def reference_impact_speed(release_velocity_m_s: float, fill_height_m: float,
+                           gravity_m_s2: float) -> float:
+    """The impact speed (m/s) of Eq. 13's T_col for a column of height H released at U0:
+    max(1 m/s, U0 + sqrt(2 g H)), a bound on any arrival speed (sqrt(U0^2 + 2 g H) at
+    most), so that the fastest impact is resolved; 1 m/s for every release from rest."""
+    return max(REFERENCE_IMPACT_M_S, release_velocity_m_s + math.sqrt(2 * gravity_m_s2 * fill_height_m))
 
 
 def _check_diameter(name: str, d_m: float) -> None:

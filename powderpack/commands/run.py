@@ -29,6 +29,7 @@ def preset_names() -> tuple[str, ...]:
 RUN_OPTIONS = {
     "sample": (str, "a sample of data/samples.csv"),
     "psd-file": (str, "a PSD table (CSV: d_um with q3 or Q3) instead of a sample"),
+    "diameter-um": (float, "a bed of one size (um) instead of a sample"),
     "preset": (str, "run settings besides the physics (powderpack.deposit.PRESETS)"),
     "seed": (int, "random seed of sizes and placement"),
     "stiffness-scale": (float, "Y used = scale * Y (overrides the preset)"),
@@ -48,6 +49,9 @@ RUN_OPTIONS = {
     "time-limit-s": (float, "simulated-time limit (s); default: the preset's fall times"),
     "time-limit-falls": (float, "simulated-time limit in free-fall times of the column top "
                                 "(default 5 for quick, 20 for paper); not with --time-limit-s"),
+    "release-velocity": (float, "every particle's downward speed at t = 0 (m/s); default 0, "
+                                "the release from rest"),
+    "phi0": (float, "the column's initial filling, in (0, 0.45]; default the preset's 0.2"),
     "ke-relative": (float, "relaxed when E_kin < value * N m g <d>"),
     "dt-s": (float, "force this time step (s)"),
 }
@@ -62,6 +66,7 @@ def add_run_options(p, required_sample=False):
     src = p.add_mutually_exclusive_group(required=required_sample)
     src.add_argument("--sample", choices=sample_names(), help=RUN_OPTIONS["sample"][1])
     src.add_argument("--psd-file", help=RUN_OPTIONS["psd-file"][1])
+    src.add_argument("--diameter-um", type=float, default=None, help=RUN_OPTIONS["diameter-um"][1])
     add_switch_options(p)
     p.add_argument("--preset", choices=preset_names(), default=RunConfig.preset,
                    help=RUN_OPTIONS["preset"][1])
@@ -74,7 +79,8 @@ def add_run_options(p, required_sample=False):
     p.add_argument("--force-dt", action="store_true",
                    help="accept a --dt-s above T_col/20 of the smallest pair (unsafe)")
     for name in ("stiffness-scale", "box-factor", "bed-depth-factor", "restitution", "d-cut-um",
-                 "time-limit-s", "time-limit-falls", "ke-relative", "dt-s"):
+                 "time-limit-s", "time-limit-falls", "ke-relative", "dt-s", "release-velocity",
+                 "phi0"):
         p.add_argument(f"--{name}", type=float, default=None, help=RUN_OPTIONS[name][1])
 
 
@@ -84,20 +90,23 @@ def config_from_args(args):
     from powderpack.commands.law_options import switches_from_args
     from powderpack.deposit import RunConfig
 
-    if args.sample is None and args.psd_file is None:
-        raise ParameterError(f"give --sample {{{','.join(sample_names())}}} or --psd-file FILE")
+    if args.sample is None and args.psd_file is None and args.diameter_um is None:
+        raise ParameterError(f"give --sample {{{','.join(sample_names())}}}, --psd-file FILE "
+                             "or --diameter-um D")
     if args.material is not None and not Path(args.material).is_file():
         raise ParameterError(f"material file {args.material} does not exist")
     material = GLASS if args.material is None else load_material(args.material)
     return RunConfig(material=material, material_file=args.material, variant=args.variant,
         **switches_from_args(args), adhesion_scaling=args.adhesion_scaling,
-        sample=args.sample, psd_file=args.psd_file, model=args.model, preset=args.preset,
+        sample=args.sample, psd_file=args.psd_file, diameter_um=args.diameter_um,
+        model=args.model, preset=args.preset,
         seed=args.seed, stiffness_scale=args.stiffness_scale, box_factor=args.box_factor,
         bed_depth_factor=args.bed_depth_factor,
         restitution=collision.DEFAULT_RESTITUTION if args.restitution is None else args.restitution,
         d_cut_um=args.d_cut_um, psd_shape=args.psd_shape, time_limit_s=args.time_limit_s,
         time_limit_falls=args.time_limit_falls,
-        ke_relative=args.ke_relative,
+        ke_relative=args.ke_relative, phi0=args.phi0,
+        release_velocity_m_s=0.0 if args.release_velocity is None else args.release_velocity,
         dt_s=args.dt_s, force_dt=bool(getattr(args, "force_dt", False)))
 
 
@@ -119,6 +128,7 @@ def run(args) -> int:
     import sys
 
     from powderpack import deposit
+    from powderpack.deposit.setup import source_name
 
     if args.checkpoint_minutes <= 0:
         raise ParameterError(f"--checkpoint-minutes={args.checkpoint_minutes} must be > 0")
@@ -127,7 +137,7 @@ def run(args) -> int:
     else:
         cfg = config_from_args(args)
         cfg.validate()
-        name = f"{cfg.sample or Path(cfg.psd_file).stem}_{cfg.model.replace('+', '')}_{cfg.preset}_s{cfg.seed}"
+        name = f"{source_name(cfg)}_{cfg.model.replace('+', '')}_{cfg.preset}_s{cfg.seed}"
         out = Path(args.out) if args.out else Path("runs") / name
         if (out / "checkpoint.json").exists():
             raise ParameterError(f"{out} holds an interrupted run: continue it with --resume {out}")

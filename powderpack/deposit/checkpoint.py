@@ -21,7 +21,7 @@ from analysis.atomic_write import replacing, write_json_atomic
 from analysis.errors import ParameterError
 from analysis.model.material import Material
 from powderpack.deposit.record import code_version
-from powderpack.deposit.setup import RunConfig, Setup, check_time_limits, effective_time_limit_s
+from powderpack.deposit.setup import RunConfig, Setup, check_time_limits, effective_time_limit_s, falls_to_s
 
 CHECKPOINT_JSON = "checkpoint.json"
 CHECKPOINT_RESTART = "checkpoint.restart"
@@ -90,7 +90,7 @@ def resume_setup(cfg: RunConfig, s: Setup, state: dict, saved: dict, time_limit_
     new time limit (in seconds, recorded in state["time_limit_changes"]) if one is given."""
     if time_limit_s is not None or time_limit_falls is not None:
         old_s = effective_time_limit_s(cfg, s)
-        new_s = time_limit_s if time_limit_s is not None else time_limit_falls * s.fall_time_s
+        new_s = time_limit_s if time_limit_s is not None else falls_to_s(s, time_limit_falls)
         if new_s != old_s:
             state.setdefault("time_limit_changes", []).append(
                 {"at_sim_time_s": state["steps"] * saved["dt_s"], "from_s": old_s, "to_s": new_s})

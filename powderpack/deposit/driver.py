@@ -47,7 +47,10 @@ class Chunks:
         self.masses = npforces.sphere_mass(self.radii, mat)
         self.ke_target = relaxation.ke_target_j(preset.ke_relative, self.masses, mat.gravity_m_s2,
                                                 s.mean_d_m)
-        self.ke_runaway = 10.0 * float(self.masses.sum()) * mat.gravity_m_s2 * s.fill_height_m
+        # ten times the column's energy at the start: potential plus, if released at U0, kinetic
+        u0 = s.config.release_velocity_m_s
+        self.ke_runaway = 10.0 * float(self.masses.sum()) * (mat.gravity_m_s2 * s.fill_height_m
+                                                             + 0.5 * u0 * u0)
         self.n_rattlers = relaxation.n_rattlers(preset.rattler_fraction, self.n)
         self.chunk = max(MIN_CHUNK_STEPS, int(s.fall_time_s / CHECKS_PER_FALL / s.dt_s))
         self.steps = state["steps"]
@@ -72,7 +75,18 @@ class Chunks:
         """Criterion 1 of analysis.sample.relaxation after this check."""
         self.state["below"] = relaxation.checks_below(self.state["below"], self.t, self.s.fall_time_s,
                                                       self.ke_bulk, self.ke_target)
-        return self.state["below"] >= relaxation.KE_CHECKS
+        return self.state["below"] >= relaxation.KE_CHECKS and not self.in_flight()
+
+    def in_flight(self, n_airborne: int | None = None) -> bool:
+        """Whether particles in flight keep this run from relaxing (relaxation.flight_blocks:
+        only a run released at a speed); n_airborne None: counted now."""
+        u0 = self.s.config.release_velocity_m_s
+        if u0 == 0:
+            return False
+        if n_airborne is None:
+            x = instance.gather(self.lmp, "x", 3)
+            n_airborne = int(packing.airborne_mask(x, self.radii, self.s.lx_m, self.s.lx_m).sum())
+        return relaxation.flight_blocks(u0, n_airborne)
 
     def record_history(self) -> str | None:
         """Every half fall time: a row of each history, then criteria 2 and 3; returns the
@@ -92,7 +106,7 @@ class Chunks:
         state.setdefault("contact_history", []).append([self.t, len(network), changed])
         gp, gf, loss = state["spring_energy_j"]
         state.setdefault("spring_energy_history", []).append([self.t, gp, gf, self.spring_held, loss])
-        if not relaxation.frozen_rules_apply(self.t, s.fall_time_s):
+        if not relaxation.frozen_rules_apply(self.t, s.fall_time_s) or self.in_flight(bed["n_airborne"]):
             return None
         if relaxation.packing_frozen(state["phi_history"], s.preset.frozen_tolerance):
             return "frozen packing"

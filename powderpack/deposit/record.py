@@ -67,7 +67,8 @@ class RunEnd:
 
 def _run_keys(s, n: int) -> dict:
     cfg = s.config
-    return {"sample": cfg.sample, "psd_file": cfg.psd_file, "psd_shape": cfg.psd_shape,
+    return {"sample": cfg.sample, "psd_file": cfg.psd_file, "diameter_um": cfg.diameter_um,
+            "psd_shape": cfg.psd_shape, "release_velocity_m_s": cfg.release_velocity_m_s,
             "model": cfg.model, "preset": cfg.preset, "seed": int(cfg.seed),
             "mean_d_um": s.mean_d_m / UM, "n_particles": n}
 
@@ -116,7 +117,8 @@ def _step_keys(end: RunEnd, s) -> dict:
             "n_rattlers_excluded": end.n_rattlers, "rattler_fraction": preset.rattler_fraction,
             "ke_target_j": end.ke_target_j, "time_limit_s": end.time_limit_s,
             "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s, "dt_capture_s": s.dt_capture_s,
-            "dt_damping_s": s.dt_damping_s, "fall_time_s": s.fall_time_s,
+            "dt_damping_s": s.dt_damping_s, "reference_impact_m_s": s.reference_impact_m_s,
+            "fall_time_s": s.fall_time_s, "rest_fall_time_s": s.rest_fall_time_s,
             "fill_height_m": s.fill_height_m, "phi0": phi0, "box_lx_m": s.lx_m,
             "box_factor": preset.box_factor, "bed_depth_factor": preset.bed_depth_factor,
             "stiffness_scale": preset.stiffness_scale, "ke_relative": preset.ke_relative}

@@ -1,7 +1,7 @@
 """Set-up of one deposition, before any LAMMPS instance: the sizes (mass fractions follow
-q3), the random non-overlapping placement at Phi(0) = 0.2 in a periodic Lx x Ly column,
-the material at the stiffness used and the time step (Eq. 13, the damping bound and the
-capture check).
+q3, or one size), the random non-overlapping placement at Phi(0) (0.2 by default) in a
+periodic Lx x Ly column, the release speed, the material at the stiffness used and the
+time step (Eq. 13, the damping bound and the capture check).
 
 Pure: the capture check is a two-particle LAMMPS run, so it is passed in
 (``prepare(capture_step=...)``); powderpack.deposit.prepare passes
@@ -22,11 +22,12 @@ from analysis.model.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING,
 from analysis.model.presets import PRESETS, Preset, auto_stiffness_scale
 from analysis.model.variants import DEFAULT_VARIANT, VARIANT_SWITCHES, resolve_switches
 from analysis.sample import psd as psdmod
-from analysis.sample import placement
+from analysis.sample import monodisperse, placement, relaxation
 from powderpack.lammps_input import LawSettings, interaction_range_m
 
 UM = 1e-6
 PHI_RCP = 0.64    # random close packing: sizes the bed so it is deep enough at any Phi
+PHI0_MAX = 0.45   # the densest column random sequential insertion fills (analysis.sample.placement)
 
 
 def _check_positive(name: str, value):
@@ -43,10 +44,22 @@ def check_time_limits(limit_s, limit_falls, names=("time_limit_s", "time_limit_f
                              "give one time limit, not both")
 
 
+def _check_release_velocity(value):
+    if not (math.isfinite(value) and value >= 0):
+        raise ParameterError(f"release_velocity={plain(value)!r} must be a finite speed >= 0 "
+                             "(m/s, downward)")
+
+
+def _check_phi0(value):
+    if value is not None and not (0 < value <= PHI0_MAX):
+        raise ParameterError(f"phi0={plain(value)!r} must lie in (0, {PHI0_MAX:g}]")
+
+
 @dataclasses.dataclass
 class RunConfig:
     sample: str | None = "i"
     psd_file: str | None = None
+    diameter_um: float | None = None    # one size instead of a sample or a PSD file
     model: str = "jkr+vdw"
     preset: str = "quick"
     seed: int = 1
@@ -62,6 +75,8 @@ class RunConfig:
     adhesion_scaling: str = DEFAULT_ADHESION_SCALING    # how gamma, A_H, D_min follow Y' = S Y
     d_cut_um: float | None = None
     psd_shape: str = "exact"    # analysis.sample.psd.PSD_SHAPES: exact | unimodal (samples only)
+    release_velocity_m_s: float = 0.0    # every particle's downward speed at t = 0
+    phi0: float | None = None            # the column's initial filling (None: the preset's)
     time_limit_s: float | None = None
     time_limit_falls: float | None = None    # the limit in fall times; not with time_limit_s
     ke_relative: float | None = None
@@ -84,19 +99,24 @@ class RunConfig:
     def validate(self):
         if self.preset not in PRESETS:
             raise ParameterError(f"unknown preset {self.preset!r} (choose from {', '.join(PRESETS)})")
-        if (self.sample is None) == (self.psd_file is None):
-            raise ParameterError("give exactly one of --sample or --psd-file")
+        if sum(x is not None for x in (self.sample, self.psd_file, self.diameter_um)) != 1:
+            raise ParameterError("give exactly one of --sample, --psd-file or --diameter-um")
         for name in ("stiffness_scale", "box_factor", "bed_depth_factor", "ke_relative", "dt_s",
-                     "d_cut_um"):
+                     "d_cut_um", "diameter_um"):
             _check_positive(name, getattr(self, name))
+        _check_release_velocity(self.release_velocity_m_s)
+        _check_phi0(self.phi0)
+        if self.diameter_um is not None and self.d_cut_um is not None:
+            raise ParameterError(f"d_cut_um={plain(self.d_cut_um)!r} truncates a distribution: "
+                                 "a bed of one size (diameter_um) has none")
         check_time_limits(self.time_limit_s, self.time_limit_falls)
         psdmod.shape_options(self.psd_shape)
         if self.adhesion_scaling not in ADHESION_SCALING:
             raise ParameterError(f"adhesion_scaling={self.adhesion_scaling!r} is unknown "
                                  f"(choose from {', '.join(ADHESION_SCALING)})")
-        if self.psd_file is not None and self.psd_shape != "exact":
+        if self.sample is None and self.psd_shape != "exact":
             raise ParameterError(f"psd_shape={self.psd_shape!r} applies to --sample only: "
-                                 "a PSD file is used as it is")
+                                 "a PSD file or one size is used as it is")
         if not (0 < self.restitution <= 1):
             raise ParameterError(f"restitution={plain(self.restitution)!r} must lie in (0, 1]")
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
@@ -107,7 +127,7 @@ class RunConfig:
         p = PRESETS[self.preset]
         changes = {k: getattr(self, k) for k in ("stiffness_scale", "box_factor", "bed_depth_factor")
                    if getattr(self, k) is not None}
-        for k in ("ke_relative", "time_limit_falls"):
+        for k in ("ke_relative", "time_limit_falls", "phi0"):
             if getattr(self, k) is not None:
                 changes[k] = getattr(self, k)
         return dataclasses.replace(p, **changes)
@@ -129,10 +149,24 @@ class Setup:
     dt_capture_s: float | None
     dt_damping_s: float
     dt_s: float
-    fall_time_s: float
+    fall_time_s: float          # the clock: arrival time of the column top (relaxation.fall_time_s)
+    rest_fall_time_s: float     # the time limit's unit: the column top's fall from rest
+    reference_impact_m_s: float     # the impact speed of Eq. 13's T_col
 
 
-def build_psd(cfg: RunConfig) -> psdmod.PSD:
+def source_name(cfg: RunConfig) -> str:
+    """The run's size source in a name: the sample, the PSD file's stem or d<D>um."""
+    if cfg.sample is not None:
+        return cfg.sample
+    if cfg.psd_file is not None:
+        return Path(cfg.psd_file).stem
+    return f"d{cfg.diameter_um:g}um"
+
+
+def build_psd(cfg: RunConfig):
+    """The size distribution: a sample's reconstruction, a PSD table or one size."""
+    if cfg.diameter_um is not None:
+        return monodisperse.OneSize(cfg.diameter_um * UM)
     cut = None if cfg.d_cut_um is None else cfg.d_cut_um * UM
     if cfg.sample is not None:
         return psdmod.reconstruct(cfg.sample, d_cut_m=cut, **psdmod.shape_options(cfg.psd_shape))
@@ -147,7 +181,10 @@ def _column(cfg: RunConfig, preset: Preset, rng: np.random.Generator):
     mean_d = float(dist.untruncated().mean_d_m)    # the sample's <d>, not the truncated one
     lx = preset.box_factor * mean_d
     solid_volume = PHI_RCP * preset.bed_depth_factor * mean_d * lx * lx
-    diameters = psdmod.sample_diameters(dist, total_solid_volume_m3=solid_volume, rng=rng)
+    if isinstance(dist, monodisperse.OneSize):
+        diameters = dist.diameters(solid_volume)
+    else:
+        diameters = psdmod.sample_diameters(dist, total_solid_volume_m3=solid_volume, rng=rng)
     # a pair must not touch twice, directly and through a periodic image: the contact
     # history is kept per partner atom and could not tell the two contacts apart
     reach = 2.0 * (float(diameters.max()) + interaction_range_m(cfg.material, LawSettings(model=cfg.model)))
@@ -176,11 +213,12 @@ def _material_and_law(cfg: RunConfig, preset: Preset, d_small_m: float):
 
 
 def _time_steps(cfg: RunConfig, preset: Preset, d_small: float, mat: Material, law: LawSettings,
-                capture_step):
-    """(dt_eq13, dt_damping, dt_capture or None, dt) in s for the smallest diameter d_small (m)."""
-    from powderpack.two_body import REFERENCE_IMPACT_M_S, pair_collision_time
+                capture_step, impact_m_s: float):
+    """(dt_eq13, dt_damping, dt_capture or None, dt) in s for the smallest diameter d_small (m),
+    Eq. 13 at the reference impact speed impact_m_s."""
+    from powderpack.two_body import pair_collision_time
 
-    t_col = pair_collision_time(d_small, d_small, mat, REFERENCE_IMPACT_M_S)    # Eq. 13
+    t_col = pair_collision_time(d_small, d_small, mat, impact_m_s)    # Eq. 13
     dt_eq13 = t_col / preset.dt_fraction
     # explicit-damping stability of the smallest particle, adhered to 12 neighbours
     # (Eq. 2, Eq. 5; analysis.model.collision.damping_limited_dt): binds for samples a, b at quick
@@ -217,27 +255,44 @@ def prepare(cfg: RunConfig, capture_step=None, log=print) -> Setup:
     dist, mean_d, lx, diameters, positions, fill_height = _column(cfg, preset, rng)
     d_small = float(diameters.min())
     preset, mat, law = _material_and_law(cfg, preset, d_small)
-    dt_eq13, dt_damping, dt_capture, dt = _time_steps(cfg, preset, d_small, mat, law, capture_step)
-    fall_time = math.sqrt(2 * fill_height / mat.gravity_m_s2)
+    from powderpack.two_body import reference_impact_speed
+
+    impact = reference_impact_speed(cfg.release_velocity_m_s, fill_height, mat.gravity_m_s2)
+    dt_eq13, dt_damping, dt_capture, dt = _time_steps(cfg, preset, d_small, mat, law, capture_step,
+                                                      impact)
+    g, u0 = mat.gravity_m_s2, cfg.release_velocity_m_s
     return Setup(cfg, preset, dist, mat, law, mean_d, lx, diameters, positions, fill_height,
-                 dt_eq13, dt_capture, dt_damping, dt, fall_time)
+                 dt_eq13, dt_capture, dt_damping, dt, relaxation.fall_time_s(fill_height, g, u0),
+                 relaxation.fall_time_s(fill_height, g), impact)
+
+
+def falls_to_s(s: Setup, falls: float) -> float:
+    """A time limit of ``falls`` fall times from rest of the column top, in s: the unit of
+    the limit whatever the release speed (docs/protocol.md, "Release speed")."""
+    return falls * s.rest_fall_time_s
 
 
 def effective_time_limit_s(cfg: RunConfig, s: Setup) -> float:
     """Simulated-time limit (s): time_limit_s, else the (resolved) preset's fall times."""
     if cfg.time_limit_s is not None:
         return cfg.time_limit_s
-    return s.preset.time_limit_falls * s.fall_time_s
+    return falls_to_s(s, s.preset.time_limit_falls)
 
 
 def write_data_file(path: Path, s: Setup):
-    """LAMMPS data file (atom_style sphere: id type diameter density x y z)."""
+    """LAMMPS data file (atom_style sphere: id type diameter density x y z), with a
+    Velocities section (id vx vy vz wx wy wz) when the column is released at a speed."""
     n = len(s.diameters_m)
     zhi = 1.05 * s.fill_height_m + s.diameters_m.max()
     with open(path, "w") as fh:
-        fh.write(f"powderpack particles: sample {s.config.sample or s.config.psd_file} seed {s.config.seed}\n\n")
+        fh.write(f"powderpack particles: sample {s.config.sample or s.config.psd_file or source_name(s.config)} seed {s.config.seed}\n\n")
         fh.write(f"{n} atoms\n1 atom types\n\n")
         fh.write(f"0 {s.lx_m:.17g} xlo xhi\n0 {s.lx_m:.17g} ylo yhi\n0 {zhi:.17g} zlo zhi\n\nAtoms # sphere\n\n")
         rho = s.material.density_kg_m3
         for k, (d, x) in enumerate(zip(s.diameters_m, s.positions_m), start=1):
             fh.write(f"{k} 1 {d:.17g} {rho:.17g} {x[0]:.17g} {x[1]:.17g} {x[2]:.17g}\n")
+        u0 = s.config.release_velocity_m_s
+        if u0 > 0:    # the release from rest has no section: its file is the same as before
+            fh.write("\nVelocities\n\n")
+            for k in range(1, n + 1):
+                fh.write(f"{k} 0 0 {-u0:.17g} 0 0 0\n")
