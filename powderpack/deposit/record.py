@@ -15,6 +15,7 @@ from pathlib import Path
 
 from analysis.atomic_write import write_json_atomic
 from analysis.model import collision
+from analysis.model.adhesion_number import run_adhesion_numbers
 from analysis.model.variants import matching_variant
 from analysis.paths import REPO_ROOT
 from analysis.sample import psd as psdmod
@@ -142,6 +143,14 @@ def _material_keys(s) -> dict:
             "lost_mass_fraction": summary.get("lost_mass_fraction")}
 
 
+def _adhesion_keys(s) -> dict:
+    """The adhesion numbers of the run and the impact speed they take
+    (analysis.model.adhesion_number.run_adhesion_numbers; R the radius of <d>)."""
+    cfg = s.config
+    return run_adhesion_numbers(s.material, cfg.material, cfg.model, cfg.release_velocity_m_s,
+                                s.fill_height_m, s.mean_d_m / 2)
+
+
 def _provenance_keys(end: RunEnd, state: dict) -> dict:
     return {"code_version": code_version(), "code_versions": "+".join(state["code_versions"]),
             "time_limit_changes": json.dumps(state.get("time_limit_changes", [])),
@@ -155,7 +164,7 @@ def result_record(s, state: dict, bed: dict, end: RunEnd) -> dict:
     n = len(s.diameters_m)
     return {**_run_keys(s, n), **_packing_keys(bed), **_course_keys(end, state, s.preset, bed),
             **_energy_keys(end, state), **_step_keys(end, s), **_material_keys(s),
-            **_provenance_keys(end, state)}
+            **_adhesion_keys(s), **_provenance_keys(end, state)}
 
 
 def write_result(out_dir: Path, result: dict):

@@ -175,3 +175,19 @@ def test_one_particle_falls_at_release_speed_plus_gravity(tmp_path, plugin):
     assert v[2] == pytest.approx(-0.5 - G * t, rel=1e-9)
     assert v[0] == v[1] == 0.0
     assert z == pytest.approx(z0 - 0.5 * t - 0.5 * G * t * t, rel=1e-9)
+
+
+def test_result_records_the_adhesion_number():
+    """result.json's adhesion numbers take the run's material (softened, gamma scaled),
+    the radius of <d> and the column top's arrival speed sqrt(U0^2 + 2 g H): for set II
+    Ad = 2 gamma / (2 rho U^2 <d>/2)."""
+    from powderpack.deposit import record
+
+    s = _prepared(model="jkr", release_velocity_m_s=0.3)
+    keys = record._adhesion_keys(s)
+    u = math.sqrt(0.09 + 2 * G * s.fill_height_m)
+    assert keys["impact_speed_m_s"] == pytest.approx(u, rel=1e-14)
+    gamma = s.material.surface_energy_j_m2
+    assert gamma < s.config.material.surface_energy_j_m2    # quick softens it
+    assert keys["adhesion_number"] == pytest.approx(
+        2 * gamma / (2 * s.material.density_kg_m3 * u * u * s.mean_d_m / 2), rel=1e-12)
