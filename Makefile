@@ -153,3 +153,17 @@ fine-box: $(PLUGIN)
 convergence: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/convergence.csv $(BATCH_OPTS) --out results/convergence
 	$(VENV)/bin/powderpack table results/convergence/results.csv
+
+# how the powder is poured (docs/protocol.md, "Release speed"): into runs/<table> unless
+# OUT= is given (resumable; the cost is printed first)
+.PHONY: adhesion-number pouring
+POUR_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/$(1))
+
+# the adhesion-number map: beds of one size, d = 5-50 um, U0 = 0-3 m/s, sets II and III
+adhesion-number: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/adhesion_number.csv $(BATCH_OPTS) --out $(call POUR_OUT,adhesion_number)
+
+# the size trend under pouring: samples c, d, e, g, i released at U0 = 0-1.5 m/s
+pouring: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/pouring.csv $(BATCH_OPTS) --out $(call POUR_OUT,pouring); \
+	  status=$$?; $(VENV)/bin/powderpack table $(call POUR_OUT,pouring)/results.csv; exit $$status

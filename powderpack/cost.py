@@ -115,8 +115,8 @@ def measured_run(result: dict, source: str | None = None) -> MeasuredRun | None:
     if not (steps > 0 and wall > 0 and npart > 0):
         return None
     cores = float(result.get("mpi_ranks") or 1)
-    falls = (float(result["sim_time_s"]) / float(result["fall_time_s"])
-             if result.get("relaxed") and result.get("fall_time_s") else None)
+    fall_s = result.get("rest_fall_time_s") or result.get("fall_time_s")    # falls from rest
+    falls = float(result["sim_time_s"]) / float(fall_s) if result.get("relaxed") and fall_s else None
     return MeasuredRun(result.get("sample"), result.get("model"),
                        (result.get("box_factor"), result.get("bed_depth_factor")),
                        wall * cores / (npart * steps), falls, source)
@@ -201,13 +201,12 @@ class RowCost:
 
 def row_cost(setup, rates: Rates) -> RowCost:
     """Expected cost of the run that ``setup`` (powderpack.deposit.Setup) describes."""
+    # priced in fall times from rest, the unit of the time limit whatever the release speed
     limit = setup.preset.time_limit_falls
-    if setup.rest_fall_time_s != setup.fall_time_s:    # released at a speed: limit in rest falls
-        limit *= setup.rest_fall_time_s / setup.fall_time_s
     if setup.config.time_limit_s is not None:
-        limit = setup.config.time_limit_s / setup.fall_time_s
+        limit = setup.config.time_limit_s / setup.rest_fall_time_s
     return expected_cost(rates, (setup.config.sample, setup.config.model, bed_of(setup)),
-                         len(setup.diameters_m), setup.dt_s, setup.fall_time_s, limit,
+                         len(setup.diameters_m), setup.dt_s, setup.rest_fall_time_s, limit,
                          setup.preset.stiffness_scale)
 
 
