@@ -27,7 +27,8 @@ add_library(powderpack MODULE
   lammps/powder_plugin.cpp
   lammps/pair_powder.cpp
   lammps/fix_powder_history.cpp
-  lammps/fix_powder_floor.cpp)
+  lammps/fix_powder_floor.cpp
+  lammps/fix_powder_drag.cpp)
 target_include_directories(powderpack PRIVATE
   "${LAMMPS_SITE}/include/lammps" "${MPI_INCLUDE}" "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(powderpack PRIVATE LAMMPS_SMALLBIG)

@@ -46,12 +46,6 @@ def work_of_adhesion_j_m2(mat: Material, model: str) -> float:
     return jkr + (hamaker_work_j_m2(mat) if model == "jkr+vdw" else 0.0)
 
 
-def impact_speed_m_s(release_velocity_m_s: float, drop_height_m: float, gravity_m_s2: float) -> float:
-    """Speed (m/s) after a free fall of drop_height_m from a downward speed U0,
-    sqrt(U0^2 + 2 g h) (energy conservation, no drag)."""
-    return math.sqrt(release_velocity_m_s ** 2 + 2.0 * gravity_m_s2 * drop_height_m)
-
-
 def adhesion_number(work_j_m2: float, density_kg_m3: float, speed_m_s: float, radius_m: float) -> float:
     """Ad = w / (2 rho_p U^2 R) (Liu et al. 2015), dimensionless; U and R > 0."""
     if not (speed_m_s > 0 and radius_m > 0):
@@ -60,16 +54,15 @@ def adhesion_number(work_j_m2: float, density_kg_m3: float, speed_m_s: float, ra
     return work_j_m2 / (2.0 * density_kg_m3 * speed_m_s ** 2 * radius_m)
 
 
-def run_adhesion_numbers(used: Material, unscaled: Material, model: str, release_velocity_m_s: float,
-                         fill_height_m: float, radius_m: float) -> dict:
-    """The adhesion numbers of a deposition and the speed they take: U the speed of the
-    column top as it reaches the floor, sqrt(U0^2 + 2 g H) for a fill height H, the
-    fastest free-fall arrival (U0 + sqrt(2 g H), the time step's reference speed, bounds
-    it); R the radius of <d>. ``adhesion_number``: w of the material as used (under the
-    quick preset's softening gamma is scaled by S^(2/5)); ``adhesion_number_material``: w of
-    the unscaled material, the number of the real-Y run that the `similar` softening
-    reproduces (it keeps the adhesive energies, not gamma)."""
-    speed = impact_speed_m_s(release_velocity_m_s, fill_height_m, used.gravity_m_s2)
-    ad = {name: adhesion_number(work_of_adhesion_j_m2(mat, model), mat.density_kg_m3, speed, radius_m)
+def run_adhesion_numbers(used: Material, unscaled: Material, model: str, speed_m_s: float,
+                         radius_m: float) -> dict:
+    """The adhesion numbers of a deposition whose particles of radius R (that of <d>)
+    arrive at speed U (m/s; free fall: analysis.model.fall.arrival_speed_m_s of the column top over
+    its fill height, the fastest arrival; with drag, its arrival speed then).
+    ``adhesion_number``: w of the material as used (under the quick preset's softening
+    gamma is scaled by S^(2/5)); ``adhesion_number_material``: w of the unscaled material,
+    the number of the real-Y run that the `similar` softening reproduces (it keeps the
+    adhesive energies, not gamma). Also ``impact_speed_m_s``: U."""
+    ad = {name: adhesion_number(work_of_adhesion_j_m2(mat, model), mat.density_kg_m3, speed_m_s, radius_m)
           for name, mat in (("adhesion_number", used), ("adhesion_number_material", unscaled))}
-    return {**ad, "impact_speed_m_s": speed}
+    return {**ad, "impact_speed_m_s": speed_m_s}

@@ -2,7 +2,7 @@
 for any engine (powderpack.deposit with LAMMPS, yade_scripts/deposit.py with YADE).
 
 Checked every 1/200 of the fall time T_fall of the column top (its arrival time when the
-column is released at a speed U0, ``fall_time_s``):
+column is released at a speed U0, analysis.model.fall.fall_time_s):
 
 1. kinetic energy: after T_fall, E_kin of all but the most energetic particles (rattlers)
    below the target at ``KE_CHECKS`` consecutive checks;
@@ -11,7 +11,8 @@ column is released at a speed U0, ``fall_time_s``):
 3. frozen contacts: after 2 T_fall, at most the tolerance fraction of the contacts made or
    broken in each of the last two half fall times.
 
-With U0 > 0 none of them holds while a particle is in flight (``flight_blocks``).
+With U0 > 0 or an air drag none of them holds while a particle is in flight
+(``flight_blocks``).
 
 NumPy only (YADE's Python imports it): no SciPy, no LAMMPS, no powderpack.
 """
@@ -27,25 +28,16 @@ FROZEN_AFTER = 2.0       # the frozen rules apply after two fall times
 KE_GROWTH = 1.5          # frozen packing: E_kin of the bulk at most this factor up over the rows
 
 
-def fall_time_s(height_m: float, gravity_m_s2: float, release_velocity_m_s: float = 0.0) -> float:
-    """Time (s) the column top takes to fall its height H when released downward at U0:
-    the root of H = U0 t + g t^2 / 2, t = (sqrt(U0^2 + 2 g H) - U0) / g, written as
-    2 H / (U0 + sqrt(U0^2 + 2 g H)) (no cancellation at large U0); sqrt(2 H / g) from rest."""
-    if release_velocity_m_s == 0:
-        return math.sqrt(2 * height_m / gravity_m_s2)
-    u0 = release_velocity_m_s
-    return 2 * height_m / (u0 + math.sqrt(u0 * u0 + 2 * gravity_m_s2 * height_m))
-
-
-def flight_blocks(release_velocity_m_s: float, n_airborne: int) -> bool:
-    """Whether particles in flight keep a run released at a speed from relaxing: with
-    U0 > 0 a rebound lasts up to ~2 e U0 / g (under the lid, up to ~2 rest fall times),
-    far longer than the arrival time that sets the criteria's windows, so no criterion
-    may hold while a particle is in flight.  From rest a flight lasts at most about the
-    two fall times the frozen rules wait, and particles left bouncing on the surface are
-    the rattlers of criterion 1: the rules stay as they are (docs/protocol.md, "Release
-    speed")."""
-    return release_velocity_m_s > 0 and n_airborne > 0
+def flight_blocks(release_velocity_m_s: float, n_airborne: int, air_drag: bool = False) -> bool:
+    """Whether particles in flight keep a run from relaxing: one released at a speed, or
+    falling through air.  With U0 > 0 a rebound lasts up to ~2 e U0 / g (under the lid,
+    up to ~2 fall times from rest), far longer than the arrival time that sets the
+    criteria's windows; with drag the fines fall far slower than the <d> sphere that sets
+    the clock.  So no criterion may hold while a particle is in flight.  From rest in
+    vacuum a flight lasts at most about the two fall times the frozen rules wait, and
+    particles left bouncing on the surface are the rattlers of criterion 1: the rules stay
+    as they are (docs/protocol.md, "Release speed")."""
+    return (release_velocity_m_s > 0 or air_drag) and n_airborne > 0
 
 
 def kinetic_energies(v_m_s: np.ndarray, omega_rad_s: np.ndarray, radii_m: np.ndarray,

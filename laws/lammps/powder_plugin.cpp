@@ -1,6 +1,7 @@
-/* Registers pair_style powder, fix powder/history and fix powder/floor with
+/* Registers pair_style powder, fix powder/history, fix powder/floor and fix powder/drag with
  * LAMMPS (`plugin load powderpack.so`).  The version string must equal the
  * version of the LAMMPS library that loads it ("22 Jul 2025"). */
+#include "fix_powder_drag.h"
 #include "fix_powder_floor.h"
 #include "fix_powder_history.h"
 #include "pair_powder.h"
@@ -41,6 +42,10 @@ static Fix *fix_floor_creator(LAMMPS *lmp, int narg, char **arg)
 {
   return new FixPowderFloor(lmp, narg, arg);
 }
+static Fix *fix_drag_creator(LAMMPS *lmp, int narg, char **arg)
+{
+  return new FixPowderDrag(lmp, narg, arg);
+}
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
@@ -66,5 +71,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "powder/floor";
   plugin.info = "frictional floor with the powder contact law";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_floor_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "powder/drag";
+  plugin.info = "drag of still air (Stokes or Schiller-Naumann) on every sphere";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fix_drag_creator;
   (*register_plugin)(&plugin, lmp);
 }

@@ -52,12 +52,17 @@ RUN_OPTIONS = {
     "release-velocity": (float, "every particle's downward speed at t = 0 (m/s); default 0, "
                                 "the release from rest"),
     "phi0": (float, "the column's initial filling, in (0, 0.45]; default the preset's 0.2"),
+    "air-drag": (str, "drag of still air on every particle: off | stokes | schiller-naumann "
+                      "(buoyancy in the gravity)"),
+    "air-file": (str, "the air's table (parameter,symbol,value,unit: mu_a, rho_a); default "
+                      "data/air.csv"),
     "ke-relative": (float, "relaxed when E_kin < value * N m g <d>"),
     "dt-s": (float, "force this time step (s)"),
 }
 
 
 def add_run_options(p, required_sample=False):
+    from analysis.model.drag import AIR_DRAG_LAWS
     from analysis.model.material import ADHESION_SCALING, DEFAULT_ADHESION_SCALING
     from analysis.sample.psd import PSD_SHAPES
     from powderpack.commands.law_options import add_switch_options
@@ -76,6 +81,8 @@ def add_run_options(p, required_sample=False):
                    help=RUN_OPTIONS["adhesion-scaling"][1])
     p.add_argument("--psd-shape", choices=tuple(PSD_SHAPES), default="exact",
                    help=RUN_OPTIONS["psd-shape"][1])
+    p.add_argument("--air-drag", choices=AIR_DRAG_LAWS, default="off", help=RUN_OPTIONS["air-drag"][1])
+    p.add_argument("--air-file", default=None, help=RUN_OPTIONS["air-file"][1])
     p.add_argument("--force-dt", action="store_true",
                    help="accept a --dt-s above T_col/20 of the smallest pair (unsafe)")
     for name in ("stiffness-scale", "box-factor", "bed-depth-factor", "restitution", "d-cut-um",
@@ -105,7 +112,7 @@ def config_from_args(args):
         restitution=collision.DEFAULT_RESTITUTION if args.restitution is None else args.restitution,
         d_cut_um=args.d_cut_um, psd_shape=args.psd_shape, time_limit_s=args.time_limit_s,
         time_limit_falls=args.time_limit_falls,
-        ke_relative=args.ke_relative, phi0=args.phi0,
+        ke_relative=args.ke_relative, phi0=args.phi0, air_drag=args.air_drag, air_file=args.air_file,
         release_velocity_m_s=0.0 if args.release_velocity is None else args.release_velocity,
         dt_s=args.dt_s, force_dt=bool(getattr(args, "force_dt", False)))
 

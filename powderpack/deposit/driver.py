@@ -79,14 +79,14 @@ class Chunks:
 
     def in_flight(self, n_airborne: int | None = None) -> bool:
         """Whether particles in flight keep this run from relaxing (relaxation.flight_blocks:
-        only a run released at a speed); n_airborne None: counted now."""
-        u0 = self.s.config.release_velocity_m_s
-        if u0 == 0:
+        a run released at a speed or with drag); n_airborne None: counted now."""
+        u0, air_drag = self.s.config.release_velocity_m_s, self.s.air is not None
+        if not relaxation.flight_blocks(u0, 1, air_drag):
             return False
         if n_airborne is None:
             x = instance.gather(self.lmp, "x", 3)
             n_airborne = int(packing.airborne_mask(x, self.radii, self.s.lx_m, self.s.lx_m).sum())
-        return relaxation.flight_blocks(u0, n_airborne)
+        return relaxation.flight_blocks(u0, n_airborne, air_drag)
 
     def record_history(self) -> str | None:
         """Every half fall time: a row of each history, then criteria 2 and 3; returns the

@@ -11,6 +11,7 @@ import os
 
 import numpy as np
 
+from analysis.model import drag
 from analysis.sample import relaxation
 from powderpack.deposit.setup import Setup
 from powderpack.lammps_input import HEADER, LID, neighbor_commands, neighbor_skin_m, pair_style_command
@@ -28,7 +29,7 @@ def mpi_rank() -> int:
 def lammps_setup(s: Setup, source: str, skin: float) -> str:
     """The input of a deposition after ``source`` (``read_data`` or ``read_restart``): pair
     style, neighbour settings, floor, lid, gravity, integrator and the kinetic energy
-    variable ``ekin`` (J, translation + rotation)."""
+    variable ``ekin`` (J, translation + rotation); with an air drag, ``fix drag``."""
     mat, law = s.material, s.law
     return f"""
 {HEADER}
@@ -38,8 +39,7 @@ pair_coeff * *
 {neighbor_commands(skin, s.diameters_m)}
 fix floor all powder/floor zplane 0.0
 {LID}
-fix gravity all gravity {mat.gravity_m_s2:.17g} vector 0 0 -1
-fix integrate all nve/sphere
+{air_commands(s)}fix integrate all nve/sphere
 compute ke all ke
 compute rot all erotate/sphere
 variable ekin equal c_ke+c_rot
@@ -48,6 +48,18 @@ thermo_modify norm no lost error
 thermo 100000
 timestep {s.dt_s:.17g}
 """
+
+
+def air_commands(s: Setup) -> str:
+    """Gravity and, with an air drag, the drag of still air (fix powder/drag) with its
+    buoyancy in the gravity, g (1 - rho_a / rho_p) (analysis.model.drag)."""
+    mat, air = s.material, s.air
+    if air is None:
+        return f"fix gravity all gravity {mat.gravity_m_s2:.17g} vector 0 0 -1\n"
+    g = drag.buoyant_gravity(mat.gravity_m_s2, mat.density_kg_m3, air)
+    return (f"fix gravity all gravity {g:.17g} vector 0 0 -1\n"
+            f"fix drag all powder/drag {s.config.air_drag} viscosity {air.viscosity_pa_s:.17g} "
+            f"density {air.density_kg_m3:.17g}\n")
 
 
 def open_instance(s: Setup, out_dir, resume: bool, steps: int):

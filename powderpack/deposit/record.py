@@ -147,8 +147,15 @@ def _adhesion_keys(s) -> dict:
     """The adhesion numbers of the run and the impact speed they take
     (analysis.model.adhesion_number.run_adhesion_numbers; R the radius of <d>)."""
     cfg = s.config
-    return run_adhesion_numbers(s.material, cfg.material, cfg.model, cfg.release_velocity_m_s,
-                                s.fill_height_m, s.mean_d_m / 2)
+    return run_adhesion_numbers(s.material, cfg.material, cfg.model, s.impact_speed_m_s, s.mean_d_m / 2)
+
+
+def _air_keys(s) -> dict:
+    """The air drag and the still air it acts in (None without drag)."""
+    air, cfg = s.air, s.config
+    return {"air_drag": cfg.air_drag, "air_file": cfg.air_file or ("data/air.csv" if air else None),
+            "air_viscosity_pa_s": air.viscosity_pa_s if air else None,
+            "air_density_kg_m3": air.density_kg_m3 if air else None}
 
 
 def _provenance_keys(end: RunEnd, state: dict) -> dict:
@@ -164,7 +171,7 @@ def result_record(s, state: dict, bed: dict, end: RunEnd) -> dict:
     n = len(s.diameters_m)
     return {**_run_keys(s, n), **_packing_keys(bed), **_course_keys(end, state, s.preset, bed),
             **_energy_keys(end, state), **_step_keys(end, s), **_material_keys(s),
-            **_adhesion_keys(s), **_provenance_keys(end, state)}
+            **_adhesion_keys(s), **_air_keys(s), **_provenance_keys(end, state)}
 
 
 def write_result(out_dir: Path, result: dict):

@@ -10,19 +10,20 @@ powderpack.two_body.capture_time_step.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from pathlib import Path
 
 import numpy as np
 
 from analysis.errors import ParameterError, plain
-from analysis.model import collision
+from analysis.model import collision, drag, fall
 from analysis.model.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, GLASS, Material,
                                      scaled_material)
 from analysis.model.presets import PRESETS, Preset, auto_stiffness_scale
 from analysis.model.variants import DEFAULT_VARIANT, VARIANT_SWITCHES, resolve_switches
 from analysis.sample import psd as psdmod
-from analysis.sample import monodisperse, placement, relaxation
+from analysis.sample import monodisperse, placement
 from powderpack.lammps_input import LawSettings, interaction_range_m
 
 UM = 1e-6
@@ -77,6 +78,8 @@ class RunConfig:
     psd_shape: str = "exact"    # analysis.sample.psd.PSD_SHAPES: exact | unimodal (samples only)
     release_velocity_m_s: float = 0.0    # every particle's downward speed at t = 0
     phi0: float | None = None            # the column's initial filling (None: the preset's)
+    air_drag: str = "off"                # analysis.model.drag.AIR_DRAG_LAWS
+    air_file: str | None = None          # the air's table (None: data/air.csv)
     time_limit_s: float | None = None
     time_limit_falls: float | None = None    # the limit in fall times; not with time_limit_s
     ke_relative: float | None = None
@@ -106,6 +109,10 @@ class RunConfig:
             _check_positive(name, getattr(self, name))
         _check_release_velocity(self.release_velocity_m_s)
         _check_phi0(self.phi0)
+        drag.check_law(self.air_drag)
+        if self.air_file is not None and self.air_drag == "off":
+            raise ParameterError(f"air_file={self.air_file!r} is read only with an air drag "
+                                 "(air_drag stokes or schiller-naumann)")
         if self.diameter_um is not None and self.d_cut_um is not None:
             raise ParameterError(f"d_cut_um={plain(self.d_cut_um)!r} truncates a distribution: "
                                  "a bed of one size (diameter_um) has none")
@@ -149,9 +156,11 @@ class Setup:
     dt_capture_s: float | None
     dt_damping_s: float
     dt_s: float
-    fall_time_s: float          # the clock: arrival time of the column top (relaxation.fall_time_s)
+    fall_time_s: float          # the clock: arrival time of the column top (analysis.model.fall)
     rest_fall_time_s: float     # the time limit's unit: the column top's fall from rest
     reference_impact_m_s: float     # the impact speed of Eq. 13's T_col
+    impact_speed_m_s: float         # the column top's arrival speed (the adhesion number's)
+    air: drag.Air | None = None     # the still air of the drag (None: no drag)
 
 
 def source_name(cfg: RunConfig) -> str:
@@ -260,10 +269,23 @@ def prepare(cfg: RunConfig, capture_step=None, log=print) -> Setup:
     impact = reference_impact_speed(cfg.release_velocity_m_s, fill_height, mat.gravity_m_s2)
     dt_eq13, dt_damping, dt_capture, dt = _time_steps(cfg, preset, d_small, mat, law, capture_step,
                                                       impact)
-    g, u0 = mat.gravity_m_s2, cfg.release_velocity_m_s
+    air = None if cfg.air_drag == "off" else drag.load_air(cfg.air_file or drag.AIR_CSV)
+    clock, rest, arrival_speed = _fall(cfg, mat, air, fill_height, mean_d)
     return Setup(cfg, preset, dist, mat, law, mean_d, lx, diameters, positions, fill_height,
-                 dt_eq13, dt_capture, dt_damping, dt, relaxation.fall_time_s(fill_height, g, u0),
-                 relaxation.fall_time_s(fill_height, g), impact)
+                 dt_eq13, dt_capture, dt_damping, dt, clock, rest, impact, arrival_speed, air)
+
+
+def _fall(cfg: RunConfig, mat: Material, air, height_m: float, mean_d_m: float):
+    """(the clock, the time limit's unit, the arrival speed) of the column top (s, s, m/s):
+    its fall over height_m released at U0 and from rest, in free fall, or with drag as a
+    sphere of <d> (docs/protocol.md, "Release speed", "Air drag")."""
+    g, u0 = mat.gravity_m_s2, cfg.release_velocity_m_s
+    if air is None:
+        return (fall.fall_time_s(height_m, g, u0), fall.fall_time_s(height_m, g),
+                fall.arrival_speed_m_s(u0, height_m, g))
+    falling = functools.partial(drag.arrival, height_m, mean_d_m, mat.density_kg_m3, g, air, cfg.air_drag)
+    (clock, speed), (rest, _) = falling(u0), falling(0.0)
+    return clock, rest, speed
 
 
 def falls_to_s(s: Setup, falls: float) -> float:

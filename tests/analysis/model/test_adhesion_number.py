@@ -9,7 +9,7 @@ import pytest
 
 from analysis.errors import ParameterError
 from analysis.model import adhesion_number as adn
-from analysis.model import forces
+from analysis.model import fall, forces
 from analysis.model.material import GLASS, scaled_material
 
 GAMMA = GLASS.surface_energy_j_m2
@@ -40,9 +40,9 @@ def test_hamaker_work_is_the_flat_limit_of_the_sphere_force():
 def test_impact_speed_is_free_fall():
     """U^2 / 2 = U0^2 / 2 + g h: the experiment's 12 cm outlet gives 1.534 m/s from rest;
     a 1.2 mm column released at 1 m/s arrives at 1.0117 m/s."""
-    assert adn.impact_speed_m_s(0.0, 0.12, 9.81) == pytest.approx(1.53440, rel=1e-5)
-    assert adn.impact_speed_m_s(1.0, 1.2e-3, 9.81) == pytest.approx(1.0117035, rel=1e-7)
-    assert adn.impact_speed_m_s(3.0, 0.0, 9.81) == 3.0
+    assert fall.arrival_speed_m_s(0.0, 0.12, 9.81) == pytest.approx(1.53440, rel=1e-5)
+    assert fall.arrival_speed_m_s(1.0, 1.2e-3, 9.81) == pytest.approx(1.0117035, rel=1e-7)
+    assert fall.arrival_speed_m_s(3.0, 0.0, 9.81) == 3.0
 
 
 @pytest.mark.parametrize("mean_d_um,ad", [(52.04, 0.7686), (13.96, 2.865), (3.88, 10.31)])
@@ -61,10 +61,10 @@ def test_run_numbers_under_softening():
     s = 1e-3
     used = scaled_material(GLASS, s, "similar")
     for model in ("jkr", "jkr+vdw"):
-        out = adn.run_adhesion_numbers(used, GLASS, model, 0.3, 1e-3, 10e-6)
-        assert out["impact_speed_m_s"] == pytest.approx(math.sqrt(0.09 + 2 * 9.81e-3), rel=1e-15)
+        out = adn.run_adhesion_numbers(used, GLASS, model, 0.4, 10e-6)
+        assert out["impact_speed_m_s"] == 0.4
         assert out["adhesion_number"] / out["adhesion_number_material"] == pytest.approx(s ** 0.4, rel=1e-12)
-    none = adn.run_adhesion_numbers(used, GLASS, "none", 0.3, 1e-3, 10e-6)
+    none = adn.run_adhesion_numbers(used, GLASS, "none", 0.4, 10e-6)
     assert none["adhesion_number"] == none["adhesion_number_material"] == 0.0
 
 

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from analysis.errors import ParameterError
+from analysis.model import fall
 from analysis.sample import relaxation
 from powderpack import deposit
 from powderpack.deposit import checkpoint, instance, setup
@@ -64,9 +65,9 @@ def test_fall_time_is_the_arrival_of_the_column_top(u0):
     """The clock T_fall solves H = U0 t + g t^2 / 2 (to round-off, also where U0 t >> g t^2);
     from rest it is sqrt(2 H / g)."""
     h = 1.2e-3
-    t = relaxation.fall_time_s(h, G, u0)
+    t = fall.fall_time_s(h, G, u0)
     assert u0 * t + 0.5 * G * t * t == pytest.approx(h, rel=1e-13)
-    assert relaxation.fall_time_s(h, G) == math.sqrt(2 * h / G)
+    assert fall.fall_time_s(h, G) == math.sqrt(2 * h / G)
 
 
 def test_time_limit_counts_falls_from_rest():
@@ -191,3 +192,18 @@ def test_result_records_the_adhesion_number():
     assert gamma < s.config.material.surface_energy_j_m2    # quick softens it
     assert keys["adhesion_number"] == pytest.approx(
         2 * gamma / (2 * s.material.density_kg_m3 * u * u * s.mean_d_m / 2), rel=1e-12)
+
+
+def test_drag_slows_the_clock_and_the_arrival():
+    """With Stokes drag the clock and the time limit's unit are the fall of a <d> sphere
+    through air (slower than free fall), and so is the arrival speed of the adhesion
+    number; without drag, free fall."""
+    from analysis.model import drag
+
+    rest, slowed = _prepared(), _prepared(air_drag="stokes", release_velocity_m_s=0.3)
+    air = drag.load_air()
+    t, v = drag.arrival(slowed.fill_height_m, slowed.mean_d_m, 2500.0, G, air, "stokes", 0.3)
+    assert (slowed.fall_time_s, slowed.impact_speed_m_s) == (t, v)
+    assert slowed.rest_fall_time_s > rest.rest_fall_time_s
+    assert v < math.sqrt(0.09 + 2 * G * slowed.fill_height_m)
+    assert rest.impact_speed_m_s == math.sqrt(2 * G * rest.fill_height_m)
