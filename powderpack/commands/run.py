@@ -49,8 +49,9 @@ RUN_OPTIONS = {
     "time-limit-s": (float, "simulated-time limit (s); default: the preset's fall times"),
     "time-limit-falls": (float, "simulated-time limit in free-fall times of the column top "
                                 "(default 5 for quick, 20 for paper); not with --time-limit-s"),
-    "release-velocity": (float, "every particle's downward speed at t = 0 (m/s); default 0, "
-                                "the release from rest"),
+    "release-velocity": (str, "every particle's downward speed at t = 0 (m/s; default 0, the "
+                              "release from rest), or 'terminal': each particle at its own "
+                              "terminal speed in the air (needs --air-drag)"),
     "phi0": (float, "the column's initial filling, in (0, 0.45]; default the preset's 0.2"),
     "air-drag": (str, "drag of still air on every particle: off | stokes | schiller-naumann "
                       "(buoyancy in the gravity)"),
@@ -59,6 +60,20 @@ RUN_OPTIONS = {
     "ke-relative": (float, "relaxed when E_kin < value * N m g <d>"),
     "dt-s": (float, "force this time step (s)"),
 }
+
+
+TERMINAL = "terminal"    # --release-velocity terminal: each particle at its own terminal speed
+
+
+def release_velocity(text: str):
+    """--release-velocity: a speed (m/s, float; checked by RunConfig.validate) or 'terminal'."""
+    if text == TERMINAL:
+        return TERMINAL
+    try:
+        return float(text)
+    except ValueError:
+        raise ParameterError(f"release_velocity={text!r} is neither a speed (m/s) nor "
+                             f"'{TERMINAL}'") from None
 
 
 def add_run_options(p, required_sample=False):
@@ -81,13 +96,14 @@ def add_run_options(p, required_sample=False):
                    help=RUN_OPTIONS["adhesion-scaling"][1])
     p.add_argument("--psd-shape", choices=tuple(PSD_SHAPES), default="exact",
                    help=RUN_OPTIONS["psd-shape"][1])
+    p.add_argument("--release-velocity", type=release_velocity, default=0.0,
+                   help=RUN_OPTIONS["release-velocity"][1])
     p.add_argument("--air-drag", choices=AIR_DRAG_LAWS, default="off", help=RUN_OPTIONS["air-drag"][1])
     p.add_argument("--air-file", default=None, help=RUN_OPTIONS["air-file"][1])
     p.add_argument("--force-dt", action="store_true",
                    help="accept a --dt-s above T_col/20 of the smallest pair (unsafe)")
     for name in ("stiffness-scale", "box-factor", "bed-depth-factor", "restitution", "d-cut-um",
-                 "time-limit-s", "time-limit-falls", "ke-relative", "dt-s", "release-velocity",
-                 "phi0"):
+                 "time-limit-s", "time-limit-falls", "ke-relative", "dt-s", "phi0"):
         p.add_argument(f"--{name}", type=float, default=None, help=RUN_OPTIONS[name][1])
 
 
@@ -113,7 +129,8 @@ def config_from_args(args):
         d_cut_um=args.d_cut_um, psd_shape=args.psd_shape, time_limit_s=args.time_limit_s,
         time_limit_falls=args.time_limit_falls,
         ke_relative=args.ke_relative, phi0=args.phi0, air_drag=args.air_drag, air_file=args.air_file,
-        release_velocity_m_s=0.0 if args.release_velocity is None else args.release_velocity,
+        release_velocity_m_s=0.0 if args.release_velocity == TERMINAL else args.release_velocity,
+        release_terminal=args.release_velocity == TERMINAL,
         dt_s=args.dt_s, force_dt=bool(getattr(args, "force_dt", False)))
 
 

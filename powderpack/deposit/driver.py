@@ -47,10 +47,9 @@ class Chunks:
         self.masses = npforces.sphere_mass(self.radii, mat)
         self.ke_target = relaxation.ke_target_j(preset.ke_relative, self.masses, mat.gravity_m_s2,
                                                 s.mean_d_m)
-        # ten times the column's energy at the start: potential plus, if released at U0, kinetic
-        u0 = s.config.release_velocity_m_s
-        self.ke_runaway = 10.0 * float(self.masses.sum()) * (mat.gravity_m_s2 * s.fill_height_m
-                                                             + 0.5 * u0 * u0)
+        # ten times the column's energy at the start: potential plus, if released, kinetic
+        released = 0.5 * float((self.masses * s.release_speeds_m_s ** 2).sum())
+        self.ke_runaway = 10.0 * (float(self.masses.sum()) * mat.gravity_m_s2 * s.fill_height_m + released)
         self.n_rattlers = relaxation.n_rattlers(preset.rattler_fraction, self.n)
         self.chunk = max(MIN_CHUNK_STEPS, int(s.fall_time_s / CHECKS_PER_FALL / s.dt_s))
         self.steps = state["steps"]

@@ -70,6 +70,7 @@ def _run_keys(s, n: int) -> dict:
     cfg = s.config
     return {"sample": cfg.sample, "psd_file": cfg.psd_file, "diameter_um": cfg.diameter_um,
             "psd_shape": cfg.psd_shape, "release_velocity_m_s": cfg.release_velocity_m_s,
+            "release_terminal": cfg.release_terminal,
             "model": cfg.model, "preset": cfg.preset, "seed": int(cfg.seed),
             "mean_d_um": s.mean_d_m / UM, "n_particles": n}
 

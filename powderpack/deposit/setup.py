@@ -77,6 +77,7 @@ class RunConfig:
     d_cut_um: float | None = None
     psd_shape: str = "exact"    # analysis.sample.psd.PSD_SHAPES: exact | unimodal (samples only)
     release_velocity_m_s: float = 0.0    # every particle's downward speed at t = 0
+    release_terminal: bool = False       # instead: each particle at its own terminal speed (drag on)
     phi0: float | None = None            # the column's initial filling (None: the preset's)
     air_drag: str = "off"                # analysis.model.drag.AIR_DRAG_LAWS
     air_file: str | None = None          # the air's table (None: data/air.csv)
@@ -110,6 +111,9 @@ class RunConfig:
         _check_release_velocity(self.release_velocity_m_s)
         _check_phi0(self.phi0)
         drag.check_law(self.air_drag)
+        if self.release_terminal and (self.air_drag == "off" or self.release_velocity_m_s != 0):
+            raise ParameterError("release_velocity='terminal' needs an air drag (air_drag stokes or "
+                                 "schiller-naumann) and no release speed besides")
         if self.air_file is not None and self.air_drag == "off":
             raise ParameterError(f"air_file={self.air_file!r} is read only with an air drag "
                                  "(air_drag stokes or schiller-naumann)")
@@ -160,6 +164,7 @@ class Setup:
     rest_fall_time_s: float     # the time limit's unit: the column top's fall from rest
     reference_impact_m_s: float     # the impact speed of Eq. 13's T_col
     impact_speed_m_s: float         # the column top's arrival speed (the adhesion number's)
+    release_speeds_m_s: np.ndarray  # (N,) each particle's downward speed at t = 0
     air: drag.Air | None = None     # the still air of the drag (None: no drag)
 
 
@@ -266,20 +271,33 @@ def prepare(cfg: RunConfig, capture_step=None, log=print) -> Setup:
     preset, mat, law = _material_and_law(cfg, preset, d_small)
     from powderpack.two_body import reference_impact_speed
 
-    impact = reference_impact_speed(cfg.release_velocity_m_s, fill_height, mat.gravity_m_s2)
+    air = None if cfg.air_drag == "off" else drag.load_air(cfg.air_file or drag.AIR_CSV)
+    speeds = release_speeds_m_s(cfg, diameters, mat, air)
+    impact = reference_impact_speed(float(speeds.max()), fill_height, mat.gravity_m_s2)
     dt_eq13, dt_damping, dt_capture, dt = _time_steps(cfg, preset, d_small, mat, law, capture_step,
                                                       impact)
-    air = None if cfg.air_drag == "off" else drag.load_air(cfg.air_file or drag.AIR_CSV)
     clock, rest, arrival_speed = _fall(cfg, mat, air, fill_height, mean_d)
     return Setup(cfg, preset, dist, mat, law, mean_d, lx, diameters, positions, fill_height,
-                 dt_eq13, dt_capture, dt_damping, dt, clock, rest, impact, arrival_speed, air)
+                 dt_eq13, dt_capture, dt_damping, dt, clock, rest, impact, arrival_speed, speeds, air)
+
+
+def release_speeds_m_s(cfg: RunConfig, diameters_m: np.ndarray, mat: Material, air) -> np.ndarray:
+    """(N,) downward speeds (m/s) at t = 0: U0 for every particle, or with release_terminal
+    each particle's own terminal speed in the air (analysis.model.drag.terminal_speed)."""
+    if not cfg.release_terminal:
+        return np.full(len(diameters_m), float(cfg.release_velocity_m_s))
+    return np.array([drag.terminal_speed(float(d), mat.density_kg_m3, mat.gravity_m_s2, air, cfg.air_drag)
+                     for d in diameters_m])
 
 
 def _fall(cfg: RunConfig, mat: Material, air, height_m: float, mean_d_m: float):
     """(the clock, the time limit's unit, the arrival speed) of the column top (s, s, m/s):
-    its fall over height_m released at U0 and from rest, in free fall, or with drag as a
-    sphere of <d> (docs/protocol.md, "Release speed", "Air drag")."""
+    its fall over height_m released at U0 (with release_terminal: a <d> sphere's terminal
+    speed) and from rest, in free fall, or with drag as a sphere of <d> (docs/protocol.md,
+    "Release speed", "Air drag")."""
     g, u0 = mat.gravity_m_s2, cfg.release_velocity_m_s
+    if cfg.release_terminal:
+        u0 = drag.terminal_speed(mean_d_m, mat.density_kg_m3, g, air, cfg.air_drag)
     if air is None:
         return (fall.fall_time_s(height_m, g, u0), fall.fall_time_s(height_m, g),
                 fall.arrival_speed_m_s(u0, height_m, g))
@@ -313,8 +331,7 @@ def write_data_file(path: Path, s: Setup):
         rho = s.material.density_kg_m3
         for k, (d, x) in enumerate(zip(s.diameters_m, s.positions_m), start=1):
             fh.write(f"{k} 1 {d:.17g} {rho:.17g} {x[0]:.17g} {x[1]:.17g} {x[2]:.17g}\n")
-        u0 = s.config.release_velocity_m_s
-        if u0 > 0:    # the release from rest has no section: its file is the same as before
+        if s.release_speeds_m_s.any():    # the release from rest has no section
             fh.write("\nVelocities\n\n")
-            for k in range(1, n + 1):
-                fh.write(f"{k} 0 0 {-u0:.17g} 0 0 0\n")
+            for k, u in enumerate(s.release_speeds_m_s, start=1):
+                fh.write(f"{k} 0 0 {-u:.17g} 0 0 0\n")

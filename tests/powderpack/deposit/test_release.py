@@ -144,6 +144,7 @@ def test_bad_release_refused(over, message):
     (["--release-velocity", "-0.5"], r"release_velocity=-0\.5(?![\d.])"),
     (["--release-velocity", "nan"], r"release_velocity=nan"),
     (["--phi0", "0.5"], r"phi0=0\.5(?![\d.])"),
+    (["--release-velocity", "terminal"], r"release_velocity='terminal' needs an air drag"),
 ])
 def test_cli_refuses_bad_release(tmp_path, monkeypatch, capsys, argv, pattern):
     """Exit 2, one line naming the value, nothing written."""
@@ -162,7 +163,7 @@ def test_one_particle_falls_at_release_speed_plus_gravity(tmp_path, plugin):
     for a constant force, to round-off)."""
     s = _prepared(release_velocity_m_s=0.5)
     z0 = s.fill_height_m - s.diameters_m[0]
-    one = dataclasses.replace(s, diameters_m=s.diameters_m[:1],
+    one = dataclasses.replace(s, diameters_m=s.diameters_m[:1], release_speeds_m_s=s.release_speeds_m_s[:1],
                               positions_m=np.array([[s.lx_m / 2, s.lx_m / 2, z0]]))
     setup.write_data_file(tmp_path / "particles.data", one)
     lmp = instance.open_instance(one, tmp_path, resume=False, steps=0)
@@ -207,3 +208,25 @@ def test_drag_slows_the_clock_and_the_arrival():
     assert slowed.rest_fall_time_s > rest.rest_fall_time_s
     assert v < math.sqrt(0.09 + 2 * G * slowed.fill_height_m)
     assert rest.impact_speed_m_s == math.sqrt(2 * G * rest.fill_height_m)
+
+
+def test_release_at_terminal_speeds(tmp_path):
+    """--release-velocity terminal: each particle starts at its own terminal speed in the
+    air (Stokes: ~ d^2), the clock is the column top's fall at the <d> sphere's, H / v_t,
+    and Eq. 13 takes the largest speed; it needs a drag and no speed besides."""
+    from analysis.model import drag
+
+    s = _prepared(air_drag="stokes", release_terminal=True)
+    air = drag.load_air()
+    v_t = (2500.0 - air.density_kg_m3) * G * s.diameters_m ** 2 / (18 * air.viscosity_pa_s)
+    np.testing.assert_allclose(s.release_speeds_m_s, v_t, rtol=1e-14)
+    v_mean = (2500.0 - air.density_kg_m3) * G * s.mean_d_m ** 2 / (18 * air.viscosity_pa_s)
+    assert s.fall_time_s == pytest.approx(s.fill_height_m / v_mean, rel=1e-6)
+    assert s.reference_impact_m_s == max(1.0, v_t.max() + math.sqrt(2 * G * s.fill_height_m))
+    setup.write_data_file(tmp_path / "p.data", s)
+    rows = (tmp_path / "p.data").read_text().split("\nVelocities\n\n")[1].splitlines()
+    np.testing.assert_allclose([-float(r.split()[3]) for r in rows], v_t, rtol=1e-15)
+    for over in (dict(release_terminal=True), dict(release_terminal=True, air_drag="stokes",
+                                                   release_velocity_m_s=0.3)):
+        with pytest.raises(ParameterError, match="release_velocity='terminal' needs an air drag"):
+            small_config(**over).validate()
