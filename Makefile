@@ -159,9 +159,12 @@ convergence: $(PLUGIN)
 .PHONY: adhesion-number pouring
 POUR_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/$(1))
 
-# the adhesion-number map: beds of one size, d = 5-50 um, U0 = 0-3 m/s, sets II and III
+# the adhesion-number map: beds of one size, d = 5-50 um, U0 = 0-3 m/s, sets II and III;
+# Phi and Z against Ad (figures/fig_adhesion_number.png, a table in docs/results.md)
 adhesion-number: $(PLUGIN)
-	$(VENV)/bin/powderpack batch studies/adhesion_number.csv $(BATCH_OPTS) --out $(call POUR_OUT,adhesion_number)
+	$(VENV)/bin/powderpack batch studies/adhesion_number.csv $(BATCH_OPTS) --out $(call POUR_OUT,adhesion_number); \
+	  status=$$?; $(PY) -m analysis.post.adhesion_map --results $(call POUR_OUT,adhesion_number)/results.csv \
+	  --figure figures/fig_adhesion_number.png --markdown docs/results.md; exit $$status
 
 # the size trend under pouring: samples c, d, e, g, i released at U0 = 0-1.5 m/s
 pouring: $(PLUGIN)
