@@ -166,7 +166,10 @@ adhesion-number: $(PLUGIN)
 	  status=$$?; $(PY) -m analysis.post.adhesion_map --results $(call POUR_OUT,adhesion_number)/results.csv \
 	  --figure figures/fig_adhesion_number.png --markdown docs/results.md; exit $$status
 
-# the size trend under pouring: samples c, d, e, g, i released at U0 = 0-1.5 m/s
+# the size trend under pouring: samples c, d, e, g, i released at U0 = 0-1.5 m/s and at
+# terminal speed with drag; Phi against <d> per rule with its Eq. 12 fit and RMS to the
+# experiment (figures/fig_pouring.png, a table in docs/results.md)
 pouring: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/pouring.csv $(BATCH_OPTS) --out $(call POUR_OUT,pouring); \
-	  status=$$?; $(VENV)/bin/powderpack table $(call POUR_OUT,pouring)/results.csv; exit $$status
+	  status=$$?; $(PY) -m analysis.post.pouring --results $(call POUR_OUT,pouring)/results.csv \
+	  --figure figures/fig_pouring.png --markdown docs/results.md; exit $$status

@@ -131,11 +131,11 @@ def figure(summary: pd.DataFrame, path, ad_label: str = "Ad"):
     return path
 
 
-def write_markdown(path, table: str):
+def write_markdown(path, table: str, markers=MARKERS):
     """Put the table into the file between the markers, or append it with them."""
     path = Path(path)
     old = path.read_text(encoding="utf-8") if path.is_file() else ""
-    begin, end = MARKERS
+    begin, end = markers
     if begin in old and end in old.split(begin, 1)[1]:
         before, rest = old.split(begin, 1)
         new = f"{before}{begin}\n{table}{end}{rest.split(end, 1)[1]}"
