@@ -37,7 +37,12 @@ def flight_blocks(release_velocity_m_s: float, n_airborne: int, air_drag: bool =
     vacuum a flight lasts at most about the two fall times the frozen rules wait, and
     particles left bouncing on the surface are the rattlers of criterion 1: the rules stay
     as they are (docs/protocol.md, "Release speed")."""
-    return (release_velocity_m_s > 0 or air_drag) and n_airborne > 0
+    return flights_matter(release_velocity_m_s, air_drag) and n_airborne > 0
+
+
+def flights_matter(release_velocity_m_s: float, air_drag: bool = False) -> bool:
+    """Whether particles in flight can keep the run from relaxing (``flight_blocks``)."""
+    return release_velocity_m_s > 0 or air_drag
 
 
 def kinetic_energies(v_m_s: np.ndarray, omega_rad_s: np.ndarray, radii_m: np.ndarray,

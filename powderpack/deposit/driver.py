@@ -80,7 +80,7 @@ class Chunks:
         """Whether particles in flight keep this run from relaxing (relaxation.flight_blocks:
         a run released at a speed or with drag); n_airborne None: counted now."""
         u0, air_drag = self.s.config.release_velocity_m_s, self.s.air is not None
-        if not relaxation.flight_blocks(u0, 1, air_drag):
+        if not relaxation.flights_matter(u0, air_drag):
             return False
         if n_airborne is None:
             x = instance.gather(self.lmp, "x", 3)
@@ -187,7 +187,7 @@ def run(cfg: RunConfig | None, out_dir: Path, progress=True, resume=False,
     nranks = int(lmp.extract_setting("world_size"))
     checkpointer = Checkpointer(chunks.runner, out_dir, cfg, s, root, nranks, checkpoint_minutes, clock)
     time_limit = effective_time_limit_s(cfg, s)
-    line = ProgressLine(f"{cfg.sample or 'file'} {cfg.model} {cfg.preset}", progress, s.fall_time_s,
+    line = ProgressLine(f"{setup.source_name(cfg)} {cfg.model} {cfg.preset}", progress, s.fall_time_s,
                         time_limit, chunks.ke_target, chunks.n_rattlers, clock, chunks.t_start) if root else None
     with stop_on_signal() as stop:
         try:

@@ -45,15 +45,20 @@ def check_time_limits(limit_s, limit_falls, names=("time_limit_s", "time_limit_f
                              "give one time limit, not both")
 
 
-def _check_release_velocity(value):
-    if not (math.isfinite(value) and value >= 0):
-        raise ParameterError(f"release_velocity={plain(value)!r} must be a finite speed >= 0 "
-                             "(m/s, downward)")
-
-
-def _check_phi0(value):
-    if value is not None and not (0 < value <= PHI0_MAX):
-        raise ParameterError(f"phi0={plain(value)!r} must lie in (0, {PHI0_MAX:g}]")
+def _check_release(cfg: "RunConfig"):
+    """The release speed (or rule), the initial filling and the air drag of a run."""
+    if not (math.isfinite(cfg.release_velocity_m_s) and cfg.release_velocity_m_s >= 0):
+        raise ParameterError(f"release_velocity={plain(cfg.release_velocity_m_s)!r} must be a finite "
+                             "speed >= 0 (m/s, downward)")
+    if cfg.phi0 is not None and not (0 < cfg.phi0 <= PHI0_MAX):
+        raise ParameterError(f"phi0={plain(cfg.phi0)!r} must lie in (0, {PHI0_MAX:g}]")
+    drag.check_law(cfg.air_drag)
+    if cfg.release_terminal and (cfg.air_drag == "off" or cfg.release_velocity_m_s != 0):
+        raise ParameterError("release_velocity='terminal' needs an air drag (air_drag stokes or "
+                             "schiller-naumann) and no release speed besides")
+    if cfg.air_file is not None and cfg.air_drag == "off":
+        raise ParameterError(f"air_file={cfg.air_file!r} is read only with an air drag "
+                             "(air_drag stokes or schiller-naumann)")
 
 
 @dataclasses.dataclass
@@ -108,15 +113,7 @@ class RunConfig:
         for name in ("stiffness_scale", "box_factor", "bed_depth_factor", "ke_relative", "dt_s",
                      "d_cut_um", "diameter_um"):
             _check_positive(name, getattr(self, name))
-        _check_release_velocity(self.release_velocity_m_s)
-        _check_phi0(self.phi0)
-        drag.check_law(self.air_drag)
-        if self.release_terminal and (self.air_drag == "off" or self.release_velocity_m_s != 0):
-            raise ParameterError("release_velocity='terminal' needs an air drag (air_drag stokes or "
-                                 "schiller-naumann) and no release speed besides")
-        if self.air_file is not None and self.air_drag == "off":
-            raise ParameterError(f"air_file={self.air_file!r} is read only with an air drag "
-                                 "(air_drag stokes or schiller-naumann)")
+        _check_release(self)
         if self.diameter_um is not None and self.d_cut_um is not None:
             raise ParameterError(f"d_cut_um={plain(self.d_cut_um)!r} truncates a distribution: "
                                  "a bed of one size (diameter_um) has none")

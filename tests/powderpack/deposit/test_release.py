@@ -90,6 +90,8 @@ def test_particles_in_flight_block_a_released_run_only():
     assert relaxation.flight_blocks(1.0, 1)
     assert not relaxation.flight_blocks(1.0, 0)
     assert not relaxation.flight_blocks(0.0, 5)
+    assert relaxation.flight_blocks(0.0, 1, air_drag=True)    # with drag the fines fall slowly
+    assert not relaxation.flights_matter(0.0) and relaxation.flights_matter(0.0, air_drag=True)
 
 
 @pytest.mark.parametrize("phi0", [0.05, 0.1, 0.25])
