@@ -153,3 +153,23 @@ fine-box: $(PLUGIN)
 convergence: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/convergence.csv $(BATCH_OPTS) --out results/convergence
 	$(VENV)/bin/powderpack table results/convergence/results.csv
+
+# how the powder is poured (docs/protocol.md, "Release speed"): into runs/<table> unless
+# OUT= is given (resumable; the cost is printed first)
+.PHONY: adhesion-number pouring
+POUR_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/$(1))
+
+# the adhesion-number map: beds of one size, d = 5-50 um, U0 = 0-3 m/s, sets II and III;
+# Phi and Z against Ad (figures/fig_adhesion_number.png, a table in docs/results.md)
+adhesion-number: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/adhesion_number.csv $(BATCH_OPTS) --out $(call POUR_OUT,adhesion_number); \
+	  status=$$?; $(PY) -m analysis.post.adhesion_map --results $(call POUR_OUT,adhesion_number)/results.csv \
+	  --figure figures/fig_adhesion_number.png --markdown docs/results.md; exit $$status
+
+# the size trend under pouring: samples c, d, e, g, i released at U0 = 0-1.5 m/s and at
+# terminal speed with drag; Phi against <d> per rule with its Eq. 12 fit and RMS to the
+# experiment (figures/fig_pouring.png, a table in docs/results.md)
+pouring: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/pouring.csv $(BATCH_OPTS) --out $(call POUR_OUT,pouring); \
+	  status=$$?; $(PY) -m analysis.post.pouring --results $(call POUR_OUT,pouring)/results.csv \
+	  --figure figures/fig_pouring.png --markdown docs/results.md; exit $$status

@@ -1,7 +1,8 @@
 """When a deposition has relaxed: the three criteria of docs/protocol.md ("End of a run"),
 for any engine (powderpack.deposit with LAMMPS, yade_scripts/deposit.py with YADE).
 
-Checked every 1/200 of the fall time T_fall of the column top:
+Checked every 1/200 of the fall time T_fall of the column top (its arrival time when the
+column is released at a speed U0, analysis.model.fall.fall_time_s):
 
 1. kinetic energy: after T_fall, E_kin of all but the most energetic particles (rattlers)
    below the target at ``KE_CHECKS`` consecutive checks;
@@ -9,6 +10,9 @@ Checked every 1/200 of the fall time T_fall of the column top:
    by less than the tolerance over a whole fall time, with E_kin not growing;
 3. frozen contacts: after 2 T_fall, at most the tolerance fraction of the contacts made or
    broken in each of the last two half fall times.
+
+With U0 > 0 or an air drag none of them holds while a particle is in flight
+(``flight_blocks``).
 
 NumPy only (YADE's Python imports it): no SciPy, no LAMMPS, no powderpack.
 """
@@ -22,6 +26,23 @@ KE_CHECKS = 3            # consecutive checks below the target: 3/200 of a fall 
 HISTORY_INTERVAL = 0.5   # a history row every half fall time
 FROZEN_AFTER = 2.0       # the frozen rules apply after two fall times
 KE_GROWTH = 1.5          # frozen packing: E_kin of the bulk at most this factor up over the rows
+
+
+def flight_blocks(release_velocity_m_s: float, n_airborne: int, air_drag: bool = False) -> bool:
+    """Whether particles in flight keep a run from relaxing: one released at a speed, or
+    falling through air.  With U0 > 0 a rebound lasts up to ~2 e U0 / g (under the lid,
+    up to ~2 fall times from rest), far longer than the arrival time that sets the
+    criteria's windows; with drag the fines fall far slower than the <d> sphere that sets
+    the clock.  So no criterion may hold while a particle is in flight.  From rest in
+    vacuum a flight lasts at most about the two fall times the frozen rules wait, and
+    particles left bouncing on the surface are the rattlers of criterion 1: the rules stay
+    as they are (docs/protocol.md, "Release speed")."""
+    return flights_matter(release_velocity_m_s, air_drag) and n_airborne > 0
+
+
+def flights_matter(release_velocity_m_s: float, air_drag: bool = False) -> bool:
+    """Whether particles in flight can keep the run from relaxing (``flight_blocks``)."""
+    return release_velocity_m_s > 0 or air_drag
 
 
 def kinetic_energies(v_m_s: np.ndarray, omega_rad_s: np.ndarray, radii_m: np.ndarray,

@@ -51,7 +51,9 @@ class Chunks:
         self.masses = npforces.sphere_mass(self.radii, mat)
         self.ke_target = relaxation.ke_target_j(preset.ke_relative, self.masses, mat.gravity_m_s2,
                                                 s.mean_d_m)
-        self.ke_runaway = 10.0 * float(self.masses.sum()) * mat.gravity_m_s2 * s.fill_height_m
+        # ten times the column's energy at the start: potential plus, if released, kinetic
+        released = 0.5 * float((self.masses * s.release_speeds_m_s ** 2).sum())
+        self.ke_runaway = 10.0 * (float(self.masses.sum()) * mat.gravity_m_s2 * s.fill_height_m + released)
         self.n_rattlers = relaxation.n_rattlers(preset.rattler_fraction, self.n)
         self.chunk = max(MIN_CHUNK_STEPS, int(s.fall_time_s / CHECKS_PER_FALL / s.dt_s))
         self.steps = state["steps"]
@@ -76,7 +78,18 @@ class Chunks:
         """Criterion 1 of analysis.sample.relaxation after this check."""
         self.state["below"] = relaxation.checks_below(self.state["below"], self.t, self.s.fall_time_s,
                                                       self.ke_bulk, self.ke_target)
-        return self.state["below"] >= relaxation.KE_CHECKS
+        return self.state["below"] >= relaxation.KE_CHECKS and not self.in_flight()
+
+    def in_flight(self, n_airborne: int | None = None) -> bool:
+        """Whether particles in flight keep this run from relaxing (relaxation.flight_blocks:
+        a run released at a speed or with drag); n_airborne None: counted now."""
+        u0, air_drag = self.s.config.release_velocity_m_s, self.s.air is not None
+        if not relaxation.flights_matter(u0, air_drag):
+            return False
+        if n_airborne is None:
+            x = instance.gather(self.lmp, "x", 3)
+            n_airborne = int(packing.airborne_mask(x, self.radii, self.s.lx_m, self.s.lx_m).sum())
+        return relaxation.flight_blocks(u0, n_airborne, air_drag)
 
     def record_history(self) -> str | None:
         """Every half fall time: a row of each history, then criteria 2 and 3; returns the
@@ -96,7 +109,7 @@ class Chunks:
         state.setdefault("contact_history", []).append([self.t, len(network), changed])
         gp, gf, loss = state["spring_energy_j"]
         state.setdefault("spring_energy_history", []).append([self.t, gp, gf, self.spring_held, loss])
-        if not relaxation.frozen_rules_apply(self.t, s.fall_time_s):
+        if not relaxation.frozen_rules_apply(self.t, s.fall_time_s) or self.in_flight(bed["n_airborne"]):
             return None
         if relaxation.packing_frozen(state["phi_history"], s.preset.frozen_tolerance):
             return "frozen packing"
@@ -200,7 +213,7 @@ def _deposit(cfg: RunConfig, s: Setup, state: dict, out_dir: Path, root: bool, p
     nranks = int(lmp.extract_setting("world_size"))
     checkpointer = Checkpointer(chunks.runner, out_dir, cfg, s, root, nranks, checkpoint_minutes, clock)
     time_limit = effective_time_limit_s(cfg, s)
-    line = ProgressLine(f"{cfg.sample or 'file'} {cfg.model} {cfg.preset}", progress, s.fall_time_s,
+    line = ProgressLine(f"{setup.source_name(cfg)} {cfg.model} {cfg.preset}", progress, s.fall_time_s,
                         time_limit, chunks.ke_target, chunks.n_rattlers, clock, chunks.t_start) if root else None
     with stop_on_signal() as stop:
         try:

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from analysis.atomic_write import write_json_atomic
 from analysis.model import collision
+from analysis.model.adhesion_number import run_adhesion_numbers
 from analysis.model.variants import matching_variant
 from analysis.paths import REPO_ROOT
 from analysis.sample import psd as psdmod
@@ -71,7 +72,9 @@ class RunEnd:
 
 def _run_keys(s, n: int) -> dict:
     cfg = s.config
-    return {"sample": cfg.sample, "psd_file": cfg.psd_file, "psd_shape": cfg.psd_shape,
+    return {"sample": cfg.sample, "psd_file": cfg.psd_file, "diameter_um": cfg.diameter_um,
+            "psd_shape": cfg.psd_shape, "release_velocity_m_s": cfg.release_velocity_m_s,
+            "release_terminal": cfg.release_terminal,
             "model": cfg.model, "preset": cfg.preset, "seed": int(cfg.seed),
             "mean_d_um": s.mean_d_m / UM, "n_particles": n}
 
@@ -120,7 +123,8 @@ def _step_keys(end: RunEnd, s) -> dict:
             "n_rattlers_excluded": end.n_rattlers, "rattler_fraction": preset.rattler_fraction,
             "ke_target_j": end.ke_target_j, "time_limit_s": end.time_limit_s,
             "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s, "dt_capture_s": s.dt_capture_s,
-            "dt_damping_s": s.dt_damping_s, "fall_time_s": s.fall_time_s,
+            "dt_damping_s": s.dt_damping_s, "reference_impact_m_s": s.reference_impact_m_s,
+            "fall_time_s": s.fall_time_s, "rest_fall_time_s": s.rest_fall_time_s,
             "fill_height_m": s.fill_height_m, "phi0": phi0, "box_lx_m": s.lx_m,
             "box_factor": preset.box_factor, "bed_depth_factor": preset.bed_depth_factor,
             "stiffness_scale": preset.stiffness_scale, "ke_relative": preset.ke_relative}
@@ -144,6 +148,21 @@ def _material_keys(s) -> dict:
             "lost_mass_fraction": summary.get("lost_mass_fraction")}
 
 
+def _adhesion_keys(s) -> dict:
+    """The adhesion numbers of the run and the impact speed they take
+    (analysis.model.adhesion_number.run_adhesion_numbers; R the radius of <d>)."""
+    cfg = s.config
+    return run_adhesion_numbers(s.material, cfg.material, cfg.model, s.impact_speed_m_s, s.mean_d_m / 2)
+
+
+def _air_keys(s) -> dict:
+    """The air drag and the still air it acts in (None without drag)."""
+    air, cfg = s.air, s.config
+    return {"air_drag": cfg.air_drag, "air_file": cfg.air_file or ("data/air.csv" if air else None),
+            "air_viscosity_pa_s": air.viscosity_pa_s if air else None,
+            "air_density_kg_m3": air.density_kg_m3 if air else None}
+
+
 def _provenance_keys(end: RunEnd, state: dict) -> dict:
     return {"code_version": code_version(), "code_versions": "+".join(state["code_versions"]),
             "time_limit_changes": json.dumps(state.get("time_limit_changes", [])),
@@ -157,7 +176,7 @@ def result_record(s, state: dict, bed: dict, end: RunEnd) -> dict:
     n = len(s.diameters_m)
     return {**_run_keys(s, n), **_packing_keys(bed), **_course_keys(end, state, s.preset, bed),
             **_energy_keys(end, state), **_step_keys(end, s), **_material_keys(s),
-            **_provenance_keys(end, state)}
+            **_adhesion_keys(s), **_air_keys(s), **_provenance_keys(end, state)}
 
 
 FULL_DISK_WAIT_S, FULL_DISK_RETRY_S = 1800.0, 30.0    # how long a finished result waits for space

@@ -1,7 +1,7 @@
 """Set-up of one deposition, before any LAMMPS instance: the sizes (mass fractions follow
-q3), the random non-overlapping placement at Phi(0) = 0.2 in a periodic Lx x Ly column,
-the material at the stiffness used and the time step (Eq. 13, the damping bound and the
-capture check).
+q3, or one size), the random non-overlapping placement at Phi(0) (0.2 by default) in a
+periodic Lx x Ly column, the release speed, the material at the stiffness used and the
+time step (Eq. 13, the damping bound and the capture check).
 
 Pure: the capture check is a two-particle LAMMPS run, so it is passed in
 (``prepare(capture_step=...)``); powderpack.deposit.prepare passes
@@ -10,23 +10,25 @@ powderpack.two_body.capture_time_step.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from pathlib import Path
 
 import numpy as np
 
 from analysis.errors import ParameterError, plain
-from analysis.model import collision
+from analysis.model import collision, drag, fall
 from analysis.model.material import (ADHESION_SCALING, DEFAULT_ADHESION_SCALING, GLASS, Material,
                                      scaled_material)
 from analysis.model.presets import PRESETS, Preset, auto_stiffness_scale
 from analysis.model.variants import DEFAULT_VARIANT, VARIANT_SWITCHES, resolve_switches
 from analysis.sample import psd as psdmod
-from analysis.sample import placement
+from analysis.sample import monodisperse, placement
 from powderpack.lammps_input import LawSettings, interaction_range_m
 
 UM = 1e-6
 PHI_RCP = 0.64    # random close packing: sizes the bed so it is deep enough at any Phi
+PHI0_MAX = 0.45   # the densest column random sequential insertion fills (analysis.sample.placement)
 
 
 def _check_positive(name: str, value):
@@ -43,10 +45,27 @@ def check_time_limits(limit_s, limit_falls, names=("time_limit_s", "time_limit_f
                              "give one time limit, not both")
 
 
+def _check_release(cfg: "RunConfig"):
+    """The release speed (or rule), the initial filling and the air drag of a run."""
+    if not (math.isfinite(cfg.release_velocity_m_s) and cfg.release_velocity_m_s >= 0):
+        raise ParameterError(f"release_velocity={plain(cfg.release_velocity_m_s)!r} must be a finite "
+                             "speed >= 0 (m/s, downward)")
+    if cfg.phi0 is not None and not (0 < cfg.phi0 <= PHI0_MAX):
+        raise ParameterError(f"phi0={plain(cfg.phi0)!r} must lie in (0, {PHI0_MAX:g}]")
+    drag.check_law(cfg.air_drag)
+    if cfg.release_terminal and (cfg.air_drag == "off" or cfg.release_velocity_m_s != 0):
+        raise ParameterError("release_velocity='terminal' needs an air drag (air_drag stokes or "
+                             "schiller-naumann) and no release speed besides")
+    if cfg.air_file is not None and cfg.air_drag == "off":
+        raise ParameterError(f"air_file={cfg.air_file!r} is read only with an air drag "
+                             "(air_drag stokes or schiller-naumann)")
+
+
 @dataclasses.dataclass
 class RunConfig:
     sample: str | None = "i"
     psd_file: str | None = None
+    diameter_um: float | None = None    # one size instead of a sample or a PSD file
     model: str = "jkr+vdw"
     preset: str = "quick"
     seed: int = 1
@@ -62,6 +81,11 @@ class RunConfig:
     adhesion_scaling: str = DEFAULT_ADHESION_SCALING    # how gamma, A_H, D_min follow Y' = S Y
     d_cut_um: float | None = None
     psd_shape: str = "exact"    # analysis.sample.psd.PSD_SHAPES: exact | unimodal (samples only)
+    release_velocity_m_s: float = 0.0    # every particle's downward speed at t = 0
+    release_terminal: bool = False       # instead: each particle at its own terminal speed (drag on)
+    phi0: float | None = None            # the column's initial filling (None: the preset's)
+    air_drag: str = "off"                # analysis.model.drag.AIR_DRAG_LAWS
+    air_file: str | None = None          # the air's table (None: data/air.csv)
     time_limit_s: float | None = None
     time_limit_falls: float | None = None    # the limit in fall times; not with time_limit_s
     ke_relative: float | None = None
@@ -84,19 +108,23 @@ class RunConfig:
     def validate(self):
         if self.preset not in PRESETS:
             raise ParameterError(f"unknown preset {self.preset!r} (choose from {', '.join(PRESETS)})")
-        if (self.sample is None) == (self.psd_file is None):
-            raise ParameterError("give exactly one of --sample or --psd-file")
+        if sum(x is not None for x in (self.sample, self.psd_file, self.diameter_um)) != 1:
+            raise ParameterError("give exactly one of --sample, --psd-file or --diameter-um")
         for name in ("stiffness_scale", "box_factor", "bed_depth_factor", "ke_relative", "dt_s",
-                     "d_cut_um"):
+                     "d_cut_um", "diameter_um"):
             _check_positive(name, getattr(self, name))
+        _check_release(self)
+        if self.diameter_um is not None and self.d_cut_um is not None:
+            raise ParameterError(f"d_cut_um={plain(self.d_cut_um)!r} truncates a distribution: "
+                                 "a bed of one size (diameter_um) has none")
         check_time_limits(self.time_limit_s, self.time_limit_falls)
         psdmod.shape_options(self.psd_shape)
         if self.adhesion_scaling not in ADHESION_SCALING:
             raise ParameterError(f"adhesion_scaling={self.adhesion_scaling!r} is unknown "
                                  f"(choose from {', '.join(ADHESION_SCALING)})")
-        if self.psd_file is not None and self.psd_shape != "exact":
+        if self.sample is None and self.psd_shape != "exact":
             raise ParameterError(f"psd_shape={self.psd_shape!r} applies to --sample only: "
-                                 "a PSD file is used as it is")
+                                 "a PSD file or one size is used as it is")
         if not (0 < self.restitution <= 1):
             raise ParameterError(f"restitution={plain(self.restitution)!r} must lie in (0, 1]")
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
@@ -107,7 +135,7 @@ class RunConfig:
         p = PRESETS[self.preset]
         changes = {k: getattr(self, k) for k in ("stiffness_scale", "box_factor", "bed_depth_factor")
                    if getattr(self, k) is not None}
-        for k in ("ke_relative", "time_limit_falls"):
+        for k in ("ke_relative", "time_limit_falls", "phi0"):
             if getattr(self, k) is not None:
                 changes[k] = getattr(self, k)
         return dataclasses.replace(p, **changes)
@@ -129,10 +157,27 @@ class Setup:
     dt_capture_s: float | None
     dt_damping_s: float
     dt_s: float
-    fall_time_s: float
+    fall_time_s: float          # the clock: arrival time of the column top (analysis.model.fall)
+    rest_fall_time_s: float     # the time limit's unit: the column top's fall from rest
+    reference_impact_m_s: float     # the impact speed of Eq. 13's T_col
+    impact_speed_m_s: float         # the column top's arrival speed (the adhesion number's)
+    release_speeds_m_s: np.ndarray  # (N,) each particle's downward speed at t = 0
+    air: drag.Air | None = None     # the still air of the drag (None: no drag)
 
 
-def build_psd(cfg: RunConfig) -> psdmod.PSD:
+def source_name(cfg: RunConfig) -> str:
+    """The run's size source in a name: the sample, the PSD file's stem or d<D>um."""
+    if cfg.sample is not None:
+        return cfg.sample
+    if cfg.psd_file is not None:
+        return Path(cfg.psd_file).stem
+    return f"d{cfg.diameter_um:g}um"
+
+
+def build_psd(cfg: RunConfig):
+    """The size distribution: a sample's reconstruction, a PSD table or one size."""
+    if cfg.diameter_um is not None:
+        return monodisperse.OneSize(cfg.diameter_um * UM)
     cut = None if cfg.d_cut_um is None else cfg.d_cut_um * UM
     if cfg.sample is not None:
         return psdmod.reconstruct(cfg.sample, d_cut_m=cut, **psdmod.shape_options(cfg.psd_shape))
@@ -147,7 +192,10 @@ def _column(cfg: RunConfig, preset: Preset, rng: np.random.Generator):
     mean_d = float(dist.untruncated().mean_d_m)    # the sample's <d>, not the truncated one
     lx = preset.box_factor * mean_d
     solid_volume = PHI_RCP * preset.bed_depth_factor * mean_d * lx * lx
-    diameters = psdmod.sample_diameters(dist, total_solid_volume_m3=solid_volume, rng=rng)
+    if isinstance(dist, monodisperse.OneSize):
+        diameters = dist.diameters(solid_volume)
+    else:
+        diameters = psdmod.sample_diameters(dist, total_solid_volume_m3=solid_volume, rng=rng)
     # a pair must not touch twice, directly and through a periodic image: the contact
     # history is kept per partner atom and could not tell the two contacts apart
     reach = 2.0 * (float(diameters.max()) + interaction_range_m(cfg.material, LawSettings(model=cfg.model)))
@@ -176,11 +224,12 @@ def _material_and_law(cfg: RunConfig, preset: Preset, d_small_m: float):
 
 
 def _time_steps(cfg: RunConfig, preset: Preset, d_small: float, mat: Material, law: LawSettings,
-                capture_step):
-    """(dt_eq13, dt_damping, dt_capture or None, dt) in s for the smallest diameter d_small (m)."""
-    from powderpack.two_body import REFERENCE_IMPACT_M_S, pair_collision_time
+                capture_step, impact_m_s: float):
+    """(dt_eq13, dt_damping, dt_capture or None, dt) in s for the smallest diameter d_small (m),
+    Eq. 13 at the reference impact speed impact_m_s."""
+    from powderpack.two_body import pair_collision_time
 
-    t_col = pair_collision_time(d_small, d_small, mat, REFERENCE_IMPACT_M_S)    # Eq. 13
+    t_col = pair_collision_time(d_small, d_small, mat, impact_m_s)    # Eq. 13
     dt_eq13 = t_col / preset.dt_fraction
     # explicit-damping stability of the smallest particle, adhered to 12 neighbours
     # (Eq. 2, Eq. 5; analysis.model.collision.damping_limited_dt): binds for samples a, b at quick
@@ -217,27 +266,69 @@ def prepare(cfg: RunConfig, capture_step=None, log=print) -> Setup:
     dist, mean_d, lx, diameters, positions, fill_height = _column(cfg, preset, rng)
     d_small = float(diameters.min())
     preset, mat, law = _material_and_law(cfg, preset, d_small)
-    dt_eq13, dt_damping, dt_capture, dt = _time_steps(cfg, preset, d_small, mat, law, capture_step)
-    fall_time = math.sqrt(2 * fill_height / mat.gravity_m_s2)
+    from powderpack.two_body import reference_impact_speed
+
+    air = None if cfg.air_drag == "off" else drag.load_air(cfg.air_file or drag.AIR_CSV)
+    speeds = release_speeds_m_s(cfg, diameters, mat, air)
+    impact = reference_impact_speed(float(speeds.max()), fill_height, mat.gravity_m_s2)
+    dt_eq13, dt_damping, dt_capture, dt = _time_steps(cfg, preset, d_small, mat, law, capture_step,
+                                                      impact)
+    clock, rest, arrival_speed = _fall(cfg, mat, air, fill_height, mean_d)
     return Setup(cfg, preset, dist, mat, law, mean_d, lx, diameters, positions, fill_height,
-                 dt_eq13, dt_capture, dt_damping, dt, fall_time)
+                 dt_eq13, dt_capture, dt_damping, dt, clock, rest, impact, arrival_speed, speeds, air)
+
+
+def release_speeds_m_s(cfg: RunConfig, diameters_m: np.ndarray, mat: Material, air) -> np.ndarray:
+    """(N,) downward speeds (m/s) at t = 0: U0 for every particle, or with release_terminal
+    each particle's own terminal speed in the air (analysis.model.drag.terminal_speed)."""
+    if not cfg.release_terminal:
+        return np.full(len(diameters_m), float(cfg.release_velocity_m_s))
+    return np.array([drag.terminal_speed(float(d), mat.density_kg_m3, mat.gravity_m_s2, air, cfg.air_drag)
+                     for d in diameters_m])
+
+
+def _fall(cfg: RunConfig, mat: Material, air, height_m: float, mean_d_m: float):
+    """(the clock, the time limit's unit, the arrival speed) of the column top (s, s, m/s):
+    its fall over height_m released at U0 (with release_terminal: a <d> sphere's terminal
+    speed) and from rest, in free fall, or with drag as a sphere of <d> (docs/protocol.md,
+    "Release speed", "Air drag")."""
+    g, u0 = mat.gravity_m_s2, cfg.release_velocity_m_s
+    if cfg.release_terminal:
+        u0 = drag.terminal_speed(mean_d_m, mat.density_kg_m3, g, air, cfg.air_drag)
+    if air is None:
+        return (fall.fall_time_s(height_m, g, u0), fall.fall_time_s(height_m, g),
+                fall.arrival_speed_m_s(u0, height_m, g))
+    falling = functools.partial(drag.arrival, height_m, mean_d_m, mat.density_kg_m3, g, air, cfg.air_drag)
+    (clock, speed), (rest, _) = falling(u0), falling(0.0)
+    return clock, rest, speed
+
+
+def falls_to_s(s: Setup, falls: float) -> float:
+    """A time limit of ``falls`` fall times from rest of the column top, in s: the unit of
+    the limit whatever the release speed (docs/protocol.md, "Release speed")."""
+    return falls * s.rest_fall_time_s
 
 
 def effective_time_limit_s(cfg: RunConfig, s: Setup) -> float:
     """Simulated-time limit (s): time_limit_s, else the (resolved) preset's fall times."""
     if cfg.time_limit_s is not None:
         return cfg.time_limit_s
-    return s.preset.time_limit_falls * s.fall_time_s
+    return falls_to_s(s, s.preset.time_limit_falls)
 
 
 def write_data_file(path: Path, s: Setup):
-    """LAMMPS data file (atom_style sphere: id type diameter density x y z)."""
+    """LAMMPS data file (atom_style sphere: id type diameter density x y z), with a
+    Velocities section (id vx vy vz wx wy wz) when the column is released at a speed."""
     n = len(s.diameters_m)
     zhi = 1.05 * s.fill_height_m + s.diameters_m.max()
     with open(path, "w") as fh:
-        fh.write(f"powderpack particles: sample {s.config.sample or s.config.psd_file} seed {s.config.seed}\n\n")
+        fh.write(f"powderpack particles: sample {s.config.sample or s.config.psd_file or source_name(s.config)} seed {s.config.seed}\n\n")
         fh.write(f"{n} atoms\n1 atom types\n\n")
         fh.write(f"0 {s.lx_m:.17g} xlo xhi\n0 {s.lx_m:.17g} ylo yhi\n0 {zhi:.17g} zlo zhi\n\nAtoms # sphere\n\n")
         rho = s.material.density_kg_m3
         for k, (d, x) in enumerate(zip(s.diameters_m, s.positions_m), start=1):
             fh.write(f"{k} 1 {d:.17g} {rho:.17g} {x[0]:.17g} {x[1]:.17g} {x[2]:.17g}\n")
+        if s.release_speeds_m_s.any():    # the release from rest has no section
+            fh.write("\nVelocities\n\n")
+            for k, u in enumerate(s.release_speeds_m_s, start=1):
+                fh.write(f"{k} 0 0 {-u:.17g} 0 0 0\n")
