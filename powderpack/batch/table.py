@@ -10,6 +10,7 @@ import re
 from pathlib import Path
 
 from analysis.errors import ParameterError
+from analysis.model.drag import AIR_DRAG_LAWS
 from analysis.model.material import ADHESION_SCALING
 from analysis.model.parameters import SWITCHES
 from analysis.model.variants import VARIANTS
@@ -21,6 +22,7 @@ from powderpack.commands.run import RUN_OPTIONS, preset_names, sample_names
 # a row's folder name: letters, digits and _ . + -, not starting with a dot (so no '..',
 # no '/', nothing LAMMPS or a shell reads as syntax), and none of the batch's own files
 ROW_NAME = re.compile(r"[A-Za-z0-9_+-][A-Za-z0-9_.+-]*")
+SIZE_SOURCES = ("sample", "psd-file", "diameter-um")    # a row's sizes: exactly one of these
 BATCH_FILES = ("results.csv", "failed.csv", "failed.previous.csv", ".powderpack", ".powderpack.lock")
 
 
@@ -39,7 +41,7 @@ def column_choices() -> dict[str, tuple[str, ...]]:
     return {**{switch.option: switch.choices for switch in SWITCHES},
             "preset": preset_names(), "adhesion-scaling": ADHESION_SCALING,
             "variant": tuple(VARIANTS),
-            "sample": sample_names(), "psd-shape": tuple(PSD_SHAPES)}
+            "sample": sample_names(), "psd-shape": tuple(PSD_SHAPES), "air-drag": AIR_DRAG_LAWS}
 
 
 def read_table(path: Path, overrides: list[str] = ()) -> list[dict]:
@@ -80,8 +82,8 @@ def read_table(path: Path, overrides: list[str] = ()) -> list[dict]:
                 raise ParameterError(f"{path}: row {k}, column {col!r}: unknown value {text!r} "
                                      f"(choose from {', '.join(choices)})")
             row[key] = value
-        if "sample" not in row and "psd-file" not in row:
-            raise ParameterError(f"{path}: row {k} names neither a sample nor a psd-file")
+        if not any(source in row for source in SIZE_SOURCES):
+            raise ParameterError(f"{path}: row {k} names no {', '.join(SIZE_SOURCES)}")
         row.setdefault("name", default_name(row))
         check_row_name(row["name"], f"{path}: row {k}")
         if row["name"].casefold() in names:    # one folder on a case-blind file system
@@ -152,12 +154,19 @@ def _apply_overrides(lines: list[str], overrides) -> list[str]:
 def default_name(row: dict) -> str:
     from powderpack.deposit import RunConfig
 
-    src = row.get("sample") or Path(row.get("psd-file", "psd")).stem
+    if "diameter-um" in row:
+        src = f"d{row['diameter-um']:g}um"
+    else:
+        src = row.get("sample") or Path(row.get("psd-file", "psd")).stem
     parts = [src, row.get("model", RunConfig.model).replace("+", ""),
              row.get("preset", RunConfig.preset), f"s{row.get('seed', RunConfig.seed)}"]
     for key in ("stiffness-scale", "box-factor", "bed-depth-factor"):
         if key in row:
             parts.append(f"{key.split('-')[0]}{row[key]:g}")
+    if "release-velocity" in row:
+        parts.append(f"u{row['release-velocity']}")
+    if row.get("air-drag", "off") != "off":
+        parts.append(row["air-drag"])
     if row.get("psd-shape", "exact") != "exact":
         parts.append(row["psd-shape"])
     return "_".join(parts)

@@ -213,6 +213,20 @@ def test_a_table_is_read_strictly(tmp_path, text, says):
         table.read_table(_table(tmp_path, text))
 
 
+def test_a_bed_of_one_size_released_with_drag(tmp_path):
+    """A row of one size (diameter-um, no sample) is a row; its default folder name says
+    the size, the release speed and the drag law; a drag law the fix does not know and a
+    row with no size source at all are refused naming the row."""
+    rows = table.read_table(_table(tmp_path, "diameter-um,model,release-velocity,air-drag\n"
+                                             "20,jkr,1,stokes\n5,jkr+vdw,,off\n"))
+    assert [r["name"] for r in rows] == ["d20um_jkr_quick_s1_u1_stokes", "d5um_jkrvdw_quick_s1"]
+    assert rows[0]["diameter-um"] == 20.0 and rows[0]["release-velocity"] == "1"
+    with pytest.raises(ParameterError, match="row 1, column 'air-drag': unknown value 'epstein'"):
+        table.read_table(_table(tmp_path, "sample,air-drag\ni,epstein\n"))
+    with pytest.raises(ParameterError, match="row 1 names no sample, psd-file, diameter-um"):
+        table.read_table(_table(tmp_path, "model,seed\njkr,1\n"))
+
+
 def test_exact_seeds_and_a_byte_order_mark(tmp_path):
     """A seed past 2^53 written in digits is kept exactly; a UTF-8 byte-order mark (as
     spreadsheets write) is accepted; a non-UTF-8 table is refused naming it."""
