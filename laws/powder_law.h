@@ -16,13 +16,26 @@
 #include <cstdint>
 #include <cstring>
 
+#include "adhesion_dmt.h"
+#include "adhesion_jkr.h"
+
 namespace powderpack {
 
 constexpr double kPi = 3.14159265358979323846;
 
-enum class Model : int { None = 0, Jkr = 1, JkrVdw = 2 };          // sets I, II, III
+// sets I, II, III: an alias of (adhesion, noncontact) = (none, none), (jkr-paper, none),
+// (jkr-paper, hamaker); an aspect given explicitly overrides the model's choice
+enum class Model : int { None = 0, Jkr = 1, JkrVdw = 2 };
+// contact adhesion: the model's, the paper's additive JKR (Eqs. 6-9), classic JKR with
+// hysteresis (adhesion_jkr.h), DMT (adhesion_dmt.h), none
+enum class Adhesion : int { FromModel = 0, JkrPaper = 1, Jkr = 2, Dmt = 3, None = 4 };
+// non-contact attraction: the model's, the Hamaker force (item 4, Eq. 10), none
+enum class NonContact : int { FromModel = 0, Hamaker = 1, None = 2 };
 enum class TensionDamping : int { Allow = 0, Clip = 1 };            // Eq. 2 as written / F_ve >= 0
-enum class FrictionNormal : int { Viscoelastic = 0, Total = 1 };    // which F_n caps Eq. 5
+// which F_n caps Eq. 5: the viscoelastic force, the net normal force, or |F_ne + 2 F_po|
+// (the force without damping plus twice the adhesion's pull-off force: Thornton & Yin 1991,
+// LAMMPS granular)
+enum class FrictionNormal : int { Viscoelastic = 0, Total = 1, Pulloff = 2 };
 // what the tangential history holds: zeta, F = -k_t zeta (Eq. 5, the paper's), or the
 // elastic force itself, built up by -k_t v_t dt and scaled with k_t on unloading
 enum class TangentialForm : int { Displacement = 0, Incremental = 1 };
@@ -43,6 +56,8 @@ struct Material {
   double d_max_m = 1.0e-6;              // D_max
   double damping_time_s = 0.0;          // A_n of Eq. 2
   Model model = Model::JkrVdw;
+  Adhesion adhesion = Adhesion::FromModel;
+  NonContact noncontact = NonContact::FromModel;
   TensionDamping tension_damping = TensionDamping::Allow;
   FrictionNormal friction_normal = FrictionNormal::Viscoelastic;
   TangentialForm tangential_form = TangentialForm::Displacement;
@@ -62,12 +77,68 @@ struct LawConstants {
   double hamaker_j;           // A_H
   double d_min_m, d_max_m;
   double range_m;             // surface separation up to which the pair interacts
+  double surface_energy_j_m2; // gamma
+  double pulloff_scale;       // F_po / (pi gamma R_eff) of the adhesion (friction cap)
   Model model;
+  Adhesion adhesion;          // resolved: never FromModel
+  NonContact noncontact;      // resolved: never FromModel
   TensionDamping tension_damping;
   FrictionNormal friction_normal;
   TangentialForm tangential_form;
   VdwContact vdw_contact;
 };
+
+/* The aspects the model set stands for, where not given explicitly. */
+inline Adhesion resolved_adhesion(const Material &m) {
+  if (m.adhesion != Adhesion::FromModel) return m.adhesion;
+  return (m.model == Model::None) ? Adhesion::None : Adhesion::JkrPaper;
+}
+inline NonContact resolved_noncontact(const Material &m) {
+  if (m.noncontact != NonContact::FromModel) return m.noncontact;
+  return (m.model == Model::JkrVdw) ? NonContact::Hamaker : NonContact::None;
+}
+
+/* Number of history doubles per contact: the tangential history (3) and the adhesion's. */
+inline int history_width(const LawConstants &c) {
+  return 3 + ((c.adhesion == Adhesion::Jkr) ? classic_jkr::kHistorySlots : 0);
+}
+
+/* Sign of history slot k when the contact is seen from the other atom: the tangential
+ * history turns over, the classic JKR touching flag does not. */
+inline double history_sign(int k) { return (k < 3) ? -1.0 : classic_jkr::kHistorySign; }
+
+/* The paper's additive JKR in scaled form (adhesion_jkr.h): F/(pi gamma R) =
+ * (16/3) sigma^(3/2) - 8 alpha^(3/2), alpha from Eq. 8 (classic_jkr::scaled_contact_radius
+ * solves the same quartic); its pull-off force is minus the minimum over sigma >= 0,
+ * found by golden section on [0, 1] (where the one minimum lies), to ~1e-12 relative. */
+inline double paper_jkr_pulloff_scale() {
+  auto f = [](double sigma) {
+    const double alpha = classic_jkr::scaled_contact_radius(sigma);
+    return (16.0 / 3.0) * sigma * std::sqrt(sigma) - 8.0 * alpha * std::sqrt(alpha);
+  };
+  const double g = 0.6180339887498949;
+  double lo = 0.0, hi = 1.0;
+  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+  double f1 = f(x1), f2 = f(x2);
+  for (int k = 0; k < 80; k++) {
+    if (f1 < f2) {
+      hi = x2; x2 = x1; f2 = f1; x1 = hi - g * (hi - lo); f1 = f(x1);
+    } else {
+      lo = x1; x1 = x2; f1 = f2; x2 = lo + g * (hi - lo); f2 = f(x2);
+    }
+  }
+  return -f(0.5 * (lo + hi));
+}
+
+/* F_po / (pi gamma R_eff) of each adhesion: paper's JKR ~9.7, classic 3, DMT 4, none 0. */
+inline double pulloff_scale(Adhesion a) {
+  switch (a) {
+    case Adhesion::JkrPaper: return paper_jkr_pulloff_scale();
+    case Adhesion::Jkr: return 3.0;
+    case Adhesion::Dmt: return 4.0;
+    default: return 0.0;
+  }
+}
 
 inline LawConstants make_constants(const Material &m) {
   LawConstants c;
@@ -84,8 +155,14 @@ inline LawConstants make_constants(const Material &m) {
   c.hamaker_j = m.hamaker_j;
   c.d_min_m = m.d_min_m;
   c.d_max_m = m.d_max_m;
-  c.range_m = (m.model == Model::JkrVdw) ? m.d_max_m : 0.0;
   c.model = m.model;
+  c.adhesion = resolved_adhesion(m);
+  c.noncontact = resolved_noncontact(m);
+  // the non-contact range; classic JKR's reach into tension is added by
+  // interaction_range once the largest radius is known
+  c.range_m = (c.noncontact == NonContact::Hamaker) ? m.d_max_m : 0.0;
+  c.surface_energy_j_m2 = m.surface_energy_j_m2;
+  c.pulloff_scale = (m.friction_normal == FrictionNormal::Pulloff) ? pulloff_scale(c.adhesion) : 0.0;
   c.tension_damping = m.tension_damping;
   c.friction_normal = m.friction_normal;
   c.tangential_form = m.tangential_form;
@@ -174,6 +251,7 @@ struct NormalForce {
   double total;         // on particle 1 along e_n, positive repulsive
   double viscoelastic;  // Eq. 2 part (used by the Coulomb cap by default)
   double sqrt_overlap;  // sqrt(xi) (0 if not touching), reused by the tangential law
+  double elastic = 0.0; // F_ne: the contact force without damping, adhesion included
 };
 
 /* sqrt_r_eff passed in so the caller can take it from a per-pair cache. */
@@ -187,14 +265,69 @@ inline NormalForce normal_force(const LawConstants &c, double r1_m, double r2_m,
     out.sqrt_overlap = sqrt_xi;
     out.viscoelastic = viscoelastic_force(c, rho_el, overlap_m, sqrt_xi, overlap_rate_m_s);
     out.total = out.viscoelastic;
-    if (c.model != Model::None) {
+    if (c.adhesion == Adhesion::JkrPaper) {
       const double a = jkr_contact_radius(c.jkr_q_prefactor * r_eff_m * r_eff_m, r_eff_m, overlap_m);
       out.total += jkr_force(c, a);
+      if (c.friction_normal == FrictionNormal::Pulloff)
+        out.elastic = rho_el * sqrt_xi * overlap_m + jkr_force(c, a);
+    } else if (c.adhesion == Adhesion::Dmt) {
+      const double fpo = dmt::pulloff_force(c.surface_energy_j_m2, r_eff_m);
+      out.total -= fpo;
+      out.elastic = rho_el * sqrt_xi * overlap_m - fpo;
+    } else if (c.friction_normal == FrictionNormal::Pulloff) {
+      out.elastic = rho_el * sqrt_xi * overlap_m;
     }
   }
-  if (c.model == Model::JkrVdw && (overlap_m <= 0.0 || c.vdw_contact == VdwContact::On))
+  if (c.noncontact == NonContact::Hamaker && (overlap_m <= 0.0 || c.vdw_contact == VdwContact::On))
     out.total += hamaker_force(c, r1_m, r2_m, -overlap_m);
   return out;
+}
+
+/* Classic JKR's normal force of a pair in contact (classic_jkr::in_contact), at overlap
+ * xi > xi_c and rate dxi/dt; sqrt_overlap holds the contact radius a (the tangential
+ * stiffness 4G/(2-nu) a replaces Eq. 5's sqrt(R xi)).  The viscoelastic part (the cap
+ * `ve`, and what `clip` keeps >= 0) is the elastic Hertz-of-a term plus its damping. */
+inline NormalForce classic_jkr_normal_force(const LawConstants &c, double r1_m, double r2_m,
+                                            double r_eff_m, double a0_m, double overlap_m,
+                                            double overlap_rate_m_s) {
+  NormalForce out{0.0, 0.0, 0.0};
+  const double a = classic_jkr::contact_radius(a0_m, r_eff_m, overlap_m);
+  const double f_el = classic_jkr::elastic_force(c.hertz_prefactor, r_eff_m, a);
+  double f_ve = f_el + classic_jkr::damping_force(c.hertz_prefactor, c.damping_time_s, a, overlap_rate_m_s);
+  if (c.tension_damping == TensionDamping::Clip && f_ve < 0.0) f_ve = 0.0;
+  const double f_adh = jkr_force(c, a);
+  out.viscoelastic = f_ve;
+  out.total = f_ve + f_adh;
+  out.elastic = f_el + f_adh;
+  out.sqrt_overlap = a;
+  // in contact, also in tension: the Hamaker force only if it acts between touching pairs
+  if (c.noncontact == NonContact::Hamaker && c.vdw_contact == VdwContact::On)
+    out.total += hamaker_force(c, r1_m, r2_m, -overlap_m);
+  return out;
+}
+
+/* |F_n| that caps Eq. 5 under the chosen reading. */
+inline double friction_cap_force(const LawConstants &c, const NormalForce &fn, double r_eff_m) {
+  switch (c.friction_normal) {
+    case FrictionNormal::Viscoelastic: return fn.viscoelastic;
+    case FrictionNormal::Total: return fn.total;
+    default:
+      return std::fabs(fn.elastic + 2.0 * c.pulloff_scale * kPi * c.surface_energy_j_m2 * r_eff_m);
+  }
+}
+
+/* Surface separation (m) up to which a pair interacts, with largest radius max_radius_m:
+ * the Hamaker range D_max, and classic JKR's hold into tension, |xi_c| of the two
+ * largest particles (xi_c ~ R_eff^(1/3): the largest R_eff has the longest reach). */
+inline double interaction_range(const LawConstants &c, double max_radius_m) {
+  double range = c.range_m;
+  if (c.adhesion == Adhesion::Jkr && max_radius_m > 0.0) {
+    const double r_eff = 0.5 * max_radius_m;
+    const double reach = -classic_jkr::separation_overlap(
+        classic_jkr::touch_radius(c.jkr_q_prefactor, r_eff), r_eff);
+    if (reach > range) range = reach;
+  }
+  return range;
 }
 
 /* ---- tangential, modified Cundall-Strack (Eq. 5) --------------------------- */

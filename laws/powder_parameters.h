@@ -121,8 +121,10 @@ inline Range exceeding(double Material::*other, const char *other_keyword) {
 }
 
 inline constexpr const char *kModelNames[] = {"none", "jkr", "jkr+vdw"};
+inline constexpr const char *kAdhesionNames[] = {"from-model", "jkr-paper", "jkr", "dmt", "none"};
+inline constexpr const char *kNonContactNames[] = {"from-model", "hamaker", "none"};
 inline constexpr const char *kTensionDampingNames[] = {"allow", "clip"};
-inline constexpr const char *kFrictionNormalNames[] = {"ve", "total"};
+inline constexpr const char *kFrictionNormalNames[] = {"ve", "total", "pulloff"};
 inline constexpr const char *kTangentialFormNames[] = {"displacement", "incremental"};
 inline constexpr const char *kVdwContactNames[] = {"on", "off"};
 
@@ -136,6 +138,8 @@ inline const Parameter kParameters[] = {
     number("dmax", &Material::d_max_m, exceeding(&Material::d_min_m, "dmin")),
     number("damping_time", &Material::damping_time_s, at_least_zero()),
     choice<Model, &Material::model>("model", kModelNames),
+    choice<Adhesion, &Material::adhesion>("adhesion", kAdhesionNames),
+    choice<NonContact, &Material::noncontact>("noncontact", kNonContactNames),
     choice<TensionDamping, &Material::tension_damping>("tension_damping", kTensionDampingNames),
     choice<FrictionNormal, &Material::friction_normal>("friction_normal", kFrictionNormalNames),
     choice<TangentialForm, &Material::tangential_form>("tangential_form", kTangentialFormNames),
@@ -154,6 +158,14 @@ inline const Parameter *find_parameter(const char *keyword) {
 inline const Parameter *first_invalid(const Material &m) {
   for (const Parameter &p : kParameters)
     if (!p.is_switch() && !p.range.contains(m, m.*p.number)) return &p;
+  return nullptr;
+}
+
+/* Why the switches of m make no sense together, or nullptr: vdw_contact says where the
+ * Hamaker force acts, so it needs one. */
+inline const char *invalid_combination(const Material &m) {
+  if (m.vdw_contact == VdwContact::Off && resolved_noncontact(m) != NonContact::Hamaker)
+    return "vdw_contact off needs the Hamaker force (noncontact hamaker, or model jkr+vdw)";
   return nullptr;
 }
 

@@ -26,18 +26,31 @@ def pair_style_command(mat: Material, law: LawSettings) -> str:
     return "pair_style powder " + " ".join(f"{keyword} {text}" for keyword, text in values)
 
 
-def interaction_range_m(mat: Material, law: LawSettings) -> float:
-    """Surface separation up to which a pair interacts (D_max with vdW, else contact)."""
-    return mat.d_max_m if law.model == "jkr+vdw" else 0.0
+def interaction_range_m(mat: Material, law: LawSettings, d_large_m: float | None = None) -> float:
+    """Surface separation (m) up to which a pair interacts: D_max with the Hamaker force,
+    and with classic JKR how far into tension the contact of the two largest particles
+    (diameter ``d_large_m``) holds (laws/powder_law.h interaction_range, the same rule)."""
+    from analysis.errors import ParameterError
+    from analysis.model import adhesion_jkr
+
+    adhesion, noncontact = parameters.aspects(law)
+    reach = mat.d_max_m if noncontact == "hamaker" else 0.0
+    if adhesion == "jkr":
+        if d_large_m is None:
+            raise ParameterError("classic JKR (adhesion='jkr'): the interaction range needs the "
+                                 "largest diameter d_large_m")
+        reach = max(reach, adhesion_jkr.interaction_range_m(0.25 * d_large_m, mat))
+    return reach
 
 
-def neighbor_skin_m(mat: Material, law: LawSettings, d_small_m: float) -> float:
+def neighbor_skin_m(mat: Material, law: LawSettings, d_small_m: float,
+                    d_large_m: float | None = None) -> float:
     """Neighbour skin: the interaction range plus a travel margin (the plugin rebuilds the
     list as soon as an atom has used up half the margin).  The margin is 10 % of the
     smallest diameter, but never less than the range itself: with D_max = 1 um and 1 um
     fines a 0.1 um margin made jkr+vdw rebuild its list almost every step (measured:
     249 builds in 300 steps, 74 % of the time in Neigh)."""
-    rng = interaction_range_m(mat, law)
+    rng = interaction_range_m(mat, law, d_large_m)
     return rng + max(0.1 * d_small_m, rng)
 
 

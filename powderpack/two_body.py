@@ -58,7 +58,7 @@ class TwoParticles:
         self.lmp = new_lammps()
         half = 2.0 * (d1_m + d2_m) + 4.0 * mat.d_max_m
         x2 = 0.5 * (d1_m + d2_m) + separation_m
-        skin = neighbor_skin_m(mat, law, min(d1_m, d2_m))
+        skin = neighbor_skin_m(mat, law, min(d1_m, d2_m), max(d1_m, d2_m))
         cmds = f"""
 {header("f f f", atom_modify="map array sort 0 0")}
 region box block {-half:.17g} {half:.17g} {-half:.17g} {half:.17g} {-half:.17g} {half:.17g}
@@ -314,7 +314,7 @@ def oblique_collision(d_m: float, v_normal_m_s: float, v_tangential_m_s: float, 
     if not (dt_fraction > 0 and math.isfinite(dt_fraction)):
         raise ParameterError(f"dt_fraction={plain(dt_fraction)!r} must be a positive number")
     dt_s = t_col / dt_fraction
-    reach = interaction_range_m(mat, law)
+    reach = interaction_range_m(mat, law, d_m)
     # the first touch 0.3 of a step into the run: away from a step boundary, where round-off
     # would decide in which step the force jump at touch falls
     gap = reach * (1.0 + 1e-6) + 0.3 * v_normal_m_s * dt_s
@@ -345,3 +345,45 @@ def oblique_collision(d_m: float, v_normal_m_s: float, v_tangential_m_s: float, 
     v_t = dv - v_n * n
     e_t = float(-v_t[2] / v_tangential_m_s) if v_tangential_m_s > 0 else math.nan
     return ObliqueResult(False, v_n / v_normal_m_s, e_t, float(omega[0, 1]), steps, dt_s)
+
+
+def prescribed_path_forces(d1_m: float, d2_m: float, h_path_m: np.ndarray, mat: Material,
+                           pair_commands: str, skin_m: float):
+    """Normal force on particle 1 along e_n (N) as particle 2 is carried along the surface
+    separations ``h_path_m`` (m) at rest, one force step per point, so that contact
+    histories (a touching flag, a tangential spring) follow the path.  ``pair_commands``
+    set the pair style (ours, or LAMMPS's native ``pair_style granular``).  No integrator:
+    the particles are where they are put.  Returns (h_realised_m, fn_N)."""
+    _check_diameter("d1", d1_m)
+    _check_diameter("d2", d2_m)
+    half = 2.0 * (d1_m + d2_m) + 4.0 * mat.d_max_m
+    lmp = new_lammps()
+    h_real, fn = np.empty(len(h_path_m)), np.empty(len(h_path_m))
+    try:
+        lmp.commands_string(f"""
+{header("f f f", atom_modify="map array sort 0 0")}
+region box block {-half:.17g} {half:.17g} {-half:.17g} {half:.17g} {-half:.17g} {half:.17g}
+create_box 1 box
+create_atoms 1 single 0 0 0 units box
+create_atoms 1 single {0.5 * (d1_m + d2_m) + float(h_path_m[0]):.17g} 0 0 units box
+set atom 1 diameter {d1_m:.17g}
+set atom 2 diameter {d2_m:.17g}
+set type 1 density {mat.density_kg_m3:.17g}
+{pair_commands}
+comm_modify vel yes
+neighbor {skin_m:.17g} bin
+neigh_modify every 1 delay 0 check yes
+timestep 1e-12
+thermo 0
+""")
+        for k, h in enumerate(np.asarray(h_path_m, dtype=float)):
+            x2 = 0.5 * (d1_m + d2_m) + h
+            lmp.command(f"set atom 2 x {x2:.17g} y 0 z 0")
+            lmp.command("run 1")
+            ids = lmp.numpy.extract_atom("id")
+            f = lmp.numpy.extract_atom("f")
+            h_real[k] = x2 - 0.5 * (d1_m + d2_m)
+            fn[k] = -f[list(ids[:2]).index(1), 0]
+    finally:
+        lmp.close()
+    return h_real, fn

@@ -321,7 +321,8 @@ def _jkr_alpha(sigma):
     q = np.sqrt(2.0 * m)
     u = 0.5 * (q + np.sqrt(2.0 / q - 2.0 * m))
     alpha = u * u
-    return np.where(big, np.sqrt(sigma) + 0.5 * sigma**-0.25, alpha)
+    huge = np.where(big, sigma, 1.0)
+    return np.where(big, np.sqrt(huge) + 0.5 * huge**-0.25, alpha)
 
 
 def jkr_contact_radius(overlap_m, r_eff_m, mat: Material):
@@ -491,7 +492,8 @@ def hamaker_force(h_m, r1_m, r2_m, mat: Material):
 # total normal force of the model sets I, II, III
 # ---------------------------------------------------------------------------
 def normal_force(h_m, r1_m, r2_m, model, mat: Material, overlap_rate_m_s=0.0,
-                 damping_time_s=0.0, tension_damping="allow", vdw_contact="on"):
+                 damping_time_s=0.0, tension_damping="allow", vdw_contact="on",
+                 adhesion="from-model", noncontact="from-model", touching=False):
     """Total normal pair force of model set I, II or III.
 
     Parameters
@@ -515,6 +517,13 @@ def normal_force(h_m, r1_m, r2_m, model, mat: Material, overlap_rate_m_s=0.0,
         "on": the Hamaker force also acts while touching (xi > 0), clamped at D_min, as
         STUDY.md item 4 reads; "off": only across a gap (xi <= 0), so that at touch the
         force jumps by JKR's Eq. 6 alone.
+    adhesion, noncontact : str, optional
+        The aspects of analysis.model.parameters; "from-model" (default) takes the
+        model's: jkr-paper and hamaker as above, jkr (analysis.model.adhesion_jkr), dmt
+        (analysis.model.adhesion_dmt), none.
+    touching : array_like of bool, optional
+        Classic JKR only: whether the pair was in contact before (the unloading branch,
+        held into tension down to xi_c) or not (the loading branch, contact at xi > 0).
 
     Returns
     -------
@@ -527,19 +536,33 @@ def normal_force(h_m, r1_m, r2_m, model, mat: Material, overlap_rate_m_s=0.0,
         (a ``ValueError``) for an unknown ``model`` / ``tension_damping`` or a radius
         that is not finite and > 0; the message names the parameter.
     """
-    check("model", model)
-    check("vdw_contact", vdw_contact)
+    from analysis.model import adhesion_dmt, adhesion_jkr
+    from analysis.model.parameters import MODEL_ASPECTS, FROM_MODEL
+
+    for name, value in (("model", model), ("vdw_contact", vdw_contact), ("adhesion", adhesion),
+                        ("noncontact", noncontact)):
+        check(name, value)
+    adhesion = MODEL_ASPECTS[model][0] if adhesion == FROM_MODEL else adhesion
+    noncontact = MODEL_ASPECTS[model][1] if noncontact == FROM_MODEL else noncontact
     r1 = validate_radius("r1_m", r1_m)
     r2 = validate_radius("r2_m", r2_m)
     r_eff = r1 * r2 / (r1 + r2)
     xi = -np.asarray(h_m, dtype=float)
-    force = np.asarray(viscoelastic_normal_force(xi, overlap_rate_m_s, r_eff, mat,
-                                                 damping_time_s, tension_damping))  # Eq. 2
-    if model in ("jkr", "jkr+vdw"):
+    if adhesion == "jkr":
+        force = np.asarray(adhesion_jkr.normal_force(xi, r_eff, mat, touching, overlap_rate_m_s,
+                                                     damping_time_s, tension_damping))
+        contact = np.asarray(adhesion_jkr.in_contact(touching, xi, r_eff, mat))
+    else:
+        force = np.asarray(viscoelastic_normal_force(xi, overlap_rate_m_s, r_eff, mat,
+                                                     damping_time_s, tension_damping))  # Eq. 2
+        contact = xi > 0
+    if adhesion == "jkr-paper":
         force = force + np.asarray(jkr_normal_force(xi, r_eff, mat))                # Eq. 6, 8
-    if model == "jkr+vdw":
+    elif adhesion == "dmt":
+        force = force - np.where(xi > 0, np.asarray(adhesion_dmt.pulloff_force(r_eff, mat)), 0.0)
+    if noncontact == "hamaker":
         vdw = np.asarray(hamaker_force(-xi, r1, r2, mat))                           # item 4
-        force = force + (vdw if vdw_contact == "on" else np.where(xi > 0, 0.0, vdw))
+        force = force + (vdw if vdw_contact == "on" else np.where(contact, 0.0, vdw))
     return _out(force)
 
 

@@ -119,11 +119,18 @@ PARAMETERS = {p.name: p for p in (
             "damping time of Eq. 2 (set from the coefficient of restitution)", NON_NEGATIVE,
             owner=LAW),
     _switch("model", "jkr+vdw", ("none", "jkr", "jkr+vdw"),
-            "force model set: none (I), jkr (II), jkr+vdw (III)"),
+            "force model set: none (I), jkr (II), jkr+vdw (III); an alias of the adhesion and "
+            "noncontact aspects, where those are from-model"),
+    _switch("adhesion", "from-model", ("from-model", "jkr-paper", "jkr", "dmt", "none"),
+            "contact adhesion: from-model (the model set's), jkr-paper (Eqs. 6-9, additive), jkr "
+            "(classic JKR, total force with hysteresis), dmt (Hertz - 4 pi gamma R), none"),
+    _switch("noncontact", "from-model", ("from-model", "hamaker", "none"),
+            "non-contact attraction: from-model (the model set's), hamaker (item 4, Eq. 10), none"),
     _switch("tension_damping", "allow", ("allow", "clip"),
             "allow: Eq. 2 as written; clip: viscoelastic force never attractive"),
-    _switch("friction_normal", "ve", ("ve", "total"),
-            "F_n capping friction (Eq. 5): ve = Eq. 2 force, total = with adhesion"),
+    _switch("friction_normal", "ve", ("ve", "total", "pulloff"),
+            "F_n capping friction (Eq. 5): ve = Eq. 2 force, total = with adhesion, pulloff = "
+            "|F_ne + 2 F_po| (force without damping plus twice the pull-off force)"),
     _switch("tangential_form", "displacement", ("displacement", "incremental"),
             "history of Eq. 5: displacement (zeta, as written) or incremental (the elastic "
             "force, scaled with k_t on unloading)"),
@@ -133,6 +140,10 @@ PARAMETERS = {p.name: p for p in (
 )}
 
 PAIR_STYLE = tuple(p for p in PARAMETERS.values() if p.in_pair_style)
+# the aspects the model set stands for: (adhesion, noncontact) of each
+MODEL_ASPECTS = {"none": ("none", "none"), "jkr": ("jkr-paper", "none"),
+                 "jkr+vdw": ("jkr-paper", "hamaker")}
+FROM_MODEL = "from-model"
 SWITCHES = tuple(p for p in PARAMETERS.values() if p.is_switch)
 MODELS = PARAMETERS["model"].choices
 
@@ -163,10 +174,28 @@ def check(name: str, value, record=None):
     return value
 
 
+def aspects(law) -> tuple[str, str]:
+    """(adhesion, noncontact) of a law record: its explicit choices, else its model's."""
+    from_model = MODEL_ASPECTS[law.model]
+    return tuple(from_model[k] if value == FROM_MODEL else value
+                 for k, value in enumerate((law.adhesion, law.noncontact)))
+
+
+def check_combination(law) -> None:
+    """ParameterError naming a combination of switches that makes no sense: vdw_contact
+    says where the Hamaker force acts, so it needs one."""
+    if law.vdw_contact == "off" and aspects(law)[1] != "hamaker":
+        raise ParameterError(f"vdw_contact='off' needs the Hamaker force (noncontact='hamaker' or "
+                             f"model='jkr+vdw'), not model={law.model!r} noncontact={law.noncontact!r}")
+
+
 def validate(record, owner: str) -> None:
-    """ParameterError naming the first of ``record``'s parameters outside its range."""
+    """ParameterError naming the first of ``record``'s parameters outside its range, or a
+    combination of the law's switches that makes no sense."""
     for p in of(owner):
         check(p.name, getattr(record, p.attribute), record)
+    if owner == LAW:
+        check_combination(record)
 
 
 def declare_fields(owner: str):

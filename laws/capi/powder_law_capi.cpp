@@ -103,11 +103,22 @@ double pp_collision_time(const double *params, double m_eff, double r_eff, doubl
   return collision_time(constants_from(params), m_eff, r_eff, v);
 }
 
-/* the keyword of the first parameter outside its range, or NULL */
+/* F_po/(pi gamma R_eff) of the law's contact adhesion, as the cap `pulloff` uses it */
+double pp_pulloff_scale(const double *params)
+{
+  Material m = material_from(params);
+  m.friction_normal = FrictionNormal::Pulloff;
+  return make_constants(m).pulloff_scale;
+}
+
+/* the keyword of the first parameter outside its range, or why the switches make no
+ * sense together, or NULL */
 const char *pp_invalid_parameter(const double *params)
 {
-  const Parameter *bad = first_invalid(material_from(params));
-  return bad ? bad->keyword : nullptr;
+  const Material m = material_from(params);
+  const Parameter *bad = first_invalid(m);
+  if (bad) return bad->keyword;
+  return invalid_combination(m);
 }
 
 /* the parameter table as JSON: a list in params[] order, each entry with its keyword

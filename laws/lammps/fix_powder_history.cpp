@@ -6,6 +6,7 @@
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
+#include "force.h"
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "output.h"
@@ -42,6 +43,8 @@ FixPowderHistory::FixPowderHistory(LAMMPS *lmp, int narg, char **arg) : Fix(lmp,
   vector_flag = 1;
   size_vector = 3;
   extvector = 0;
+  // the history width is the pair style's: known before any restart record is read
+  if (auto *pair = dynamic_cast<PairPowder *>(force->pair_match("powder", 1))) set_width(pair->history_width());
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
@@ -62,6 +65,14 @@ void FixPowderHistory::init()
 {
   if (!pair_) error->all(FLERR, "fix powder/history needs pair_style powder");
   margin_ = neighbor->skin - pair_->interaction_range();
+  set_width(pair_->history_width());
+}
+
+void FixPowderHistory::set_width(int width)
+{
+  if (width > kMaxWidth) error->all(FLERR, "fix powder/history: history width {} > {}", width, kMaxWidth);
+  width_ = width;
+  for (int k = 0; k < width_; k++) sign_[k] = powderpack::history_sign(k);
 }
 
 /* ---- moving history between neighbour entries and per-atom records ------- */
@@ -79,15 +90,23 @@ void FixPowderHistory::entries_to_records()
     const int *jlist = list->firstneigh[i];
     const double *z = entry(i);
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
-      const double *zj = z + 3 * jj;
-      if (zj[0] == 0.0 && zj[1] == 0.0 && zj[2] == 0.0) continue;    // no contact
+      const double *zj = z + width_ * jj;
+      bool contact = false;
+      for (int k = 0; k < width_; k++) contact = contact || zj[k] != 0.0;
+      if (!contact) continue;
       const int j = jlist[jj] & NEIGHMASK;
-      records_[i].push_back(Record{tag[j], {zj[0], zj[1], zj[2]}});
-      // an owned partner gets the mirrored record; so does the owned atom of a periodic
-      // image under ghost_pairs once (its own entry of the pair stays 0); the owner of
-      // any other ghost keeps its own record
+      Record r{tag[j], {}};
+      std::memcpy(r.values, zj, width_ * sizeof(double));
+      records_[i].push_back(r);
+      // an owned partner gets the mirrored record (each slot with its sign on transfer);
+      // so does the owned atom of a periodic image under ghost_pairs once (its own entry
+      // of the pair stays 0); the owner of any other ghost keeps its own record
       const int partner = pair_->reaction_atom(i, j);
-      if (partner < nlocal) records_[partner].push_back(Record{tag[i], {-zj[0], -zj[1], -zj[2]}});
+      if (partner < nlocal) {
+        Record mirrored{tag[i], {}};
+        for (int k = 0; k < width_; k++) mirrored.values[k] = sign_[k] * zj[k];
+        records_[partner].push_back(mirrored);
+      }
     }
   }
   update_maxexchange();
@@ -105,7 +124,7 @@ void FixPowderHistory::records_to_entries()
     first_[i] = total;
     total += list->numneigh[i];
   }
-  zeta_.assign(3 * (total > 0 ? total : 1), 0.0);
+  zeta_.assign(width_ * (total > 0 ? total : 1), 0.0);
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const std::vector<Record> &rec = records_[i];
@@ -116,7 +135,7 @@ void FixPowderHistory::records_to_entries()
       const tagint tj = tag[jlist[jj] & NEIGHMASK];
       for (const Record &r : rec) {
         if (r.partner == tj) {
-          std::memcpy(z + 3 * jj, r.zeta, 3 * sizeof(double));
+          std::memcpy(z + width_ * jj, r.values, width_ * sizeof(double));
           break;
         }
       }
@@ -135,7 +154,7 @@ void FixPowderHistory::update_maxexchange()
 {
   size_t nmax = 0;
   for (int i = 0; i < atom->nlocal; i++) nmax = std::max(nmax, records_[i].size());
-  maxexchange = 1 + 4 * static_cast<int>(nmax);
+  maxexchange = 1 + (1 + width_) * static_cast<int>(nmax);
 }
 
 double FixPowderHistory::compute_scalar()
@@ -144,7 +163,7 @@ double FixPowderHistory::compute_scalar()
   double sum = 0.0;
   for (int i = 0; i < atom->nlocal; i++)
     for (const Record &r : records_[i])
-      sum += std::sqrt(r.zeta[0] * r.zeta[0] + r.zeta[1] * r.zeta[1] + r.zeta[2] * r.zeta[2]);
+      sum += std::sqrt(r.values[0] * r.values[0] + r.values[1] * r.values[1] + r.values[2] * r.values[2]);
   double all = 0.0;
   MPI_Allreduce(&sum, &all, 1, MPI_DOUBLE, MPI_SUM, world);
   return all;
@@ -231,31 +250,29 @@ void FixPowderHistory::set_arrays(int i)
   records_[i].clear();
 }
 
-// one atom's records as [n, (partner, zeta x, y, z) x n], for migration and restart alike
+// one atom's records as [n, (partner, width values) x n], for migration and restart alike
 int FixPowderHistory::pack_records(int i, double *buf) const
 {
   int m = 0;
   buf[m++] = static_cast<double>(records_[i].size());
   for (const Record &r : records_[i]) {
     buf[m++] = tag_to_double(r.partner);
-    buf[m++] = r.zeta[0];
-    buf[m++] = r.zeta[1];
-    buf[m++] = r.zeta[2];
+    for (int k = 0; k < width_; k++) buf[m++] = r.values[k];
   }
   return m;
 }
 
-int FixPowderHistory::unpack_records(int i, const double *buf)
+// records written with `stored` values each: the first min(stored, width) are kept, the
+// rest start at 0 (a restart file of another history width still reads)
+int FixPowderHistory::unpack_records(int i, const double *buf, int stored)
 {
   int m = 0;
   const int n = static_cast<int>(buf[m++]);
   records_[i].clear();
   for (int k = 0; k < n; k++) {
-    Record r;
-    r.partner = double_to_tag(buf[m++]);
-    r.zeta[0] = buf[m++];
-    r.zeta[1] = buf[m++];
-    r.zeta[2] = buf[m++];
+    Record r{double_to_tag(buf[m]), {}};
+    for (int s = 0; s < stored && s < width_; s++) r.values[s] = buf[m + 1 + s];
+    m += 1 + stored;
     records_[i].push_back(r);
   }
   return m;
@@ -266,7 +283,7 @@ int FixPowderHistory::pack_exchange(int i, double *buf) { return pack_records(i,
 int FixPowderHistory::unpack_exchange(int nlocal, double *buf)
 {
   if (static_cast<int>(records_.size()) <= nlocal) records_.resize(nlocal + 1);
-  return unpack_records(nlocal, buf);
+  return unpack_records(nlocal, buf, width_);
 }
 
 int FixPowderHistory::pack_restart(int i, double *buf)
@@ -282,12 +299,16 @@ void FixPowderHistory::unpack_restart(int nlocal, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
-  unpack_records(nlocal, extra[nlocal] + m + 1);
+  // [size, n, (partner, values) x n]: the width the file was written with follows
+  const double *buf = extra[nlocal] + m;
+  const int n = static_cast<int>(buf[1]);
+  const int stored = (n > 0) ? (static_cast<int>(buf[0]) - 2) / n - 1 : width_;
+  unpack_records(nlocal, buf + 1, stored);
 }
 
 int FixPowderHistory::size_restart(int i)
 {
-  return 2 + 4 * static_cast<int>(records_[i].size());
+  return 2 + (1 + width_) * static_cast<int>(records_[i].size());
 }
 
 int FixPowderHistory::maxsize_restart()
@@ -296,7 +317,7 @@ int FixPowderHistory::maxsize_restart()
   for (int i = 0; i < atom->nlocal; i++) nmax = std::max(nmax, static_cast<int>(records_[i].size()));
   int all = 0;
   MPI_Allreduce(&nmax, &all, 1, MPI_INT, MPI_MAX, world);
-  return 2 + 4 * all;
+  return 2 + (1 + width_) * all;
 }
 
 double FixPowderHistory::memory_usage()

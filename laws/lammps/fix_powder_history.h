@@ -1,13 +1,15 @@
 /* fix powder/history: per-contact tangential displacement for pair_style powder.
  * Created by the pair style (ID POWDER_HISTORY); not for direct use.
  *
- * During a run the displacement of each contact lives beside the neighbour-list
- * entry (zeta of entry k of atom i: entry(i)[3k..3k+2]).  Before atoms migrate
+ * During a run the history of each contact (powder_law.h history_width doubles: the
+ * tangential displacement, then the adhesion's slots) lives beside the neighbour-list
+ * entry (entry k of atom i: entry(i)[w k .. w k + w - 1]).  Before atoms migrate
  * (pre_exchange), at restart steps and at the end of a run it is copied into
  * per-atom partner records (partner tag + zeta), which travel with the atom
  * (exchange), survive sorting (copy_arrays) and are written to restart files.
  * After every neighbour-list build the entries are filled again from the records.
- * Both atoms of an owned/owned pair get a record (the second with -zeta); a pair
+ * Both atoms of an owned/owned pair get a record (the second with each slot times its
+ * sign on transfer, powder_law.h history_sign: -zeta, the same flags); a pair
  * with a ghost is recorded by each owner for its own atom (newton off).
  *
  * It also forces a rebuild when an atom has moved far enough that a pair outside
@@ -54,15 +56,16 @@ class FixPowderHistory : public Fix {
   double compute_vector(int) override;
 
   void set_pair(PairPowder *p) { pair_ = p; }
-  // zeta storage of the neighbour entries of local atom i (3 doubles per entry)
-  double *entry(int i) { return zeta_.data() + 3 * first_[i]; }
+  // history of the neighbour entries of local atom i (history_width doubles per entry)
+  double *entry(int i) { return zeta_.data() + width_ * first_[i]; }
   // called by the pair style once per force computation: entries are newer than records
   void mark_dirty() { dirty_ = true; }
 
  private:
+  static constexpr int kMaxWidth = 8;    // PairPowder::kMaxHistory
   struct Record {
     tagint partner;
-    double zeta[3];
+    double values[kMaxWidth];
   };
   PairPowder *pair_ = nullptr;
   std::vector<std::vector<Record>> records_;    // per local atom
@@ -72,12 +75,15 @@ class FixPowderHistory : public Fix {
   bool entries_valid_ = false;
   bool dirty_ = false;
   double margin_ = 0.0;
+  int width_ = 3;
+  double sign_[kMaxWidth] = {};
 
   void entries_to_records();
   void records_to_entries();
   int pack_records(int i, double *buf) const;
-  int unpack_records(int i, const double *buf);
+  int unpack_records(int i, const double *buf, int stored);
   void update_maxexchange();
+  void set_width(int width);
 };
 
 }    // namespace LAMMPS_NS

@@ -20,8 +20,8 @@
 #include <string>
 
 using namespace LAMMPS_NS;
-using powderpack::FrictionNormal;
-using powderpack::Model;
+using powderpack::Adhesion;
+using powderpack::NonContact;
 
 static const char *kHistoryId = "POWDER_HISTORY";
 
@@ -79,8 +79,10 @@ void PairPowder::settings(int narg, char **arg)
   if (const powderpack::Parameter *bad = powderpack::first_invalid(m))
     error->all(FLERR, "pair_style powder: parameter {} = {} {}", bad->keyword, bad->value(m),
                bad->range.text(m));
+  if (const char *why = powderpack::invalid_combination(m)) error->all(FLERR, "pair_style powder: {}", why);
   material_ = m;
   law_ = powderpack::make_constants(m);
+  history_width_ = powderpack::history_width(law_);
 }
 
 double PairPowder::read_number(const char *keyword, const char *text)
@@ -120,9 +122,16 @@ void PairPowder::init_style()
                "(atom_modify map array), or use ghost_pairs twice");
   if (!comm->ghost_velocity)
     error->all(FLERR, "pair_style powder requires ghost velocities: comm_modify vel yes");
+  // largest radius, for the ghost cut-off and the interaction range (radii do not change
+  // in a deposition)
+  double local_max = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) local_max = std::fmax(local_max, atom->radius[i]);
+  MPI_Allreduce(&local_max, &max_radius_, 1, MPI_DOUBLE, MPI_MAX, world);
+  law_.range_m = powderpack::interaction_range(powderpack::make_constants(material_), max_radius_);
   if (neighbor->skin <= law_.range_m)
     error->all(FLERR, "pair_style powder: neighbor skin {} m must exceed the interaction "
-               "range {} m (D_max for jkr+vdw)", neighbor->skin, law_.range_m);
+               "range {} m (D_max with the Hamaker force, the pull-off distance of the largest "
+               "pair with classic JKR)", neighbor->skin, law_.range_m);
 
   neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_NEWTON_OFF);
   // the list is newton-off, so ghosts never get a force: with newton on LAMMPS would
@@ -136,11 +145,6 @@ void PairPowder::init_style()
   history_ = dynamic_cast<FixPowderHistory *>(fix);
   if (!history_) error->all(FLERR, "fix ID {} is not a powder/history fix", kHistoryId);
   history_->set_pair(this);
-
-  // largest radius, for the ghost cut-off (radii do not change in a deposition)
-  double local_max = 0.0;
-  for (int i = 0; i < atom->nlocal; i++) local_max = std::fmax(local_max, atom->radius[i]);
-  MPI_Allreduce(&local_max, &max_radius_, 1, MPI_DOUBLE, MPI_MAX, world);
 
   // the history is kept per partner atom: two contacts of one pair (directly and through
   // a periodic image) would share it, so say so if the box allows that
@@ -180,7 +184,9 @@ void PairPowder::compute(int eflag, int vflag)
   const int nlocal = atom->nlocal;
   const double dt_history = update->setupflag ? 0.0 : update->dt;    // no history step in setup
   const powderpack::LawConstants &c = law_;
-  const bool with_vdw = (c.model == Model::JkrVdw);
+  const bool with_vdw = (c.noncontact == NonContact::Hamaker);
+  const bool classic_jkr = (c.adhesion == Adhesion::Jkr);
+  const int width = history_width_;
 
   if (!update->setupflag) history_->mark_dirty();
   // the springs' ledger of this computation, in locals: members written per contact
@@ -197,11 +203,11 @@ void PairPowder::compute(int eflag, int vflag)
     const double radi = radius[i];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    double *zeta_i = history_->entry(i);
+    double *hist_i = history_->entry(i);
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      double *zeta = zeta_i + 3 * jj;    // may point to a setup copy below
+      double *zeta = hist_i + width * jj;    // may point to a setup copy below
       const double delx = xi - x[j][0];
       const double dely = yi - x[j][1];
       const double delz = zi - x[j][2];
@@ -210,7 +216,7 @@ void PairPowder::compute(int eflag, int vflag)
       const double radsum = radi + radj;
       const double cut = radsum + c.range_m;
       if (rsq >= cut * cut) {
-        zeta[0] = zeta[1] = zeta[2] = 0.0;
+        for (int k = 0; k < width; k++) zeta[k] = 0.0;
         continue;
       }
       // the atom that takes the reaction (see reaction_atom); a periodic image of an
@@ -218,7 +224,7 @@ void PairPowder::compute(int eflag, int vflag)
       // entry staying 0
       const int owner = reaction_atom(i, j);
       if (owner != j && tag[i] > tag[j]) {
-        zeta[0] = zeta[1] = zeta[2] = 0.0;
+        for (int k = 0; k < width; k++) zeta[k] = 0.0;
         continue;
       }
       const double r = std::sqrt(rsq);
@@ -226,10 +232,19 @@ void PairPowder::compute(int eflag, int vflag)
       const double n[3] = {delx * rinv, dely * rinv, delz * rinv};
       const double overlap = radsum - r;
       double fx, fy, fz;
+      // classic JKR: touch at xi = 0, hold into tension down to xi_c (adhesion_jkr.h)
+      double a0 = 0.0;
+      bool touching = overlap > 0.0;
+      if (classic_jkr) {
+        const double r_eff = radi * radj / radsum;
+        a0 = powderpack::classic_jkr::touch_radius(c.jkr_q_prefactor, r_eff);
+        touching = powderpack::classic_jkr::in_contact(
+            zeta[3] != 0.0, overlap, powderpack::classic_jkr::separation_overlap(a0, r_eff));
+      }
 
-      if (overlap <= 0.0) {
-        // separated but within D_max: Hamaker only (range is 0 unless jkr+vdw)
-        zeta[0] = zeta[1] = zeta[2] = 0.0;
+      if (!touching) {
+        // separated but within range: Hamaker only (range is 0 without it)
+        for (int k = 0; k < width; k++) zeta[k] = 0.0;
         if (!with_vdw) continue;
         const double fn = powderpack::hamaker_force(c, radi, radj, -overlap);
         fx = fn * n[0];
@@ -253,7 +268,10 @@ void PairPowder::compute(int eflag, int vflag)
       const double r_eff = radi * radj / radsum;
       const double sqrt_r_eff = std::sqrt(r_eff);
       const powderpack::NormalForce fn =
-          powderpack::normal_force(c, radi, radj, r_eff, sqrt_r_eff, overlap, -vnn);
+          classic_jkr ? powderpack::classic_jkr_normal_force(c, radi, radj, r_eff, a0, overlap, -vnn)
+                      : powderpack::normal_force(c, radi, radj, r_eff, sqrt_r_eff, overlap, -vnn);
+      // Eq. 5's sqrt(R xi): sqrt(R) sqrt(xi) with Hertz's radius, the JKR radius a itself
+      const double stiffness_radius = classic_jkr ? fn.sqrt_overlap : sqrt_r_eff * fn.sqrt_overlap;
 
       // contact-point velocity: v1 - v2 - (R1 w1 + R2 w2) x n, tangential part   (Eq. 5)
       const double wx = radi * omega[i][0] + radj * omega[j][0];
@@ -263,19 +281,17 @@ void PairPowder::compute(int eflag, int vflag)
                       vr[1] - vnn * n[1] - (wz * n[0] - wx * n[2]),
                       vr[2] - vnn * n[2] - (wx * n[1] - wy * n[0])};
       // the setup force computation (dt_history = 0) must leave the history untouched
-      double zeta_setup[3];
+      double zeta_setup[kMaxHistory];
       if (dt_history == 0.0) {
-        zeta_setup[0] = zeta[0];
-        zeta_setup[1] = zeta[1];
-        zeta_setup[2] = zeta[2];
+        for (int k = 0; k < width; k++) zeta_setup[k] = zeta[k];
         zeta = zeta_setup;
       }
+      if (classic_jkr) zeta[3] = 1.0;
       powderpack::project_to_tangent_plane(n, zeta);
-      const double cap =
-          (c.friction_normal == FrictionNormal::Viscoelastic) ? fn.viscoelastic : fn.total;
+      const double cap = powderpack::friction_cap_force(c, fn, r_eff);
       double ft[3];
       powderpack::SpringLedger step;
-      powderpack::tangential_step(c, sqrt_r_eff, sqrt_r_eff * fn.sqrt_overlap, overlap, -vnn, cap, vt,
+      powderpack::tangential_step(c, sqrt_r_eff, stiffness_radius, overlap, -vnn, cap, vt,
                                   dt_history, zeta, ft, &step);
       // a pair computed from both sides (a ghost owned elsewhere) counts half each time
       const double share = (j < nlocal || owner != j) ? 1.0 : 0.5;

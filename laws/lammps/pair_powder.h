@@ -48,6 +48,9 @@ class PairPowder : public Pair {
   const powderpack::Material &material() const { return material_; }
   const powderpack::LawConstants &constants() const { return law_; }
   double interaction_range() const { return law_.range_m; }
+  // history doubles per contact (powder_law.h history_width), at most kMaxHistory
+  int history_width() const { return history_width_; }
+  static constexpr int kMaxHistory = 8;
   // the atom that takes the reaction of pair (i, j): j itself, except under ghost_pairs
   // once when j is a periodic image of another atom owned by this rank -- then that atom
   int reaction_atom(int i, int j) const
@@ -72,6 +75,7 @@ class PairPowder : public Pair {
   FixPowderHistory *history_ = nullptr;
   double max_radius_ = 0.0;
   bool ghost_pairs_once_ = true;
+  int history_width_ = 3;
   double stiffening_energy_j_ = 0.0;
   double spring_energy_j_ = 0.0;    // of the last force computation
   double slide_loss_j_ = 0.0;

@@ -41,8 +41,10 @@ def run(args) -> int:
     else:
         # the same realised separations as the LAMMPS placement (x2 - (R1 + R2))
         h = (0.5 * (d1 + d2) + h) - 0.5 * (d1 + d2)
+        # a quasi-static curve from afar: classic JKR on its loading branch, as in LAMMPS
         fn = npforces.normal_force(h, 0.5 * d1, 0.5 * d2, law.model, mat,
-                                   vdw_contact=law.vdw_contact)
+                                   vdw_contact=law.vdw_contact, adhesion=law.adhesion,
+                                   noncontact=law.noncontact)
     fn = fn + 0.0    # no negative zeros in the table
     with atomic_open(out) as fh:
         np.savetxt(fh, np.column_stack([h, fn]), delimiter=",", header="h_m,fn_N", comments="",

@@ -58,7 +58,7 @@ def open_instance(s: Setup, out_dir, resume: bool, steps: int):
     lmp = new_lammps(log=str(out_dir / "log.lammps"))
     source = (f"read_restart {out_dir / 'checkpoint.restart'}" if resume
               else f"read_data {out_dir / 'particles.data'}")
-    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
+    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()), float(s.diameters_m.max()))
     lmp.commands_string(lammps_setup(s, source, skin))
     if resume:
         lmp.command(f"reset_timestep {steps}")

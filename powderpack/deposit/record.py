@@ -131,6 +131,7 @@ def _material_keys(s) -> dict:
             "d_min_m": mat.d_min_m, "d_max_m": mat.d_max_m, "density_kg_m3": mat.density_kg_m3,
             "gravity_m_s2": mat.gravity_m_s2, "damping_time_s": law.damping_time_s,
             "restitution": cfg.restitution, "variant": matching_variant(cfg.switches()),
+            "adhesion": law.adhesion, "noncontact": law.noncontact,
             "tension_damping": law.tension_damping,
             "friction_normal": law.friction_normal, "tangential_form": law.tangential_form,
             "vdw_contact": law.vdw_contact, "material_file": cfg.material_file or "data/glass.csv",

@@ -55,6 +55,8 @@ class RunConfig:
     bed_depth_factor: float | None = None
     restitution: float = collision.DEFAULT_RESTITUTION
     variant: str = DEFAULT_VARIANT    # analysis.model.variants: sets the switches left None
+    adhesion: str | None = None      # the contact-adhesion aspect (None: the model's)
+    noncontact: str | None = None    # the non-contact aspect (None: the model's)
     tension_damping: str | None = None
     friction_normal: str | None = None
     tangential_form: str | None = None
@@ -150,7 +152,8 @@ def _column(cfg: RunConfig, preset: Preset, rng: np.random.Generator):
     diameters = psdmod.sample_diameters(dist, total_solid_volume_m3=solid_volume, rng=rng)
     # a pair must not touch twice, directly and through a periodic image: the contact
     # history is kept per partner atom and could not tell the two contacts apart
-    reach = 2.0 * (float(diameters.max()) + interaction_range_m(cfg.material, LawSettings(model=cfg.model)))
+    law = LawSettings(model=cfg.model, **cfg.switches())
+    reach = 2.0 * (float(diameters.max()) + interaction_range_m(cfg.material, law, float(diameters.max())))
     if lx < reach:
         raise ParameterError(
             f"box_factor={preset.box_factor:g}: Lx = {lx / UM:.1f} um is smaller than "

@@ -13,7 +13,8 @@ from powderpack.lammps_input import LawSettings, pair_style_command, size_collec
 
 def test_pair_style_command_passes_every_value_unrounded():
     mat = GLASS.replace(youngs_pa=GLASS.youngs_pa / 3, d_min_m=GLASS.d_min_m * 2 ** -0.4)
-    law = LawSettings(damping_time_s=1 / 3 * 1e-8, model="jkr", vdw_contact="off")
+    law = LawSettings(damping_time_s=1 / 3 * 1e-8, model="jkr", noncontact="hamaker",
+                      adhesion="dmt", friction_normal="pulloff", vdw_contact="off")
     words = pair_style_command(mat, law).split()
     assert words[:2] == ["pair_style", "powder"]
     pairs = dict(zip(words[2::2], words[3::2]))
