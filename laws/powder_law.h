@@ -19,6 +19,14 @@
 #include "adhesion_dmt.h"
 #include "adhesion_jkr.h"
 
+// the contact functions the pair loop calls once per contact: inlined there, whatever the
+// compiler's size heuristics say (a call costs more than the function's own arithmetic)
+#if defined(__GNUC__)
+#define POWDERPACK_CONTACT_INLINE inline __attribute__((always_inline))
+#else
+#define POWDERPACK_CONTACT_INLINE inline
+#endif
+
 namespace powderpack {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -417,7 +425,7 @@ struct SpringLedger {
  * stiffness change adds energy (at fixed F_s the energy |F_s|^2/(2 k_t) falls as k_t
  * rises).  Sliding: the spring carries the capped force in both forms.
  * Returns 1 if the contact slides, 0 if it sticks. */
-inline int tangential_step(const LawConstants &c, double sqrt_r_eff, double sqrt_rxi,
+POWDERPACK_CONTACT_INLINE int tangential_step(const LawConstants &c, double sqrt_r_eff, double sqrt_rxi,
                            double overlap_m, double overlap_rate_m_s, double fn_cap,
                            const double vt[3], double dt_s, double hist[3], double ft[3],
                            SpringLedger *ledger) {

@@ -173,7 +173,16 @@ void *PairPowder::extract(const char *name, int &dim)
 void PairPowder::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+  if (!update->setupflag) history_->mark_dirty();
+  // one loop per history layout: the width a compile-time constant, so that clearing and
+  // copying a contact's history are a few stores (with a run-time width they become memset calls)
+  if (law_.adhesion == Adhesion::Jkr) compute_pairs<true>();
+  else compute_pairs<false>();
+}
 
+template <bool ClassicJkr>
+void PairPowder::compute_pairs()
+{
   double **x = atom->x;
   double **v = atom->v;
   double **f = atom->f;
@@ -185,10 +194,8 @@ void PairPowder::compute(int eflag, int vflag)
   const double dt_history = update->setupflag ? 0.0 : update->dt;    // no history step in setup
   const powderpack::LawConstants &c = law_;
   const bool with_vdw = (c.noncontact == NonContact::Hamaker);
-  const bool classic_jkr = (c.adhesion == Adhesion::Jkr);
-  const int width = history_width_;
-
-  if (!update->setupflag) history_->mark_dirty();
+  constexpr bool classic_jkr = ClassicJkr;
+  constexpr int width = 3 + (ClassicJkr ? powderpack::classic_jkr::kHistorySlots : 0);
   // the springs' ledger of this computation, in locals: members written per contact
   // would be re-stored on every force update (they may alias the force arrays)
   powderpack::SpringLedger sums;
@@ -235,7 +242,7 @@ void PairPowder::compute(int eflag, int vflag)
       // classic JKR: touch at xi = 0, hold into tension down to xi_c (adhesion_jkr.h)
       double a0 = 0.0;
       bool touching = overlap > 0.0;
-      if (classic_jkr) {
+      if constexpr (classic_jkr) {
         const double r_eff = radi * radj / radsum;
         a0 = powderpack::classic_jkr::touch_radius(c.jkr_q_prefactor, r_eff);
         touching = powderpack::classic_jkr::in_contact(
@@ -281,12 +288,12 @@ void PairPowder::compute(int eflag, int vflag)
                       vr[1] - vnn * n[1] - (wz * n[0] - wx * n[2]),
                       vr[2] - vnn * n[2] - (wx * n[1] - wy * n[0])};
       // the setup force computation (dt_history = 0) must leave the history untouched
-      double zeta_setup[kMaxHistory];
+      double zeta_setup[width];
       if (dt_history == 0.0) {
         for (int k = 0; k < width; k++) zeta_setup[k] = zeta[k];
         zeta = zeta_setup;
       }
-      if (classic_jkr) zeta[3] = 1.0;
+      if constexpr (classic_jkr) zeta[3] = 1.0;
       powderpack::project_to_tangent_plane(n, zeta);
       const double cap = powderpack::friction_cap_force(c, fn, r_eff);
       double ft[3];
