@@ -154,3 +154,113 @@ set type 1 density {GLASS.density_kg_m3:.17g}
                        f"{_ours('jkr')}")
     assert after == pytest.approx(before[-1], rel=1e-12)
     assert held_force(box) == 0
+
+
+def _extract_range(lmp) -> float:
+    import ctypes
+
+    lib = lmp.lib
+    lib.lammps_extract_pair.restype = ctypes.c_void_p
+    lib.lammps_extract_pair.argtypes = [ctypes.c_void_p, ctypes.c_char_p]
+    return ctypes.cast(lib.lammps_extract_pair(lmp.lmp, b"interaction_range"),
+                       ctypes.POINTER(ctypes.c_double))[0]
+
+
+@pytest.mark.parametrize("mat_changes,law", [
+    ({}, dict(model="jkr+vdw")), ({}, dict(model="none")), ({}, dict(model="jkr")),
+    ({}, dict(model="none", adhesion="jkr")), ({}, dict(model="jkr+vdw", adhesion="jkr")),
+    ({"youngs_pa": 6.3e7, "d_max_m": 1e-9}, dict(model="jkr+vdw", adhesion="jkr")),
+    ({}, dict(model="jkr+vdw", adhesion="dmt"))])
+def test_interaction_range_rule_is_one_in_cpp_and_python(mat_changes, law):
+    """The range the pair style uses (its extract "interaction_range", from the largest
+    particle of the box) is powderpack.lammps_input.interaction_range_m's, to round-off:
+    D_max with the Hamaker force, classic JKR's reach into tension where that is longer."""
+    from powderpack.engine import new_lammps
+    from powderpack.lammps_input import header, interaction_range_m
+
+    mat = GLASS.replace(**mat_changes)
+    settings = LawSettings(**law)
+    d_large = 2e-5
+    lmp = new_lammps()
+    try:
+        lmp.commands_string(f"""{header("f f f")}
+region box block -1e-4 1e-4 -1e-4 1e-4 -1e-4 1e-4
+create_box 1 box
+create_atoms 1 single 0 0 0 units box
+create_atoms 1 single 3e-5 0 0 units box
+set atom 1 diameter 4e-6
+set atom 2 diameter {d_large}
+set type 1 density 2500
+{pair_style_command(mat, settings)}
+pair_coeff * *
+comm_modify vel yes
+neighbor 2e-6 bin
+run 0
+""")
+        assert _extract_range(lmp) == pytest.approx(interaction_range_m(mat, settings, d_large),
+                                                    rel=1e-12, abs=0)
+    finally:
+        lmp.close()
+
+
+def _sliding_force(d, overlap, law: LawSettings):
+    """(normal, tangential) force on particle 1 (N) of a pair held at ``overlap`` while
+    particle 2 slides past at 5 m/s (no integrator: the pair stays where it is), after
+    enough steps for the spring to reach the Coulomb cap."""
+    from powderpack.engine import new_lammps
+    from powderpack.lammps_input import header
+
+    half = 4 * d
+    lmp = new_lammps()
+    try:
+        lmp.commands_string(f"""{header("f f f", atom_modify="map array sort 0 0")}
+region box block {-half} {half} {-half} {half} {-half} {half}
+create_box 1 box
+create_atoms 1 single 0 0 0 units box
+create_atoms 1 single {d - overlap:.17g} 0 0 units box
+set type 1 diameter {d:.17g}
+set type 1 density {GLASS.density_kg_m3:.17g}
+{pair_style_command(GLASS, law)}
+pair_coeff * *
+comm_modify vel yes
+neighbor {0.1 * d} bin
+timestep 1e-12
+velocity all set 0 0 0
+set atom 2 vz 5.0
+run 400
+""")
+        ids, f = lmp.numpy.extract_atom("id"), lmp.numpy.extract_atom("f")
+        row = f[list(ids[:2]).index(1)]
+        return -row[0], float(np.hypot(row[1], row[2]))
+    finally:
+        lmp.close()
+
+
+@pytest.mark.parametrize("adhesion,reading", [("jkr", "pulloff"), ("dmt", "pulloff"),
+                                              ("jkr-paper", "pulloff"), ("jkr", "ve"),
+                                              ("jkr", "total")])
+def test_sliding_contact_is_capped_by_the_chosen_reading(adhesion, reading):
+    """A sliding adhered contact carries mu times the cap of analysis.model.friction_cap:
+    for `pulloff` |F_ne + 2 F_po| with F_ne the NumPy twin's force without damping, for
+    `ve` the elastic part, for `total` the net normal force (to 1e-9)."""
+    from analysis.model import adhesion_dmt, friction_cap
+
+    d = 4e-6
+    r_eff = d / 4
+    a0 = float(F.jkr_touch_radius(r_eff, GLASS))
+    overlap = 0.2 * a0 ** 2 / r_eff
+    law = LawSettings(model="none", adhesion=adhesion, friction_normal=reading)
+    normal, tangential = _sliding_force(d, overlap, law)
+    if adhesion == "jkr":
+        elastic = float(adhesion_jkr.normal_force(overlap, r_eff, GLASS, touching=True))
+        a = float(adhesion_jkr.contact_radius(overlap, r_eff, GLASS))
+        viscoelastic = 4 * E_STAR * a ** 3 / (3 * r_eff)
+    elif adhesion == "dmt":
+        elastic = float(adhesion_dmt.normal_force(overlap, r_eff, GLASS))
+        viscoelastic = elastic + float(adhesion_dmt.pulloff_force(r_eff, GLASS))
+    else:
+        elastic = float(F.normal_force(-overlap, d / 2, d / 2, "jkr", GLASS))
+        viscoelastic = float(F.viscoelastic_normal_force(overlap, 0.0, r_eff, GLASS, 0.0))
+    assert normal == pytest.approx(elastic, rel=1e-9)
+    cap = float(friction_cap.cap_force(reading, viscoelastic, elastic, elastic, adhesion, r_eff, GLASS))
+    assert tangential == pytest.approx(GLASS.friction * abs(cap), rel=1e-9)
