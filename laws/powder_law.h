@@ -39,6 +39,9 @@ enum class Model : int { None = 0, Jkr = 1, JkrVdw = 2 };
 enum class Adhesion : int { FromModel = 0, JkrPaper = 1, Jkr = 2, Dmt = 3, None = 4 };
 // non-contact attraction: the model's, the Hamaker force (item 4, Eq. 10), none
 enum class NonContact : int { FromModel = 0, Hamaker = 1, None = 2 };
+// classic JKR's hysteresis: the contact held into tension down to xi_c (On), or only
+// while the surfaces overlap (Off: the total JKR force without the hold)
+enum class JkrHysteresis : int { On = 0, Off = 1 };
 enum class TensionDamping : int { Allow = 0, Clip = 1 };            // Eq. 2 as written / F_ve >= 0
 // which F_n caps Eq. 5: the viscoelastic force, the net normal force, or |F_ne + 2 F_po|
 // (the force without damping plus twice the adhesion's pull-off force: Thornton & Yin 1991,
@@ -66,6 +69,7 @@ struct Material {
   Model model = Model::JkrVdw;
   Adhesion adhesion = Adhesion::FromModel;
   NonContact noncontact = NonContact::FromModel;
+  JkrHysteresis jkr_hysteresis = JkrHysteresis::On;
   TensionDamping tension_damping = TensionDamping::Allow;
   FrictionNormal friction_normal = FrictionNormal::Viscoelastic;
   TangentialForm tangential_form = TangentialForm::Displacement;
@@ -90,6 +94,7 @@ struct LawConstants {
   Model model;
   Adhesion adhesion;          // resolved: never FromModel
   NonContact noncontact;      // resolved: never FromModel
+  bool jkr_holds;             // classic JKR with its hysteresis: the touching flag is kept
   TensionDamping tension_damping;
   FrictionNormal friction_normal;
   TangentialForm tangential_form;
@@ -108,7 +113,7 @@ inline NonContact resolved_noncontact(const Material &m) {
 
 /* Number of history doubles per contact: the tangential history (3) and the adhesion's. */
 inline int history_width(const LawConstants &c) {
-  return 3 + ((c.adhesion == Adhesion::Jkr) ? classic_jkr::kHistorySlots : 0);
+  return 3 + (c.jkr_holds ? classic_jkr::kHistorySlots : 0);
 }
 
 /* Sign of history slot k when the contact is seen from the other atom: the tangential
@@ -166,6 +171,7 @@ inline LawConstants make_constants(const Material &m) {
   c.model = m.model;
   c.adhesion = resolved_adhesion(m);
   c.noncontact = resolved_noncontact(m);
+  c.jkr_holds = (c.adhesion == Adhesion::Jkr && m.jkr_hysteresis == JkrHysteresis::On);
   // the non-contact range; classic JKR's reach into tension is added by
   // interaction_range once the largest radius is known
   c.range_m = (c.noncontact == NonContact::Hamaker) ? m.d_max_m : 0.0;
@@ -329,7 +335,7 @@ inline double friction_cap_force(const LawConstants &c, const NormalForce &fn, d
  * largest particles (xi_c ~ R_eff^(1/3): the largest R_eff has the longest reach). */
 inline double interaction_range(const LawConstants &c, double max_radius_m) {
   double range = c.range_m;
-  if (c.adhesion == Adhesion::Jkr && max_radius_m > 0.0) {
+  if (c.jkr_holds && max_radius_m > 0.0) {
     const double r_eff = 0.5 * max_radius_m;
     const double reach = -classic_jkr::separation_overlap(
         classic_jkr::touch_radius(c.jkr_q_prefactor, r_eff), r_eff);

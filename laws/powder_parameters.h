@@ -123,6 +123,7 @@ inline Range exceeding(double Material::*other, const char *other_keyword) {
 inline constexpr const char *kModelNames[] = {"none", "jkr", "jkr+vdw"};
 inline constexpr const char *kAdhesionNames[] = {"from-model", "jkr-paper", "jkr", "dmt", "none"};
 inline constexpr const char *kNonContactNames[] = {"from-model", "hamaker", "none"};
+inline constexpr const char *kJkrHysteresisNames[] = {"on", "off"};
 inline constexpr const char *kTensionDampingNames[] = {"allow", "clip"};
 inline constexpr const char *kFrictionNormalNames[] = {"ve", "total", "pulloff"};
 inline constexpr const char *kTangentialFormNames[] = {"displacement", "incremental"};
@@ -140,6 +141,7 @@ inline const Parameter kParameters[] = {
     choice<Model, &Material::model>("model", kModelNames),
     choice<Adhesion, &Material::adhesion>("adhesion", kAdhesionNames),
     choice<NonContact, &Material::noncontact>("noncontact", kNonContactNames),
+    choice<JkrHysteresis, &Material::jkr_hysteresis>("jkr_hysteresis", kJkrHysteresisNames),
     choice<TensionDamping, &Material::tension_damping>("tension_damping", kTensionDampingNames),
     choice<FrictionNormal, &Material::friction_normal>("friction_normal", kFrictionNormalNames),
     choice<TangentialForm, &Material::tangential_form>("tangential_form", kTangentialFormNames),
@@ -162,10 +164,12 @@ inline const Parameter *first_invalid(const Material &m) {
 }
 
 /* Why the switches of m make no sense together, or nullptr: vdw_contact says where the
- * Hamaker force acts, so it needs one. */
+ * Hamaker force acts, so it needs one; jkr_hysteresis is classic JKR's. */
 inline const char *invalid_combination(const Material &m) {
   if (m.vdw_contact == VdwContact::Off && resolved_noncontact(m) != NonContact::Hamaker)
     return "vdw_contact off needs the Hamaker force (noncontact hamaker, or model jkr+vdw)";
+  if (m.jkr_hysteresis == JkrHysteresis::Off && resolved_adhesion(m) != Adhesion::Jkr)
+    return "jkr_hysteresis off is a setting of classic JKR (adhesion jkr)";
   return nullptr;
 }
 

@@ -35,7 +35,7 @@ def interaction_range_m(mat: Material, law: LawSettings, d_large_m: float | None
 
     adhesion, noncontact = parameters.aspects(law)
     reach = mat.d_max_m if noncontact == "hamaker" else 0.0
-    if adhesion == "jkr":
+    if adhesion == "jkr" and law.jkr_hysteresis == "on":
         if d_large_m is None:
             raise ParameterError("classic JKR (adhesion='jkr'): the interaction range needs the "
                                  "largest diameter d_large_m")

@@ -126,6 +126,9 @@ PARAMETERS = {p.name: p for p in (
             "(classic JKR, total force with hysteresis), dmt (Hertz - 4 pi gamma R), none"),
     _switch("noncontact", "from-model", ("from-model", "hamaker", "none"),
             "non-contact attraction: from-model (the model set's), hamaker (item 4, Eq. 10), none"),
+    _switch("jkr_hysteresis", "on", ("on", "off"),
+            "classic JKR (adhesion jkr): on = the contact holds into tension down to the pull-off "
+            "distance; off = only while the surfaces overlap"),
     _switch("tension_damping", "allow", ("allow", "clip"),
             "allow: Eq. 2 as written; clip: viscoelastic force never attractive"),
     _switch("friction_normal", "ve", ("ve", "total", "pulloff"),
@@ -183,10 +186,14 @@ def aspects(law) -> tuple[str, str]:
 
 def check_combination(law) -> None:
     """ParameterError naming a combination of switches that makes no sense: vdw_contact
-    says where the Hamaker force acts, so it needs one."""
-    if law.vdw_contact == "off" and aspects(law)[1] != "hamaker":
+    says where the Hamaker force acts, so it needs one; jkr_hysteresis is classic JKR's."""
+    adhesion, noncontact = aspects(law)
+    if law.vdw_contact == "off" and noncontact != "hamaker":
         raise ParameterError(f"vdw_contact='off' needs the Hamaker force (noncontact='hamaker' or "
                              f"model='jkr+vdw'), not model={law.model!r} noncontact={law.noncontact!r}")
+    if law.jkr_hysteresis == "off" and adhesion != "jkr":
+        raise ParameterError(f"jkr_hysteresis='off' is a setting of classic JKR (adhesion='jkr'), "
+                             f"not of adhesion={adhesion!r}")
 
 
 def validate(record, owner: str) -> None:

@@ -176,11 +176,12 @@ void PairPowder::compute(int eflag, int vflag)
   if (!update->setupflag) history_->mark_dirty();
   // one loop per history layout: the width a compile-time constant, so that clearing and
   // copying a contact's history are a few stores (with a run-time width they become memset calls)
-  if (law_.adhesion == Adhesion::Jkr) compute_pairs<true>();
-  else compute_pairs<false>();
+  if (law_.jkr_holds) compute_pairs<true, true>();
+  else if (law_.adhesion == Adhesion::Jkr) compute_pairs<true, false>();
+  else compute_pairs<false, false>();
 }
 
-template <bool ClassicJkr>
+template <bool ClassicJkr, bool Holds>
 void PairPowder::compute_pairs()
 {
   double **x = atom->x;
@@ -195,7 +196,7 @@ void PairPowder::compute_pairs()
   const powderpack::LawConstants &c = law_;
   const bool with_vdw = (c.noncontact == NonContact::Hamaker);
   constexpr bool classic_jkr = ClassicJkr;
-  constexpr int width = 3 + (ClassicJkr ? powderpack::classic_jkr::kHistorySlots : 0);
+  constexpr int width = 3 + (Holds ? powderpack::classic_jkr::kHistorySlots : 0);
   // the springs' ledger of this computation, in locals: members written per contact
   // would be re-stored on every force update (they may alias the force arrays)
   powderpack::SpringLedger sums;
@@ -240,9 +241,9 @@ void PairPowder::compute_pairs()
       const double overlap = radsum - r;
       double fx, fy, fz;
       // classic JKR: touch at xi = 0, hold into tension down to xi_c (adhesion_jkr.h)
-      double a0 = 0.0;
       bool touching = overlap > 0.0;
-      if constexpr (classic_jkr) {
+      double a0 = 0.0;    // the touch radius, for classic JKR
+      if constexpr (Holds) {
         const double r_eff = radi * radj / radsum;
         a0 = powderpack::classic_jkr::touch_radius(c.jkr_q_prefactor, r_eff);
         touching = powderpack::classic_jkr::in_contact(
@@ -274,6 +275,7 @@ void PairPowder::compute_pairs()
       const double vnn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
       const double r_eff = radi * radj / radsum;
       const double sqrt_r_eff = std::sqrt(r_eff);
+      if constexpr (classic_jkr && !Holds) a0 = powderpack::classic_jkr::touch_radius(c.jkr_q_prefactor, r_eff);
       const powderpack::NormalForce fn =
           classic_jkr ? powderpack::classic_jkr_normal_force(c, radi, radj, r_eff, a0, overlap, -vnn)
                       : powderpack::normal_force(c, radi, radj, r_eff, sqrt_r_eff, overlap, -vnn);
@@ -293,7 +295,7 @@ void PairPowder::compute_pairs()
         for (int k = 0; k < width; k++) zeta_setup[k] = zeta[k];
         zeta = zeta_setup;
       }
-      if constexpr (classic_jkr) zeta[3] = 1.0;
+      if constexpr (Holds) zeta[3] = 1.0;
       powderpack::project_to_tangent_plane(n, zeta);
       const double cap = powderpack::friction_cap_force(c, fn, r_eff);
       double ft[3];

@@ -80,8 +80,9 @@ class PairPowder : public Pair {
   double spring_energy_j_ = 0.0;    // of the last force computation
   double slide_loss_j_ = 0.0;
   void allocate();
-  // the pair loop, for a history with (true) or without the classic JKR touching flag
-  template <bool ClassicJkr> void compute_pairs();
+  // the pair loop: classic JKR or not, and whether its contacts hold into tension (then
+  // the history carries the touching flag)
+  template <bool ClassicJkr, bool Holds> void compute_pairs();
   // the value of `text`, or an error naming `keyword`
   double read_number(const char *keyword, const char *text);
   int read_choice(const char *keyword, const powderpack::Choices &choices, const char *text);

@@ -132,6 +132,7 @@ def _material_keys(s) -> dict:
             "gravity_m_s2": mat.gravity_m_s2, "damping_time_s": law.damping_time_s,
             "restitution": cfg.restitution, "variant": matching_variant(cfg.switches()),
             "adhesion": law.adhesion, "noncontact": law.noncontact,
+            "jkr_hysteresis": law.jkr_hysteresis,
             "tension_damping": law.tension_damping,
             "friction_normal": law.friction_normal, "tangential_form": law.tangential_form,
             "vdw_contact": law.vdw_contact, "material_file": cfg.material_file or "data/glass.csv",

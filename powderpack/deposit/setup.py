@@ -57,6 +57,7 @@ class RunConfig:
     variant: str = DEFAULT_VARIANT    # analysis.model.variants: sets the switches left None
     adhesion: str | None = None      # the contact-adhesion aspect (None: the model's)
     noncontact: str | None = None    # the non-contact aspect (None: the model's)
+    jkr_hysteresis: str | None = None
     tension_damping: str | None = None
     friction_normal: str | None = None
     tangential_form: str | None = None

@@ -264,3 +264,21 @@ def test_sliding_contact_is_capped_by_the_chosen_reading(adhesion, reading):
     assert normal == pytest.approx(elastic, rel=1e-9)
     cap = float(friction_cap.cap_force(reading, viscoelastic, elastic, elastic, adhesion, r_eff, GLASS))
     assert tangential == pytest.approx(GLASS.friction * abs(cap), rel=1e-9)
+
+
+def test_classic_jkr_without_hysteresis_lets_go_at_touch():
+    """jkr_hysteresis off: the same total JKR force while the surfaces overlap (equal to the
+    held law's, bit for bit, on the way in), none at h > 0 on the way out; the NumPy twin's
+    loading branch (touching False) both ways."""
+    d = 4e-6
+    r_eff = d / 4
+    a0 = float(F.jkr_touch_radius(r_eff, GLASS))
+    path = np.concatenate([np.linspace(1e-10, -a0 ** 2 / r_eff, 30), np.linspace(-a0 ** 2 / r_eff, 1e-10, 30)])
+    law = LawSettings(model="none", adhesion="jkr", jkr_hysteresis="off", damping_time_s=0.0)
+    h, free = tb.prescribed_path_forces(d, d, path, GLASS, pair_style_command(GLASS, law) + "\npair_coeff * *",
+                                        0.1 * d)
+    _, held = tb.prescribed_path_forces(d, d, path, GLASS, _ours("jkr"), 0.1 * d)
+    np.testing.assert_array_equal(free[:30], held[:30])
+    assert np.all(free[h > 0] == 0) and np.any(held[30:][h[30:] > 0] < 0)
+    twin = F.normal_force(h, d / 2, d / 2, "none", GLASS, adhesion="jkr", touching=False)
+    np.testing.assert_allclose(free, twin, rtol=1e-9, atol=1e-9 * np.abs(free).max())

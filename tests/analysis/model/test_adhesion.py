@@ -144,3 +144,10 @@ def test_vdw_contact_off_needs_the_hamaker_force():
     with pytest.raises(ParameterError, match="vdw_contact"):
         LawSettings(model="jkr+vdw", noncontact="none", vdw_contact="off")
     LawSettings(model="jkr", noncontact="hamaker", vdw_contact="off")
+
+
+def test_jkr_hysteresis_is_classic_jkrs():
+    """jkr_hysteresis off with another adhesion says nothing: refused, naming it."""
+    with pytest.raises(ParameterError, match="jkr_hysteresis"):
+        LawSettings(model="jkr", jkr_hysteresis="off")
+    LawSettings(model="jkr", adhesion="jkr", jkr_hysteresis="off")
