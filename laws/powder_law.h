@@ -320,13 +320,15 @@ inline NormalForce classic_jkr_normal_force(const LawConstants &c, double r1_m, 
   return out;
 }
 
-/* |F_n| that caps Eq. 5 under the chosen reading. */
-inline double friction_cap_force(const LawConstants &c, const NormalForce &fn, double r_eff_m) {
+/* |F_n| that caps Eq. 5 under the chosen reading; pulloff_scale = F_po/(pi gamma R_eff) of
+ * the contact's adhesion (c.pulloff_scale for a pair, 0 at the floor). */
+inline double friction_cap_force(const LawConstants &c, const NormalForce &fn, double pulloff_scale,
+                                 double r_eff_m) {
   switch (c.friction_normal) {
     case FrictionNormal::Viscoelastic: return fn.viscoelastic;
     case FrictionNormal::Total: return fn.total;
     default:
-      return std::fabs(fn.elastic + 2.0 * c.pulloff_scale * kPi * c.surface_energy_j_m2 * r_eff_m);
+      return std::fabs(fn.elastic + 2.0 * pulloff_scale * kPi * c.surface_energy_j_m2 * r_eff_m);
   }
 }
 

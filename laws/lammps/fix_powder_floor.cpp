@@ -94,16 +94,14 @@ void FixPowderFloor::post_force(int)
     }
     ncontact_++;
     // R2, m2 -> infinity: R_eff = R; e_n = +z; no attraction at the floor (item 5)
-    const double rho_el = c.hertz_prefactor * std::sqrt(rad);
-    const double fn = powderpack::viscoelastic_force(c, rho_el, overlap, std::sqrt(overlap), -v[i][2]);
     // contact point at -R e_z: v_c = v + w x (-R e_z) = (vx - R wy, vy + R wx, vz)
     double vt[3] = {v[i][0] - rad * omega[i][1], v[i][1] + rad * omega[i][0], 0.0};
     zeta[2] = 0.0;    // the floor's tangent plane never turns
     double ft[3];
     powderpack::SpringLedger step;
-    // sqrt(R xi) in one root, as before the ledger (the same bits as committed runs)
-    powderpack::tangential_step(c, std::sqrt(rad), std::sqrt(rad * overlap), overlap, -v[i][2], fn, vt,
-                                dt_history, zeta, ft, &step);
+    const powderpack::ContactState state{rad, 0.0, rad, std::sqrt(rad), 0.0, overlap, -v[i][2]};
+    const double fn = powderpack::contact_step<powderpack::ContactKind::Wall>(
+                          c, state, vt, dt_history, zeta, ft, &step).total;
     if (dt_history > 0.0) {
       sums.gained += step.gained;
       sums.slide_loss += step.slide_loss;

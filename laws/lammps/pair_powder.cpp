@@ -276,11 +276,11 @@ void PairPowder::compute_pairs()
       const double r_eff = radi * radj / radsum;
       const double sqrt_r_eff = std::sqrt(r_eff);
       if constexpr (classic_jkr && !Holds) a0 = powderpack::classic_jkr::touch_radius(c.jkr_q_prefactor, r_eff);
-      const powderpack::NormalForce fn =
-          classic_jkr ? powderpack::classic_jkr_normal_force(c, radi, radj, r_eff, a0, overlap, -vnn)
-                      : powderpack::normal_force(c, radi, radj, r_eff, sqrt_r_eff, overlap, -vnn);
-      // Eq. 5's sqrt(R xi): sqrt(R) sqrt(xi) with Hertz's radius, the JKR radius a itself
-      const double stiffness_radius = classic_jkr ? fn.sqrt_overlap : sqrt_r_eff * fn.sqrt_overlap;
+      const powderpack::ContactState state{radi, radj, r_eff, sqrt_r_eff, a0, overlap, -vnn};
+      constexpr auto kind = classic_jkr ? powderpack::ContactKind::ClassicJkrPair
+                                        : powderpack::ContactKind::Pair;
+      const powderpack::ContactNormal normal = powderpack::contact_normal<kind>(c, state);
+      const powderpack::NormalForce &fn = normal.force;
 
       // contact-point velocity: v1 - v2 - (R1 w1 + R2 w2) x n, tangential part   (Eq. 5)
       const double wx = radi * omega[i][0] + radj * omega[j][0];
@@ -297,11 +297,9 @@ void PairPowder::compute_pairs()
       }
       if constexpr (Holds) zeta[3] = 1.0;
       powderpack::project_to_tangent_plane(n, zeta);
-      const double cap = powderpack::friction_cap_force(c, fn, r_eff);
       double ft[3];
       powderpack::SpringLedger step;
-      powderpack::tangential_step(c, sqrt_r_eff, stiffness_radius, overlap, -vnn, cap, vt,
-                                  dt_history, zeta, ft, &step);
+      powderpack::contact_tangential(c, state, normal, vt, dt_history, zeta, ft, &step);
       // a pair computed from both sides (a ghost owned elsewhere) counts half each time
       const double share = (j < nlocal || owner != j) ? 1.0 : 0.5;
       if (dt_history > 0.0) {

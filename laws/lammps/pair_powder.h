@@ -27,6 +27,7 @@
 
 #include "atom.h"
 #include "pair.h"
+#include "../contact.h"
 #include "../powder_law.h"
 #include "../powder_parameters.h"
 
