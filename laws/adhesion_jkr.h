@@ -26,6 +26,8 @@
 
 #include <cmath>
 
+#include "cube_root.h"
+
 namespace powderpack {
 namespace classic_jkr {
 
@@ -43,7 +45,7 @@ constexpr double kHistorySign = 1.0;  // a flag: the same seen from either atom
  * B = sigma/(3A); the larger root u = (s + sqrt(2/s - 2m))/2 is the stable branch. */
 inline double scaled_contact_radius(double sigma) {
   const double disc = 0.00390625 + sigma * sigma * sigma * (1.0 / 27.0);
-  const double big_a = std::cbrt(0.0625 + std::sqrt(disc > 0.0 ? disc : 0.0));
+  const double big_a = cbrt_positive(0.0625 + std::sqrt(disc > 0.0 ? disc : 0.0));
   const double b = sigma / (3.0 * big_a);
   const double m = 0.125 / (big_a * big_a + big_a * b + b * b);
   const double s = std::sqrt(2.0 * m);
@@ -54,7 +56,7 @@ inline double scaled_contact_radius(double sigma) {
 
 /* a0 = K^(1/3) (m), K = jkr_q_prefactor R^2 (powder_law.h LawConstants). */
 inline double touch_radius(double jkr_q_prefactor, double r_eff_m) {
-  return std::cbrt(jkr_q_prefactor * r_eff_m * r_eff_m);
+  return cbrt_positive(jkr_q_prefactor * r_eff_m * r_eff_m);
 }
 
 /* Separation overlap xi_c < 0 (m): the contact holds while xi > xi_c. */

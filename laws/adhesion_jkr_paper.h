@@ -6,32 +6,12 @@
 #ifndef POWDERPACK_ADHESION_JKR_PAPER_H
 #define POWDERPACK_ADHESION_JKR_PAPER_H
 
-#include <cstdint>
-#include <cstring>
-
+#include "cube_root.h"
 #include "law_constants.h"
 
 namespace powderpack {
 
 /* ---- JKR adhesion (Eq. 6, Eq. 8) ------------------------------------------- */
-
-/* Cube root of x > 0 without libm's cbrt (frexp/ldexp calls: 16 % of the pair loop on a
- * settled bed, docs/performance.md).  Exponent/3 on the bit pattern gives a guess within
- * 3.2 %; two Halley steps y <- y (y^3 + 2x)/(2y^3 + x) (cubic convergence) bring the
- * relative error to 2.1e-5 and then 6.4e-15 (checked on 1e-290..1e290). */
-inline double cbrt_positive(double x) {
-  if (!(x > 1e-290 && x < 1e290)) return std::cbrt(x);    // outside the checked range
-  std::uint64_t bits;
-  std::memcpy(&bits, &x, sizeof bits);
-  bits = bits / 3 + 0x2a9f789300000000ULL;
-  double y;
-  std::memcpy(&y, &bits, sizeof y);
-  for (int k = 0; k < 2; k++) {
-    const double y3 = y * y * y;
-    y *= (y3 + x + x) / (y3 + y3 + x);    // ratio first: no overflow near 1e290
-  }
-  return y;
-}
 
 /* Larger real root a of a^4 - 2 R xi a^2 - |q| a + R^2 xi^2 = 0, |q| = 8(1-nu^2) pi gamma R^2/Y.
  * Ferrari: for the depressed quartic a^4 + p a^2 + q a + r (p = -2R xi, r = R^2 xi^2 = p^2/4)
