@@ -10,13 +10,15 @@ a common fall speed), so that within the run particles touch the floor and one a
 adhesive contacts form; half-way the state goes through a restart file, as a resumed
 deposition's does, so that the contact histories' restart path takes part.
 
-    PYTHONPATH=$PWD .venv/bin/python tests/regression/make_frozen.py
+    PYTHONPATH=$PWD .venv/bin/python tests/regression/make_frozen.py [NAME ...]
 
-writes particles.data (the start, shared by the three models), input_<model>.lammps (the
-commands, with {data} and {restart} for the paths), final_<model>.npz (x, v, f, omega,
-torque in atom-ID order, float64) and meta.json (the commit it ran at, the material and
-the law, and what the run exercised: contacts with the floor, touching pairs, adhesive
-ones).
+writes particles.data (the start, shared by all), input_<name>.lammps (the commands, with
+{data} and {restart} for the paths), final_<name>.npz (x, v, f, omega, torque in atom-ID
+order, float64) and the entry of meta.json (the commit it ran at, the material and the
+law, and what the run exercised: contacts with the floor, touching pairs, adhesive ones)
+of each configuration NAME of CONFIGS (default: all).  The three model sets were frozen
+with the law wired to them alone; the sub-models beside them (classic JKR, DMT with the
+pull-off cap) with the code that introduced them.
 """
 from __future__ import annotations
 
@@ -34,6 +36,10 @@ if str(ROOT) not in sys.path:
 
 DATA_DIR = ROOT / "tests" / "data" / "regression"
 MODELS = ("none", "jkr", "jkr+vdw")
+# every frozen configuration: RunConfig settings by name (the model sets first)
+CONFIGS = {"none": {"model": "none"}, "jkr": {"model": "jkr"}, "jkr+vdw": {"model": "jkr+vdw"},
+           "jkr-classic": {"model": "jkr+vdw", "adhesion": "jkr"},
+           "dmt-pulloff": {"model": "jkr", "adhesion": "dmt", "friction_normal": "pulloff"}}
 SEED = 1
 PHI0 = 0.3                 # start denser than a deposition so that contacts form early
 FALL_SPEED_M_S = 1.0       # common downward speed: the bottom layer reaches the floor
@@ -47,12 +53,12 @@ def file_stem(model: str) -> str:
     return model.replace("+", "_")
 
 
-def setup(model: str):
-    """The deposition set-up of the bed (powderpack.deposit.setup) for ``model``."""
+def setup(name: str):
+    """The deposition set-up of the bed (powderpack.deposit.setup) for configuration ``name``."""
     from powderpack.deposit.setup import RunConfig, prepare
 
-    cfg = RunConfig(sample="i", model=model, box_factor=3.5, bed_depth_factor=5.0, seed=SEED,
-                    capture_check=False)
+    cfg = RunConfig(sample="i", box_factor=3.5, bed_depth_factor=5.0, seed=SEED, capture_check=False,
+                    **CONFIGS[name])
     return prepare(cfg, log=lambda *_: None)
 
 
@@ -83,7 +89,7 @@ def input_text(s) -> str:
     from powderpack.deposit.instance import lammps_setup
     from powderpack.lammps_input import neighbor_skin_m
 
-    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
+    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()), float(s.diameters_m.max()))
     first = lammps_setup(s, "read_data {data}", skin)
     second = lammps_setup(s, "read_restart {restart}", skin)
     return (f"{first}\nrun {STEPS_BEFORE_RESTART}\nwrite_restart {{restart}}\nclear\n"
@@ -110,17 +116,18 @@ def run(text: str, data_path: Path, restart_path: Path, pair_style: str | None =
     return state
 
 
-def contact_counts(positions_m: np.ndarray, radii_m: np.ndarray, lx_m: float, model: str,
+def contact_counts(positions_m: np.ndarray, radii_m: np.ndarray, lx_m: float, law,
                    material) -> tuple[int, int]:
-    """(touching pairs, touching pairs held in tension: their static normal force of
-    analysis.model.forces is attractive), minimum image in x and y."""
+    """(overlapping pairs, overlapping pairs held in tension: their static normal force of
+    analysis.model.forces under ``law``'s aspects is attractive), minimum image in x and y."""
     from analysis.model import forces
 
     d = positions_m[:, None, :] - positions_m[None, :, :]
     d[..., :2] -= lx_m * np.round(d[..., :2] / lx_m)
     gap = np.sqrt((d * d).sum(-1)) - (radii_m[:, None] + radii_m[None, :])
     i, j = np.nonzero(np.triu(gap < 0.0, 1))
-    static = forces.normal_force(gap[i, j], radii_m[i], radii_m[j], model, material)
+    static = forces.normal_force(gap[i, j], radii_m[i], radii_m[j], law.model, material,
+                                 adhesion=law.adhesion, noncontact=law.noncontact, touching=True)
     return len(i), int(np.sum(np.asarray(static) < 0.0))
 
 
@@ -131,31 +138,33 @@ def commit_hash() -> str:
     return out.stdout.strip() + (" (with uncommitted changes)" if dirty else "")
 
 
-def main() -> None:
+def main(names) -> None:
     import tempfile
 
     DATA_DIR.mkdir(parents=True, exist_ok=True)
     data_path = DATA_DIR / "particles.data"
-    meta = {"commit": commit_hash(), "seed": SEED, "phi0": PHI0,
-            "steps": [STEPS_BEFORE_RESTART, STEPS_AFTER_RESTART], "models": {}}
-    for model in MODELS:
+    meta_path = DATA_DIR / "meta.json"
+    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {
+        "seed": SEED, "phi0": PHI0, "steps": [STEPS_BEFORE_RESTART, STEPS_AFTER_RESTART], "models": {}}
+    for model in names:
         s = setup(model)
-        if model == MODELS[0]:
+        if not data_path.exists():
             write_particles(data_path, s)
         text = input_text(s)
         (DATA_DIR / f"input_{file_stem(model)}.lammps").write_text(text)
         with tempfile.TemporaryDirectory() as tmp:
             state = run(text, data_path, Path(tmp) / "half.restart")
         np.savez(DATA_DIR / f"final_{file_stem(model)}.npz", **{k: state[k] for k in STATE})
-        touching, tension = contact_counts(state["x"], s.diameters_m / 2, s.lx_m, model, s.material)
+        touching, tension = contact_counts(state["x"], s.diameters_m / 2, s.lx_m, s.law, s.material)
         meta["models"][model] = {
+            "commit": commit_hash(),
             "material": dataclasses.asdict(s.material), "law": dataclasses.asdict(s.law),
             "dt_s": s.dt_s, "floor_contacts": state["floor_contacts"],
             "touching_pairs": touching, "pairs_in_tension": tension}
         print(model, {k: v for k, v in meta["models"][model].items() if k not in ("material", "law")})
     meta["particles"] = len(s.diameters_m)
-    (DATA_DIR / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
+    meta_path.write_text(json.dumps(meta, indent=1) + "\n")
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:] or list(CONFIGS))

@@ -1,5 +1,6 @@
-"""The frozen regression: a small bed under each model set, rerun from its committed input
-(tests/regression/make_frozen.py), must end in the committed state bit for bit: every
+"""The frozen regression: a small bed under each model set (and under classic JKR and DMT
+with the pull-off cap), rerun from its committed input (tests/regression/make_frozen.py),
+must end in the committed state bit for bit: every
 position, velocity, force, angular velocity and torque the same double.  Any change of the
 law's arithmetic, of the order in which forces are summed or of what the contact histories
 carry through a restart shows here."""
@@ -34,10 +35,11 @@ def _run(model: str, tmp_path, pair_style=None) -> dict:
     return frozen.run(text, frozen.DATA_DIR / "particles.data", tmp_path / "half.restart", pair_style)
 
 
-@pytest.mark.parametrize("model", frozen.MODELS)
+@pytest.mark.parametrize("model", frozen.CONFIGS)
 def test_committed_input_ends_in_the_committed_state(model, tmp_path):
-    """The run exercises the floor and (sets II, III) adhesive contacts, as recorded when
-    it was frozen, and reproduces the committed end state exactly."""
+    """The run exercises the floor and (with adhesion) contacts held in tension, as recorded
+    when it was frozen, and reproduces the committed end state exactly (through a restart
+    file: classic JKR's touching flags included)."""
     record = META["models"][model]
     assert record["floor_contacts"] > 0 and record["touching_pairs"] > 20
     if model != "none":
@@ -47,9 +49,9 @@ def test_committed_input_ends_in_the_committed_state(model, tmp_path):
     _assert_bit_equal(state, model)
 
 
-@pytest.mark.parametrize("model", frozen.MODELS)
-def test_pair_style_of_todays_code_gives_the_same_bits(model, tmp_path):
-    """The pair_style command that powderpack.lammps_input writes today for the frozen
+@pytest.mark.parametrize("model", frozen.CONFIGS)
+def test_pair_style_written_by_lammps_input_gives_the_same_bits(model, tmp_path):
+    """The pair_style command that powderpack.lammps_input writes for the frozen
     material and law (the model alias and every keyword it spells out) gives the same
     end state."""
     record = META["models"][model]

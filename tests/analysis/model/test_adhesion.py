@@ -103,7 +103,7 @@ def test_dmt_is_hertz_less_4_pi_gamma_r():
 
 
 def test_normal_force_dispatches_the_aspects():
-    """forces.normal_force with the aspects: the model alias gives today's curve, an
+    """forces.normal_force with the aspects: the model alias gives the model set's curve, an
     explicit aspect replaces the model's."""
     h = -np.geomspace(1e-12, 1e-8, 10)
     r = 2 * R_EFF
