@@ -68,7 +68,7 @@ def preset_bed(sample: str, model: str = "jkr+vdw", seed: int = 1, steps: int = 
     out = Path("/tmp") / f"{preset}_cost_{sample}"
     out.mkdir(exist_ok=True)
     deposit.write_data_file(out / "p.data", s)
-    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
+    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()), float(s.diameters_m.max()))
     lmp = new_lammps()
     lmp.commands_string(instance.lammps_setup(s, f"read_data {out / 'p.data'}", skin))
     lmp.command("run 10")

@@ -37,7 +37,7 @@ def _lammps_from_checkpoint(run_dir: Path, log: str):
     cfg = checkpoint.config_from_json(saved["config"])
     cfg.dt_s = saved["dt_s"]
     s = deposit.prepare(cfg)
-    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
+    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()), float(s.diameters_m.max()))
     lmp = new_lammps(log=log)
     lmp.commands_string(instance.lammps_setup(s, f"read_restart {lammps_path(checkpoint.restart_file(run_dir))}", skin))
     return lmp, s, int(saved["state"]["steps"])

@@ -27,6 +27,7 @@
 
 #include "atom.h"
 #include "pair.h"
+#include "../contact.h"
 #include "../powder_law.h"
 #include "../powder_parameters.h"
 
@@ -48,6 +49,9 @@ class PairPowder : public Pair {
   const powderpack::Material &material() const { return material_; }
   const powderpack::LawConstants &constants() const { return law_; }
   double interaction_range() const { return law_.range_m; }
+  // history doubles per contact (powder_law.h history_width), at most kMaxHistory
+  int history_width() const { return history_width_; }
+  static constexpr int kMaxHistory = 8;
   // the atom that takes the reaction of pair (i, j): j itself, except under ghost_pairs
   // once when j is a periodic image of another atom owned by this rank -- then that atom
   int reaction_atom(int i, int j) const
@@ -72,10 +76,14 @@ class PairPowder : public Pair {
   FixPowderHistory *history_ = nullptr;
   double max_radius_ = 0.0;
   bool ghost_pairs_once_ = true;
+  int history_width_ = 3;
   double stiffening_energy_j_ = 0.0;
   double spring_energy_j_ = 0.0;    // of the last force computation
   double slide_loss_j_ = 0.0;
   void allocate();
+  // the pair loop: classic JKR or not, and whether its contacts hold into tension (then
+  // the history carries the touching flag)
+  template <bool ClassicJkr, bool Holds> void compute_pairs();
   // the value of `text`, or an error naming `keyword`
   double read_number(const char *keyword, const char *text);
   int read_choice(const char *keyword, const powderpack::Choices &choices, const char *text);

@@ -72,7 +72,7 @@ def open_instance(s: Setup, out_dir, resume: bool, steps: int):
     source = (f"read_restart {lammps_path(restart_file(out_dir))}" if resume
               else f"read_data {lammps_path(out_dir / 'particles.data')}")
     lmp = new_lammps(log=str(out_dir / "log.lammps"))
-    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()))
+    skin = neighbor_skin_m(s.material, s.law, float(s.diameters_m.min()), float(s.diameters_m.max()))
     lmp.commands_string(lammps_setup(s, source, skin))
     if resume:
         lmp.command(f"reset_timestep {steps}")
