@@ -146,3 +146,18 @@ def test_jkr_vdw_restitution_with_the_similar_rule():
             assert not got.stuck
             assert got.e_normal == pytest.approx(ref.e_normal, abs=0.005), (d_um, v, s)
         assert _collide(d_um * UM, v, 0.0, 0.005, "none", "jkr+vdw", dt_fraction=2000).stuck
+
+
+@pytest.mark.lammps
+@pytest.mark.slow
+def test_similar_rule_at_release_speeds():
+    """Set III at the impact speeds of a column released at U0 = 1-3 m/s (docs/protocol.md,
+    "Release speed"): with 'similar' e at S = 0.05-0.001 lies within 5e-4 of the real Y's
+    (measured 5e-5 at d = 14 and 52 um, 1 and 3 m/s). Far above the sticking speed the
+    step-phase scatter of the sticking regime (0.003 at /2000) is absent; 5e-4 is ten times
+    the measured spread, so softening at speed is as good as from rest."""
+    for d_um, v in ((14.0, 1.0), (52.0, 1.0), (14.0, 3.0)):
+        ref = _collide(d_um * UM, v, 0.0, 1.0, "similar", "jkr+vdw", dt_fraction=2000)
+        for s in SCALES:
+            got = _collide(d_um * UM, v, 0.0, s, "similar", "jkr+vdw", dt_fraction=2000)
+            assert got.e_normal == pytest.approx(ref.e_normal, abs=5e-4), (d_um, v, s)
