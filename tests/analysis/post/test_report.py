@@ -71,10 +71,10 @@ def test_report_settings_read_as_printed():
     from analysis.post import report
 
     df = pd.DataFrame({"mean_d_um": [44.380000000000003, 44.379999999999995, 52.04]})
-    assert report._values(df, "mean_d_um", ".2f") == "44.38, 52.04"
+    assert report.distinct_values(df, "mean_d_um", ".2f") == "44.38, 52.04"
     res = pd.DataFrame({"name": ["a", "b", "c"], "relaxed": [True, True, False],
                         "relaxed_by": ["frozen packing", "kinetic energy", "time limit"]})
-    text = " ".join(str(b) for b in report._settings_section(res))
+    text = " ".join(str(b) for b in report.settings_section(res))
     assert "2 of 3 runs relaxed (1 by frozen packing, 1 by kinetic energy)." in text
     assert "Not relaxed (time limit reached): c." in text
 
@@ -142,16 +142,16 @@ def test_report_measured_cost():
     df = results_table({"jkr+vdw": {"a": [0.2], "i": [0.5, 0.5]}})
     df["wall_s"] = [7200.0, 360.0, 1080.0]
     df["mpi_ranks"] = [4, 1, 1]
-    md = report.render_markdown(report._measured_cost_section(df))
+    md = report.render_markdown(report.measured_cost_section(df))
     assert "| a |" in md and "| 8.00 | 8.00 |" in md
     assert "| i |" in md and "| 0.20 (0.10 – 0.30) | 0.40 |" in md
     assert "3 runs, 8.4 core-hours in all" in md
     assert "about 8.00 h of wall time" in md and "`a_jkr+vdw_s1`, 8.00 core-hours" in md
     df["wall_s"] = [360.0, 360.0, 1080.0]
     df["mpi_ranks"] = [1, 1, 1]
-    md = report.render_markdown(report._measured_cost_section(df))
+    md = report.render_markdown(report.measured_cost_section(df))
     assert "about 0.30 h of wall time" in md and "`i_jkr+vdw_s2`, 0.30 core-hours" in md
-    assert report._measured_cost_section(df.drop(columns="wall_s")) == []
+    assert report.measured_cost_section(df.drop(columns="wall_s")) == []
 
 
 def test_report_fixed_fit_above_phi_inf(tmp_path):
