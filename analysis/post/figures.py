@@ -69,6 +69,66 @@ def _psd_grid(full):
     return d[(d > full.d_min_m) & (d < full.d_max_m)]
 
 
+_QUANTILE_LINES = {"d1_3_um": ("#d62728", ":"), "d50_3_um": ("#9467bd", "--"),
+                   "d99_3_um": ("#8c564b", "-.")}
+_Q3_FLOOR = 1e-3   # lower end of the q3 axis of Fig. 1
+
+
+def _reconstruction_note(psd, summ):
+    """How the reconstruction meets the published numbers, as a panel's second line."""
+    keys = ("d1", "d50", "d99", "mean_d")
+    err = max(abs(summ[f"rel_err_{k}"]) for k in keys)
+    if err < 1e-3:
+        return rf"$d_{{1}}, d_{{50}}, d_{{99}}, \langle d\rangle$ met to {err:.0e}"
+    worst = max(keys, key=lambda k: abs(summ[f"rel_err_{k}"]))
+    sym = {"d1": "$d_{1}$", "d50": "$d_{50}$", "d99": "$d_{99}$",
+           "mean_d": r"$\langle d\rangle$"}[worst]
+    return f"reconstruction misses {sym} by {summ[f'rel_err_{worst}']:+.1%}"
+
+
+def _psd_panel(ax, letter, row, psd, summ, d_range_um):
+    """One panel of Fig. 1: d q3 of the untruncated fit, the truncated part shaded, the
+    published quantiles as vertical lines."""
+    full = psd.untruncated()
+    d = _psd_grid(full)
+    y = full.q3(d) * d
+    d_um = d / UM
+    floor = _Q3_FLOOR * 0.1
+    cut_um = psd.d_cut_m / UM if psd.d_cut_m is not None else None
+    ax.plot(d_um, np.maximum(y, floor), color="k", lw=1.2)
+    if cut_um is not None:
+        below = d_um <= cut_um
+        ax.fill_between(d_um[below], floor, np.maximum(y[below], floor),
+                        color="0.6", alpha=0.6, lw=0)
+        ax.axvspan(d_range_um[0], cut_um, color="0.85", alpha=0.5, lw=0, zorder=0)
+    for col, (c, ls) in _QUANTILE_LINES.items():
+        ax.axvline(row[col], color=c, ls=ls, lw=1.1)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(*d_range_um)
+    ax.set_ylim(_Q3_FLOOR, 1e3)
+    ax.text(0.04, 0.95, f"({letter})  " + r"$\langle d\rangle$" + f" = {row['mean_d_um']:.4g} µm",
+            transform=ax.transAxes, va="top", ha="left", fontsize=9,
+            bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.5})
+    if cut_um is not None:
+        ax.text(0.04, 0.82, f"cut at {cut_um:.3g} µm: {psd.lost_mass_fraction:.1%} of mass removed"
+                f"\n{_reconstruction_note(psd, summ)}", transform=ax.transAxes, va="top",
+                ha="left", fontsize=7.5, color="0.25",
+                bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.0})
+    ax.grid(True, which="major", lw=0.3, alpha=0.5)
+
+
+def _psd_legend(fig):
+    handles = [Line2D([], [], color="k", lw=1.2, label=r"reconstruction (log-Johnson $S_B$), untruncated")]
+    names = {"d1_3_um": r"published $d_{1}$", "d50_3_um": r"published $d_{50}$",
+             "d99_3_um": r"published $d_{99}$"}
+    handles += [Line2D([], [], color=c, ls=ls, lw=1.1, label=names[col])
+                for col, (c, ls) in _QUANTILE_LINES.items()]
+    handles.append(Patch(color="0.8", label="below the truncation size (not simulated)"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=3, fontsize=8.5,
+               frameon=False)
+
+
 def figure_psd(path_stem, samples=None, d_range_um=(0.5, 150.0)):
     """Fig. 1: reconstructed mass density of the sizes of samples a-i (3 x 3 panels).
 
@@ -99,61 +159,16 @@ def figure_psd(path_stem, samples=None, d_range_um=(0.5, 150.0)):
     letters = list(table.index)[:9]
     fig = Figure(figsize=(9.0, 7.6), layout="constrained")
     axes = fig.subplots(3, 3, sharex=True, sharey=True)
-    qcol = {"d1_3_um": ("#d62728", ":"), "d50_3_um": ("#9467bd", "--"),
-            "d99_3_um": ("#8c564b", "-.")}
-    y_lo = 1e-3
     for ax, s in zip(axes.flat, letters):
-        row = table.loc[s]
         psd = reconstruct(s, samples=table)
-        full = psd.untruncated()
-        summ = psd_summary(psd)
-        err = max(abs(summ[f"rel_err_{k}"]) for k in ("d1", "d50", "d99", "mean_d"))
-        d = _psd_grid(full)
-        y = full.q3(d) * d
-        d_um = d / UM
-        cut_um = psd.d_cut_m / UM if psd.d_cut_m is not None else None
-        ax.plot(d_um, np.maximum(y, y_lo * 0.1), color="k", lw=1.2)
-        if cut_um is not None:
-            below = d_um <= cut_um
-            ax.fill_between(d_um[below], y_lo * 0.1, np.maximum(y[below], y_lo * 0.1),
-                            color="0.6", alpha=0.6, lw=0)
-            ax.axvspan(d_range_um[0], cut_um, color="0.85", alpha=0.5, lw=0, zorder=0)
-        for col, (c, ls) in qcol.items():
-            ax.axvline(row[col], color=c, ls=ls, lw=1.1)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlim(*d_range_um)
-        ax.set_ylim(y_lo, 1e3)
-        ax.text(0.04, 0.95, f"({s})  " + r"$\langle d\rangle$" + f" = {row['mean_d_um']:.4g} µm",
-                transform=ax.transAxes, va="top", ha="left", fontsize=9,
-                bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.5})
-        if cut_um is not None:
-            if err < 1e-3:
-                how = rf"$d_{{1}}, d_{{50}}, d_{{99}}, \langle d\rangle$ met to {err:.0e}"
-            else:
-                worst = max(("d1", "d50", "d99", "mean_d"),
-                            key=lambda k: abs(summ[f"rel_err_{k}"]))
-                sym = {"d1": "$d_{1}$", "d50": "$d_{50}$", "d99": "$d_{99}$",
-                       "mean_d": r"$\langle d\rangle$"}[worst]
-                how = f"reconstruction misses {sym} by {summ[f'rel_err_{worst}']:+.1%}"
-            ax.text(0.04, 0.82, f"cut at {cut_um:.3g} µm: {psd.lost_mass_fraction:.1%} of mass removed"
-                    f"\n{how}", transform=ax.transAxes, va="top", ha="left", fontsize=7.5,
-                    color="0.25", bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.0})
-        ax.grid(True, which="major", lw=0.3, alpha=0.5)
+        _psd_panel(ax, s, table.loc[s], psd, psd_summary(psd), d_range_um)
     for ax in axes.flat[len(letters):]:
         ax.set_visible(False)
     for ax in axes[-1, :]:
         ax.set_xlabel("particle diameter $d$ (µm)")
     for ax in axes[:, 0]:
         ax.set_ylabel(r"$d\,q_3(d) = \mathrm{d}Q_3/\mathrm{d}\ln d$")
-    handles = [Line2D([], [], color="k", lw=1.2, label=r"reconstruction (log-Johnson $S_B$), untruncated")]
-    names = {"d1_3_um": r"published $d_{1}$", "d50_3_um": r"published $d_{50}$",
-             "d99_3_um": r"published $d_{99}$"}
-    handles += [Line2D([], [], color=c, ls=ls, lw=1.1, label=names[col])
-                for col, (c, ls) in qcol.items()]
-    handles.append(Patch(color="0.8", label="below the truncation size (not simulated)"))
-    fig.legend(handles=handles, loc="outside lower center", ncol=3, fontsize=8.5,
-               frameon=False)
+    _psd_legend(fig)
     fig.suptitle("Fig. 1  Reconstructed volume (mass) size distributions of samples a-i",
                  fontsize=11)
     return save_figure(fig, path_stem)
@@ -258,25 +273,49 @@ def figure_deposition(run_dir, path_stem, color_by="size"):
     info = _run_info(run_dir)
     dt = info.get("dt_s")
     names = ["start", "during deposition", "final"] if len(frames) == 3 else ["start", "final"]
+    colour = _frame_colours(frames, color_by)
+    view = _side_view(frames)
+    fig = Figure(figsize=view["figsize"], layout="constrained")
+    axes = fig.subplots(1, len(frames), sharex=True, sharey=True, squeeze=False)[0]
+    for ax, frame, name, c in zip(axes, frames, names, colour["values"]):
+        coll = _draw_side_view(ax, frame, c, colour, view)
+        title = name
+        if dt is not None and math.isfinite(float(dt)):
+            title = f"{name}\n{_fmt_time_s(frame['step'] * float(dt))}"
+        ax.set_title(title, fontsize=9.5)
+    axes[0].set_ylabel("$z$ (µm)")
+    cb = fig.colorbar(coll, ax=list(axes), shrink=0.8, pad=0.02)
+    cb.set_label(colour["label"])
+    n = info.get("n_particles", len(frames[-1]["radii"])) if info else len(frames[-1]["radii"])
+    what = (f": sample {info.get('sample', '?')}, model {info.get('model', '?')}, {n} particles"
+            if info else f": {n} particles")
+    fig.suptitle(f"Fig. 2  Deposition, side view (x-z){what}", fontsize=10.5)
+    return save_figure(fig, path_stem)
 
+
+def _frame_colours(frames, color_by):
+    """Colour values per sphere of each frame (diameter or height, um), their label, map
+    and common limits."""
+    if color_by == "size":
+        values = [2 * f["radii"] / UM for f in frames]
+        label, cmap = "diameter $d$ (µm)", "viridis"
+    else:
+        values = [f["positions"][:, 2] / UM for f in frames]
+        label, cmap = "height $z$ (µm)", "plasma"
+    vmin = min(float(v.min()) for v in values)
+    vmax = max(float(v.max()) for v in values)
+    if vmax <= vmin:
+        vmax = vmin + 1.0
+    return {"values": values, "label": label, "cmap": cmap, "clim": (vmin, vmax)}
+
+
+def _side_view(frames):
+    """Axis limits (um) common to the panels and the figure size that fits them."""
     box = frames[0]["box"]
     xlo, xhi = box["xlo"], box["xhi"]
     zmax = max(float(np.max(f["positions"][:, 2] + f["radii"])) for f in frames)
     zmin = min(0.0, min(float(np.min(f["positions"][:, 2] - f["radii"])) for f in frames))
     pad = 0.02 * (xhi - xlo)
-    if color_by == "size":
-        cval = [2 * f["radii"] / UM for f in frames]
-        clabel = "diameter $d$ (µm)"
-        cmap = "viridis"
-    else:
-        cval = [f["positions"][:, 2] / UM for f in frames]
-        clabel = "height $z$ (µm)"
-        cmap = "plasma"
-    vmin = min(float(v.min()) for v in cval)
-    vmax = max(float(v.max()) for v in cval)
-    if vmax <= vmin:
-        vmax = vmin + 1.0
-
     width_um = (xhi - xlo + 2 * pad) / UM
     height_um = (zmax - zmin) / UM * 1.02
     aspect = height_um / width_um
@@ -284,41 +323,30 @@ def figure_deposition(run_dir, path_stem, color_by="size"):
     panel_h = min(7.5, 3.2 * aspect)
     panel_w = max(0.8, panel_h / aspect)
     n_pan = len(frames)
-    fig = Figure(figsize=(n_pan * (panel_w + 0.3) + 2.2, max(panel_h, 2.0) + 1.3),
-                 layout="constrained")
-    axes = fig.subplots(1, n_pan, sharex=True, sharey=True, squeeze=False)[0]
-    coll = None
-    for ax, frame, name, c, path in zip(axes, frames, names, cval, paths):
-        pos = frame["positions"] / UM
-        dia = 2 * frame["radii"] / UM
-        order = np.argsort(-pos[:, 1])  # far (large y) first, near ones on top
-        coll = EllipseCollection(dia[order], dia[order], np.zeros(dia.size), units="xy",
-                                 offsets=pos[order][:, [0, 2]], offset_transform=ax.transData,
-                                 cmap=cmap, edgecolors="k", linewidths=0.15)
-        coll.set_array(c[order])
-        coll.set_clim(vmin, vmax)
-        ax.add_collection(coll)
-        ax.axhline(0.0, color="k", lw=1.0)
-        ax.set_xlim((xlo - pad) / UM, (xhi + pad) / UM)
-        ax.set_ylim(zmin / UM, zmin / UM + height_um)
-        ax.set_aspect("equal")
-        title = name
-        if dt is not None and math.isfinite(float(dt)):
-            title = f"{name}\n{_fmt_time_s(frame['step'] * float(dt))}"
-        ax.set_title(title, fontsize=9.5)
-        ax.set_xlabel("$x$ (µm)")
-        ax.xaxis.set_major_locator(MaxNLocator(nbins=3 if panel_w < 1.8 else 5))
-    axes[0].set_ylabel("$z$ (µm)")
-    cb = fig.colorbar(coll, ax=list(axes), shrink=0.8, pad=0.02)
-    cb.set_label(clabel)
-    what = ""
-    if info:
-        what = (f": sample {info.get('sample', '?')}, model {info.get('model', '?')}, "
-                f"{info.get('n_particles', len(frames[-1]['radii']))} particles")
-    else:
-        what = f": {len(frames[-1]['radii'])} particles"
-    fig.suptitle(f"Fig. 2  Deposition, side view (x-z){what}", fontsize=10.5)
-    return save_figure(fig, path_stem)
+    return {"xlim": ((xlo - pad) / UM, (xhi + pad) / UM),
+            "zlim": (zmin / UM, zmin / UM + height_um), "panel_w": panel_w,
+            "figsize": (n_pan * (panel_w + 0.3) + 2.2, max(panel_h, 2.0) + 1.3)}
+
+
+def _draw_side_view(ax, frame, c, colour, view):
+    """Every sphere of a frame as a circle of its radius in the x-z plane, the nearer
+    (smaller y) on top; returns the collection (for the colour bar)."""
+    pos = frame["positions"] / UM
+    dia = 2 * frame["radii"] / UM
+    order = np.argsort(-pos[:, 1])  # far (large y) first, near ones on top
+    coll = EllipseCollection(dia[order], dia[order], np.zeros(dia.size), units="xy",
+                             offsets=pos[order][:, [0, 2]], offset_transform=ax.transData,
+                             cmap=colour["cmap"], edgecolors="k", linewidths=0.15)
+    coll.set_array(c[order])
+    coll.set_clim(*colour["clim"])
+    ax.add_collection(coll)
+    ax.axhline(0.0, color="k", lw=1.0)
+    ax.set_xlim(*view["xlim"])
+    ax.set_ylim(*view["zlim"])
+    ax.set_aspect("equal")
+    ax.set_xlabel("$x$ (µm)")
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=3 if view["panel_w"] < 1.8 else 5))
+    return coll
 
 
 # ---------------------------------------------------------------------------

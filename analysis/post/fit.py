@@ -289,9 +289,36 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
         sizes, a non-positive or non-finite size, a non-finite ``phi``, a non-positive
         ``sigma``, mismatched shapes, or a fit that does not converge.
     """
+    what = f" ({label})" if label else ""
+    d, y, s = _checked_points(mean_d_um, phi, sigma, phi_inf, free_phi_inf, what)
+    n_par = 3 if free_phi_inf else 2
+    pi, C, alpha, pi_err, C_err, a_err, pcov = _least_squares(d, y, s, phi_inf, free_phi_inf,
+                                                              absolute_sigma, what)
+    fitted = _model(d, pi, C, alpha)
+    res = y - fitted
+    w = 1.0 if s is None else 1.0 / s
+    chi2_red = float(np.sum((res * w) ** 2) / (d.size - n_par))
+    r = float(np.corrcoef(y, fitted)[0, 1]) if np.ptp(fitted) > 0 and np.ptp(y) > 0 else math.nan
+    determined = _parameters_determined(pcov)
+    step = bool(not determined and alpha > 1.0)
+    keep = d > d.min() if step else np.ones(d.size, bool)   # the plateau of a step
+    phi_const, phi_const_err = _weighted_mean(y[keep], None if s is None else s[keep],
+                                              absolute_sigma)
+    return Eq12Fit(phi_inf=float(pi), C=float(C), alpha=float(alpha),
+                   phi_inf_err=float(pi_err), C_err=float(C_err), alpha_err=float(a_err),
+                   r=r, rms=float(np.sqrt(np.mean(res ** 2))), n=int(d.size),
+                   free_phi_inf=bool(free_phi_inf), weighted=s is not None,
+                   absolute_sigma=bool(absolute_sigma), chi2_red=chi2_red,
+                   covariance=np.asarray(pcov, dtype=float), label=str(label),
+                   determined=determined, step=step, phi_const=phi_const,
+                   phi_const_err=phi_const_err)
+
+
+def _checked_points(mean_d_um, phi, sigma, phi_inf, free_phi_inf, what):
+    """The sizes, packing fractions and sigmas of an Eq. 12 fit as flat arrays (sigma
+    None when unweighted); ParameterError naming the first bad value."""
     d = np.asarray(mean_d_um, dtype=float).ravel()
     y = np.asarray(phi, dtype=float).ravel()
-    what = f" ({label})" if label else ""
     if d.shape != y.shape:
         raise ParameterError(f"mean_d_um and phi have different lengths ({d.size} and "
                              f"{y.size}){what}")
@@ -311,14 +338,19 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
                              f"{np.unique(d).size}{what}")
     if not (isinstance(phi_inf, (int, float, np.floating)) and math.isfinite(phi_inf)):
         raise ParameterError(f"phi_inf={plain(phi_inf)!r} must be a finite number")
-    s = None
-    if sigma is not None:
-        s = np.asarray(sigma, dtype=float).ravel()
-        if s.shape != d.shape:
-            raise ParameterError(f"sigma has {s.size} values for {d.size} points{what}")
-        if not np.all(np.isfinite(s) & (s > 0)):
-            raise ParameterError(f"sigma must be positive finite numbers{what}")
+    if sigma is None:
+        return d, y, None
+    s = np.asarray(sigma, dtype=float).ravel()
+    if s.shape != d.shape:
+        raise ParameterError(f"sigma has {s.size} values for {d.size} points{what}")
+    if not np.all(np.isfinite(s) & (s > 0)):
+        raise ParameterError(f"sigma must be positive finite numbers{what}")
+    return d, y, s
 
+
+def _least_squares(d, y, s, phi_inf, free_phi_inf, absolute_sigma, what):
+    """(phi_inf, C, alpha, their standard errors, covariance) of Eq. 12 by
+    scipy.optimize.curve_fit, phi_inf fixed or free (its error 0 when fixed)."""
     C0, a0 = _start(d, y, phi_inf if not free_phi_inf else max(phi_inf, y.max() + 0.02))
     try:
         if free_phi_inf:
@@ -326,8 +358,7 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
             popt, pcov = optimize.curve_fit(_model, d, y, p0=p0, sigma=s,
                                             absolute_sigma=absolute_sigma, maxfev=20000)
             pi, C, alpha = popt
-            errs = np.sqrt(np.diag(pcov))
-            pi_err, C_err, a_err = errs
+            pi_err, C_err, a_err = np.sqrt(np.diag(pcov))
         else:
             pi = float(phi_inf)
             f = lambda x, C, alpha: _model(x, pi, C, alpha)  # noqa: E731
@@ -338,28 +369,7 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
             pi_err = 0.0
     except (RuntimeError, ValueError, optimize.OptimizeWarning) as exc:
         raise ParameterError(f"Eq. 12 fit did not converge{what}: {exc}") from None
-    fitted = _model(d, pi, C, alpha)
-    res = y - fitted
-    w = 1.0 if s is None else 1.0 / s
-    dof = d.size - n_par
-    chi2_red = float(np.sum((res * w) ** 2) / dof)
-    if np.ptp(fitted) > 0 and np.ptp(y) > 0:
-        r = float(np.corrcoef(y, fitted)[0, 1])
-    else:
-        r = math.nan
-    determined = _parameters_determined(pcov)
-    step = bool(not determined and alpha > 1.0)
-    keep = d > d.min() if step else np.ones(d.size, bool)   # the plateau of a step
-    phi_const, phi_const_err = _weighted_mean(y[keep], None if s is None else s[keep],
-                                              absolute_sigma)
-    return Eq12Fit(phi_inf=float(pi), C=float(C), alpha=float(alpha),
-                   phi_inf_err=float(pi_err), C_err=float(C_err), alpha_err=float(a_err),
-                   r=r, rms=float(np.sqrt(np.mean(res ** 2))), n=int(d.size),
-                   free_phi_inf=bool(free_phi_inf), weighted=s is not None,
-                   absolute_sigma=bool(absolute_sigma), chi2_red=chi2_red,
-                   covariance=np.asarray(pcov, dtype=float), label=str(label),
-                   determined=determined, step=step, phi_const=phi_const,
-                   phi_const_err=phi_const_err)
+    return pi, C, alpha, pi_err, C_err, a_err, pcov
 
 
 def fit_experiment(samples=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,

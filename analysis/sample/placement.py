@@ -132,31 +132,10 @@ def random_placement(diameters_m, lx_m, ly_m, phi0=0.2, rng=None, z_floor_m=0.0,
         For invalid input, ``phi0`` outside (0, 0.45], a slab lower than the largest
         diameter, or when some particle finds no free place in ``max_attempts``.
     """
-    d = np.asarray(diameters_m, dtype=float)
-    if d.ndim != 1 or d.size == 0:
-        raise ParameterError(f"diameters_m must be a non-empty 1-d array, got shape {d.shape}")
-    if not (np.all(np.isfinite(d)) and np.all(d > 0)):
-        raise ParameterError("diameters_m must be finite and > 0")
-    if not (np.isfinite(phi0) and 0.0 < phi0 <= PHI0_MAX):
-        raise ParameterError(
-            f"phi0={phi0!r} is impossible for random sequential insertion: it must lie in "
-            f"(0, {PHI0_MAX}] (equal spheres jam at about 0.38; the protocol uses 0.2)")
-    d_max = float(d.max())
-    for name, val in (("lx_m", lx_m), ("ly_m", ly_m)):
-        if not (np.isfinite(val) and val > d_max):
-            raise ParameterError(f"{name}={val!r} must exceed the largest diameter "
-                                 f"{d_max!r} m (a sphere would overlap its periodic image)")
-    if int(max_attempts) != max_attempts or max_attempts < 1:
-        raise ParameterError(f"max_attempts={max_attempts!r} must be a positive integer")
+    d = _checked_diameters(diameters_m, lx_m, ly_m, phi0, max_attempts)
     rng = np.random.default_rng(rng)
     lx, ly = float(lx_m), float(ly_m)
-    volume = math.pi / 6.0 * float(np.sum(d**3))
-    H = volume / (lx * ly * phi0)
-    if H < d_max:
-        raise ParameterError(
-            f"phi0={phi0!r} gives a fill height H={H:.4g} m below the largest diameter "
-            f"{d_max:.4g} m; lower phi0 or use a smaller box / more particles")
-
+    H = _fill_height(d, lx, ly, phi0)
     order = np.argsort(-d, kind="stable")
     r_sorted = 0.5 * d[order]
     classes = _size_classes(r_sorted)
@@ -171,24 +150,9 @@ def random_placement(diameters_m, lx_m, ly_m, phi0=0.2, rng=None, z_floor_m=0.0,
         todo = np.arange(a, b)
         tries = np.zeros(todo.size, dtype=np.int64)
         while todo.size:
-            r = r_sorted[todo]
-            cand = np.column_stack((rng.uniform(0.0, lx, todo.size),
-                                    rng.uniform(0.0, ly, todo.size),
-                                    rng.uniform(r, H - r)))
-            cand[:, 0] = _wrap(cand[:, 0], lx)
-            cand[:, 1] = _wrap(cand[:, 1], ly)
-            rmax_c = float(r.max())
-            tree_c = cKDTree(cand, boxsize=boxsize)
-            bad = _overlaps_any(tree_c, r, rmax_c, frozen + placed.trees())
-            # conflicts among this round's proposals: the later (smaller) one yields
-            sdm = tree_c.sparse_distance_matrix(tree_c, 2 * rmax_c * (1 + _TOL),
-                                                output_type="ndarray")
-            i, j, dist = sdm["i"], sdm["j"], sdm["v"]
-            clash = (i < j) & (dist < (r[i] + r[j]) * (1 + _TOL)) & ~bad[i]
-            reject = bad.copy()
-            reject[j[clash]] = True
+            cand, reject = _propose(rng, r_sorted[todo], boxsize, H, frozen + placed.trees())
             ok = ~reject
-            placed.add(cand[ok], r[ok])
+            placed.add(cand[ok], r_sorted[todo][ok])
             pos_sorted[todo[ok]] = cand[ok]
             todo, tries = todo[reject], tries[reject] + 1
             if tries.size and tries.max() >= max_attempts:
@@ -205,6 +169,59 @@ def random_placement(diameters_m, lx_m, ly_m, phi0=0.2, rng=None, z_floor_m=0.0,
     positions[order] = pos_sorted
     positions[:, 2] += z_floor_m
     return positions, H
+
+
+def _checked_diameters(diameters_m, lx_m, ly_m, phi0, max_attempts):
+    """The diameters as a 1-d array; ParameterError naming a bad argument."""
+    d = np.asarray(diameters_m, dtype=float)
+    if d.ndim != 1 or d.size == 0:
+        raise ParameterError(f"diameters_m must be a non-empty 1-d array, got shape {d.shape}")
+    if not (np.all(np.isfinite(d)) and np.all(d > 0)):
+        raise ParameterError("diameters_m must be finite and > 0")
+    if not (np.isfinite(phi0) and 0.0 < phi0 <= PHI0_MAX):
+        raise ParameterError(
+            f"phi0={phi0!r} is impossible for random sequential insertion: it must lie in "
+            f"(0, {PHI0_MAX}] (equal spheres jam at about 0.38; the protocol uses 0.2)")
+    d_max = float(d.max())
+    for name, val in (("lx_m", lx_m), ("ly_m", ly_m)):
+        if not (np.isfinite(val) and val > d_max):
+            raise ParameterError(f"{name}={val!r} must exceed the largest diameter "
+                                 f"{d_max!r} m (a sphere would overlap its periodic image)")
+    if int(max_attempts) != max_attempts or max_attempts < 1:
+        raise ParameterError(f"max_attempts={max_attempts!r} must be a positive integer")
+    return d
+
+
+def _fill_height(d, lx, ly, phi0):
+    """Height H of the slab the spheres fill at solid fraction phi0, m."""
+    volume = math.pi / 6.0 * float(np.sum(d**3))
+    H = volume / (lx * ly * phi0)
+    if H < float(d.max()):
+        raise ParameterError(
+            f"phi0={phi0!r} gives a fill height H={H:.4g} m below the largest diameter "
+            f"{float(d.max()):.4g} m; lower phi0 or use a smaller box / more particles")
+    return H
+
+
+def _propose(rng, r, boxsize, H, trees):
+    """One round of proposals for the spheres of radii ``r``: uniform centres in the slab,
+    and which of them are rejected (overlapping a placed sphere or, the later of two, each
+    other)."""
+    lx, ly, _ = boxsize
+    cand = np.column_stack((rng.uniform(0.0, lx, r.size), rng.uniform(0.0, ly, r.size),
+                            rng.uniform(r, H - r)))
+    cand[:, 0] = _wrap(cand[:, 0], lx)
+    cand[:, 1] = _wrap(cand[:, 1], ly)
+    rmax_c = float(r.max())
+    tree_c = cKDTree(cand, boxsize=boxsize)
+    bad = _overlaps_any(tree_c, r, rmax_c, trees)
+    # conflicts among this round's proposals: the later (smaller) one yields
+    sdm = tree_c.sparse_distance_matrix(tree_c, 2 * rmax_c * (1 + _TOL), output_type="ndarray")
+    i, j, dist = sdm["i"], sdm["j"], sdm["v"]
+    clash = (i < j) & (dist < (r[i] + r[j]) * (1 + _TOL)) & ~bad[i]
+    reject = bad.copy()
+    reject[j[clash]] = True
+    return cand, reject
 
 
 def check_no_overlaps(positions, radii, lx, ly):
