@@ -13,7 +13,7 @@ by relative paths.  Where the Markdown file exists and holds the lines
 and the hand-written text around them is kept; otherwise the whole file is written.
 
 Modules: :mod:`.document` (the blocks and their Markdown and HTML), :mod:`.text` (table
-cells), one module per section (:mod:`.samples`: packing fraction per sample and model
+cells), one module per section (:mod:`.findings`: the numbered findings; :mod:`.samples`: packing fraction per sample and model
 beside the experiment; :mod:`.fits`: the Eq. 12 fits with each model set's RMS distance to
 the experiment and, with ``--previous``, that of the previous model's table;
 :mod:`.gallery`: the figures; :mod:`.structure`: the packing structure; :mod:`.settings`:
@@ -30,6 +30,7 @@ from analysis.post.report.command import main
 from analysis.post.report.convergence import convergence_section
 from analysis.post.report.costs import measured_cost_section, paper_cost_section
 from analysis.post.report.document import render_html, render_markdown
+from analysis.post.report.findings import findings_section
 from analysis.post.report.fits import fit_section
 from analysis.post.report.gallery import FIGURE_CAPTIONS, figure_section
 from analysis.post.report.samples import sample_section
@@ -41,7 +42,7 @@ from analysis.post.report.writer import (DEFAULT_CONVERGENCE, DEFAULT_OUT, DEFAU
                                          splice_generated, write_report)
 
 __all__ = ["build_report", "write_report", "main", "splice_generated", "render_markdown",
-           "render_html", "sample_section", "fit_section", "figure_section",
+           "render_html", "findings_section", "sample_section", "fit_section", "figure_section",
            "structure_section", "settings_section", "provenance_section",
            "measured_cost_section", "paper_cost_section", "convergence_section",
            "distinct_values", "FIGURE_CAPTIONS", "STRUCTURE_CAPTIONS", "GENERATED_BEGIN",

@@ -3,6 +3,7 @@ rendered to Markdown and to a self-contained HTML page."""
 from __future__ import annotations
 
 import html
+import re
 
 import pandas as pd
 
@@ -91,6 +92,9 @@ def render_html(blocks, title: str) -> str:
             if all(ln.startswith("- ") for ln in lines):
                 items = "".join(f"<li>{_inline_html(ln[2:])}</li>" for ln in lines)
                 body.append(f"<ul>{items}</ul>")
+            elif all(re.match(r"\d+\. ", ln) for ln in lines):
+                items = "".join(f"<li>{_inline_html(ln.split('. ', 1)[1])}</li>" for ln in lines)
+                body.append(f"<ol>{items}</ol>")
             else:
                 body.append(f"<p>{_inline_html(b[1])}</p>")
         elif b[0] == "table":

@@ -8,9 +8,9 @@ from pathlib import Path
 import pandas as pd
 
 from analysis.errors import ParameterError
-from analysis.post.fit import MODELS, fit_sets, rms_to_experiment, seed_means
+from analysis.post.fit import MODELS, fit_sets, read_results, rms_to_experiment, seed_means
 from analysis.post.report.document import paragraph, heading, table
-from analysis.post.report.text import fmt, model_label, plus_minus
+from analysis.post.report.text import distinct_values, fmt, model_label, plus_minus
 
 
 def _fit_columns(f, free, phi_inf):
@@ -82,26 +82,30 @@ def _fit_notes(fits, phi_inf):
     return blocks
 
 
-def _previous_section(previous, samples, rms_now, cells):
-    """One line per model set of the previous results table: its RMS distance to the
-    experiment beside the present one."""
+def _previous_section(previous, samples, rms_here, cells):
+    """One line per model set of a second results table (``--previous``): its RMS
+    distance to the experiment beside that of this one."""
     if previous is None or not Path(previous).is_file():
         return []
-    prev_cells = seed_means(previous)
+    other = read_results(previous)
+    prev_cells = seed_means(other)
     rms_prev = rms_to_experiment(prev_cells, samples)
     rows = []
     for m in (m for m in MODELS if m in rms_prev.index):
-        now = (_rms_columns(rms_now, m, cells) if cells is not None
-               else {"samples": 0, "RMS Φ − Φ exp": "–"})
+        here = (_rms_columns(rms_here, m, cells) if cells is not None
+                else {"samples": 0, "RMS Φ − Φ exp": "–"})
         rows.append({"set": model_label(m),
-                     "samples, previous": int(rms_prev.loc[m, "n_samples"]),
-                     "RMS Φ − Φ exp, previous": fmt(rms_prev.loc[m, "rms"], ".3f"),
-                     "samples, now": now["samples"], "RMS Φ − Φ exp, now": now["RMS Φ − Φ exp"]})
+                     "samples, compared table": int(rms_prev.loc[m, "n_samples"]),
+                     "RMS Φ − Φ exp, compared table": fmt(rms_prev.loc[m, "rms"], ".3f"),
+                     "samples, this table": here["samples"],
+                     "RMS Φ − Φ exp, this table": here["RMS Φ − Φ exp"]})
     if not rows:
         return []
-    return [paragraph(f"Previous model (`{previous}`): the RMS distance to the experiment of its "
-                      "seed means, as above, one line per set; its set III is drawn in Fig. 3 as "
-                      "faint open markers."), table(pd.DataFrame(rows))]
+    rule = (f" (adhesion scaling {distinct_values(other, 'adhesion_scaling')})"
+            if "adhesion_scaling" in other.columns else "")
+    return [paragraph(f"Compared table `{previous}`{rule}: the RMS distance to the experiment "
+                      "of its seed means, as above, one line per set; its set III is drawn in "
+                      "Fig. 3 as faint open markers."), table(pd.DataFrame(rows))]
 
 
 def fit_section(res, samples, phi_inf, cells, previous=None):

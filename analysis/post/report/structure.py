@@ -9,7 +9,7 @@ import pandas as pd
 
 from analysis.post.report.document import heading, image, paragraph, table
 from analysis.post.report.gallery import png_link
-from analysis.post.report.text import fmt, model_label
+from analysis.post.report.text import fmt, model_label, row_cell
 
 
 STRUCTURE_CAPTIONS = {
@@ -43,6 +43,7 @@ def _structure_table(pairs):
         w = st["window"]
         c = w["size_classes"]
         rows.append({"sample": r.get("sample", "–"), "set": model_label(r.get("model")),
+                     "seed": row_cell(r, "seed", "d", 1.0),
                      "Φ (Eq. 11)": fmt(r.get("phi_mean"), ".3f"),
                      "⟨Z⟩": fmt(w["mean_coordination"], ".2f"),
                      "⟨Z⟩ w/o rattlers": fmt(w["mean_coordination_no_rattlers"], ".2f"),

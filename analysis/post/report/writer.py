@@ -12,6 +12,7 @@ from analysis.post.fit import PHI_INF_DEFAULT, read_results, seed_means
 from analysis.post.report.convergence import convergence_section
 from analysis.post.report.costs import measured_cost_section, paper_cost_section
 from analysis.post.report.document import heading, paragraph, render_html, render_markdown
+from analysis.post.report.findings import findings_section
 from analysis.post.report.fits import fit_section
 from analysis.post.report.gallery import figure_section
 from analysis.post.report.samples import sample_section
@@ -82,6 +83,8 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
                         "Sci. Rep. 4:6227 (2014); model sets I (none), II (jkr), III (jkr+vdw) as in "
                         "docs/study.md.")]
     cells = None if res is None else seed_means(res)
+    command_src = results if isinstance(results, (str, Path)) else "RESULTS.csv"
+    blocks += findings_section(res, table, cells, command_src, phi_inf)
     blocks += sample_section(res, table, cells)
     blocks += fit_section(res, table, phi_inf, cells, previous)
     blocks += figure_section(figures_dir, report_dir)

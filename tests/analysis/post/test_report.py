@@ -1,7 +1,7 @@
 """The report (analysis.post.report): every sample, the fits, settings, provenance and
 figures of the committed small data; settings as printed; the structure section of the
 committed quick runs (read on purpose: the report of the repository's own data); the
-per-set fit table, RMS distances and previous-model lines on a synthetic results table."""
+per-set fit table, RMS distances and compared-table lines on a synthetic results table."""
 from __future__ import annotations
 
 import json
@@ -10,7 +10,7 @@ from pathlib import Path
 import pandas as pd
 
 from analysis.post import figures, report
-from analysis.post.fit import fit_experiment, fit_results, fit_sets
+from analysis.post.fit import fit_experiment, fit_results, fit_sets, seed_means
 from analysis.sample.psd import load_samples
 from tests.helpers.data import QUICK, RESULTS_SMALL, results_table
 
@@ -81,7 +81,7 @@ def test_report_settings_read_as_printed():
 
 def test_report_structure_section(tmp_path):
     """The report's structure table lists every quick run that has a structure.json, with
-    its mean Z to two decimals, and the reading compares sets I and III.  Made from the
+    its seed and its mean Z to two decimals, and the reading compares sets I and III.  Made from the
     committed results/quick on purpose: the report of the repository's own data."""
     from analysis.post import report
 
@@ -90,7 +90,7 @@ def test_report_structure_section(tmp_path):
     md = report.render_markdown(blocks)
     assert "## Packing structure" in md
     st = json.loads((QUICK / "i_jkrvdw_quick_s1" / "structure.json").read_text())
-    assert f"| i | set III (jkr+vdw) | {st['phi_eq11']:.3f} | {st['mean_coordination']:.2f} |" in md
+    assert f"| i | set III (jkr+vdw) | 1 | {st['phi_eq11']:.3f} | {st['mean_coordination']:.2f} |" in md
     assert "adhesion (set III against set I) lowers Φ" in md
 
 
@@ -99,7 +99,7 @@ def test_report_fit_table_per_set(tmp_path):
     +0.005, +0.015) has 9 samples, 18 runs and RMS 0.010; set II with three samples has
     its fixed fit and a free fit marked not fitted, with the reason; the experiment's
     fixed and free parameters with their uncertainties; the sample table gives the mean
-    ± standard error over the seeds.  With a previous table, one line per set with its
+    ± standard error over the seeds.  With a second table (--previous), one line per set with its
     RMS (set III 0.030) beside the present one; without it (or absent), no such lines."""
     samples = load_samples()
     exp = samples["phi_exp"]
@@ -126,11 +126,11 @@ def test_report_fit_table_per_set(tmp_path):
     for previous in (None, tmp_path / "no_such.csv"):
         md = report.render_markdown(report.build_report(df, figures_dir=tmp_path,
                                                         report_dir=tmp_path, previous=previous))
-        assert "Previous model" not in md
+        assert "Compared table" not in md
     out = tmp_path / "cli" / "r.md"
     assert report.main(["--results", str(RESULTS_SMALL), "--out", str(out), "--figures",
                         str(tmp_path), "--previous", str(prev)]) == 0
-    assert "Previous model" in out.read_text(encoding="utf-8")
+    assert "Compared table" in out.read_text(encoding="utf-8")
 
 
 def test_report_measured_cost():
@@ -171,3 +171,27 @@ def test_report_fixed_fit_above_phi_inf(tmp_path):
     assert f.step and f.above_phi_inf and "at or above the fixed Phi_inf = 0.64" in f.describe()
     assert "| above Φ∞† | → ∞ | – |" in md
     assert "lie at or above Φ∞ = 0.64" in md and "set I (none), Φ∞ fixed: Φ = 0.670 ±" in md
+
+
+def test_report_findings_first():
+    """The findings open the report: set III at experiment + 0.01 (seeds +0.005 and
+    +0.015, standard error 0.005) on a-e and experiment - 0.06 on f-i; set I 0.20 above
+    set III everywhere, so adhesion lowers Phi by 0.20 on all nine samples; set II at
+    Phi 0.47 ± 0.004 in no order of size, whose free Eq. 12 fit finds no size trend."""
+    samples = load_samples()
+    exp = samples["phi_exp"]
+    flat = (2, -1, 1, -2, 0, 1, -1, 2, -2)   # set II: 0.47 +- 0.004, no trend with size
+    set3 = {s: ([p + 0.005, p + 0.015] if s <= "e" else [p - 0.065, p - 0.055])
+            for s, p in exp.items()}
+    df = results_table({"none": {s: [v + 0.2 for v in seeds] for s, seeds in set3.items()},
+                        "jkr": {s: [0.47 + 0.002 * dk] for s, dk in zip(exp.index, flat)},
+                        "jkr+vdw": set3})
+    md = report.render_markdown(report.findings_section(
+        df, samples, seed_means(df), "RESULTS.csv", 0.64))
+    assert md.startswith("## Findings")
+    assert ("1. Set III (jkr+vdw) meets the experiment within 0.03 on 5 sample(s), "
+            "Φ − Φ exp = a +0.010 ± 0.005, b +0.010 ± 0.005") in md
+    assert "2. On f, g, h, i set III lies at" in md and "f -0.060 ± 0.005" in md
+    assert "set III 0.041 (9 samples)" in md  # sqrt((5 * 0.01**2 + 4 * 0.06**2) / 9)
+    assert "Set II (jkr) shows no size trend" in md and "Φ = 0.470" in md
+    assert "lowers Φ by 0.20–0.20 on the 9 samples run with both sets" in md
