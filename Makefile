@@ -1,5 +1,7 @@
-# powderpack: `make study` (the main job) and `make test` set everything up on a fresh
-# machine: a venv with pinned dependencies (pyproject.toml) and the LAMMPS plugin.
+# powderpack: `make study` (the method end to end, about half an hour on 2 cores) and
+# `make test` set everything up on a fresh machine: a venv with pinned dependencies
+# (pyproject.toml) and the LAMMPS plugin. `make study STUDY=studies/quick.csv` is the
+# full reproduction (about 79 core-hours).
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -11,7 +13,8 @@ RANKS ?= 1
 # ROWS='a_*' runs only the matching rows of a table (powderpack batch --rows)
 ROWS ?=
 BATCH_OPTS = --jobs $(JOBS) --ranks $(RANKS) $(if $(ROWS),--rows '$(ROWS)')
-STUDY ?= studies/quick.csv
+# the default table is small (6 runs); studies/quick.csv is the full reproduction
+STUDY ?= studies/demo.csv
 # a user's runs go to an untracked folder; OUT=results/quick continues the committed table
 OUT ?= runs/$(basename $(notdir $(STUDY)))
 
@@ -48,10 +51,12 @@ test: $(PLUGIN)
 test-fast: $(VENV)/.installed
 	$(PY) -m pytest -q -rs -m "not lammps and not mpi and not yade and not slow"
 
-# the table is printed even when some rows failed or were interrupted; the exit status tells
+# the table and the figures (Figs. 1-3 in OUT/figures) are made even when some rows failed
+# or were interrupted; the exit status tells
 study: $(PLUGIN)
 	$(VENV)/bin/powderpack batch $(STUDY) $(BATCH_OPTS) --out $(OUT); status=$$?; \
-	  $(VENV)/bin/powderpack table $(OUT)/results.csv; exit $$status
+	  $(VENV)/bin/powderpack table $(OUT)/results.csv; \
+	  $(PY) -m analysis.post.figures --results $(OUT)/results.csv --out $(OUT)/figures; exit $$status
 
 CONVERGENCE ?= results/convergence/results.csv
 # the convergence study (gamma kept) checks the softening of the previous quick table, so
@@ -81,7 +86,7 @@ report: figures
 	  $(if $(wildcard $(CONVERGENCE_QUICK)),--convergence-quick $(CONVERGENCE_QUICK)) \
 	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS))
 
-# the time-step capture check of STUDY.md for two pairs (equal fines; fine on coarse)
+# the time-step capture check of docs/study.md for two pairs (equal fines; fine on coarse)
 capture-check: $(PLUGIN)
 	$(VENV)/bin/powderpack capture --d1 4 --d2 4
 	$(VENV)/bin/powderpack capture --d1 2 --d2 10
@@ -105,10 +110,13 @@ paper-cost: $(PLUGIN)
 	$(PY) benchmarks/paper_cost.py --results results/quick --out results/paper_cost.json
 
 # the quick table's stiffness scale, time step and expected cost per row under an adhesion
-# scaling rule (from the measured cost of finished runs; runs nothing)
+# scaling rule (from the measured cost of finished runs; runs nothing), on JOBS cores
 ADHESION_SCALING ?= similar
+COST_STUDY ?= studies/quick.csv
+COST_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/quick)
 quick-cost: $(PLUGIN)
-	$(VENV)/bin/powderpack batch $(STUDY) --dry-run --set adhesion-scaling=$(ADHESION_SCALING) --out $(OUT)
+	$(VENV)/bin/powderpack batch $(COST_STUDY) --dry-run --jobs $(JOBS) --set adhesion-scaling=$(ADHESION_SCALING) --out $(COST_OUT)
+	@echo "quick-cost: 'at most' is the cost if every row left runs to its time limit (none relaxes sooner)"
 
 # how well the dry-run prices a row: each finished quick row priced from every other run
 cost-check:
