@@ -30,6 +30,10 @@ LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
 
 # the history the project does not carry (built from parts so that this file does not match)
 HISTORY = re.compile("sess" + r"ion|iss" + r"ue [0-9]", re.I)
+# words of the documentation's own history: a page states what holds, with dates where
+# a number belongs to a day ("now" as in "now uses", "no longer", "previous table")
+HISTORY_WORDS = re.compile(r"\b(now|today|no longer|previously|so far|still to finish|"
+                           r"previous table|the current code|predate)\b", re.I)
 # tracked files the history check leaves out, and why:
 #   results/  run data: LAMMPS and run logs, dumps and result.json files written by the
 #             runs themselves; a run's provenance (code version, date) lives there by design
@@ -125,11 +129,16 @@ def sandbox(tmp_path_factory):
 @pytest.mark.slow
 @pytest.mark.parametrize("k", range(len(QUICK)))
 def test_readme_quick_block_runs(k, sandbox):
-    """Each quick block runs under bash -e, in seconds, and writes only into the sandbox."""
+    """Each quick block runs under bash -e, in seconds, and writes only into runs/ of the
+    sandbox."""
     work, bin_dir = sandbox
+    before = {p.name for p in work.iterdir()}
     r = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", QUICK[k]], cwd=work,
                        capture_output=True, text=True, env=_env(bin_dir), timeout=300)
     assert r.returncode == 0, f"quick block {k} failed:\n{QUICK[k]}\n--- stderr:\n{r.stderr[-3000:]}"
+    # a checkout stays clean: what a block writes goes to runs/ (ignored by git)
+    new = sorted({p.name for p in work.iterdir()} - before - {"runs"})
+    assert not new, f"quick block {k} wrote outside runs/: {new}"
 
 
 # ---------------------------------------------------------------------------
@@ -267,3 +276,13 @@ def test_no_development_history_in_tracked_text():
                 if HISTORY.search(line):
                     hits.append(f"{rel}:{n}: {line.strip()[:100]}")
     assert not hits, "development history in tracked text files:\n" + "\n".join(hits)
+
+
+@pytest.mark.parametrize("page", DOCS, ids=lambda p: str(p.relative_to(REPO)))
+def test_docs_state_no_history(page):
+    """README.md and docs/ say what holds, not how it came to be: no "now", "today", "no
+    longer", "previously", "so far", "previous table", "the current code", "predate"."""
+    hits = [f"{n}: {line.strip()[:100]}"
+            for n, line in enumerate(page.read_text(encoding="utf-8").splitlines(), 1)
+            if HISTORY_WORDS.search(line)]
+    assert not hits, f"{page.relative_to(REPO)} tells its history:\n" + "\n".join(hits)

@@ -1,4 +1,4 @@
-"""Fit of STUDY.md Eq. 12, ``Phi = Phi_inf - C / <d>^alpha``, to packing fractions.
+"""Fit of docs/study.md Eq. 12, ``Phi = Phi_inf - C / <d>^alpha``, to packing fractions.
 
 The paper describes both the experiment and model set III by Eq. 12 with
 ``Phi_inf ~ 0.64`` (random close packing) and two free parameters ``C`` and ``alpha``.
@@ -213,7 +213,7 @@ def _model(d, phi_inf, C, alpha):
 
 
 def eq12(d_um, phi_inf, C, alpha):
-    """Eq. 12 of STUDY.md: ``Phi = phi_inf - C / d^alpha``.
+    """Eq. 12 of docs/study.md: ``Phi = phi_inf - C / d^alpha``.
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """Initial random, non-overlapping placement of polydisperse spheres (deposition start).
 
-STUDY.md ("Deposition protocol"): particles start at rest at random non-overlapping
+docs/study.md ("Deposition protocol"): particles start at rest at random non-overlapping
 positions, initial filling Phi(0) ~ 0.2, in a box periodic in x and y above a floor.
 :func:`random_placement` fills a slab ``z_floor < z < z_floor + H`` whose height ``H`` is
 chosen so that the solid fraction of the slab is exactly ``phi0``::

@@ -6,7 +6,20 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from analysis.post.fit import read_results
 from analysis.post.report.document import heading, paragraph, table
+from analysis.post.report.text import distinct_values
+
+
+def _adhesion_rule(path):
+    """The adhesion scaling the runs of a results table ran with, as text; a run that
+    records none ran with gamma and A_H kept (the rule before the column existed)."""
+    runs = read_results(path)
+    rules = (distinct_values(runs, "adhesion_scaling") if "adhesion_scaling" in runs.columns
+             else "–")
+    rules = "none" if rules == "–" else rules
+    kept = " (γ and A_H kept at the softened Y)" if rules == "none" else ""
+    return f"adhesion scaling {rules}{kept}"
 
 
 def convergence_section(path, res, extra_quick_scales=None, quick_table=None):
@@ -37,7 +50,8 @@ def convergence_section(path, res, extra_quick_scales=None, quick_table=None):
                        stiffness_trend(path, quick, "phi_exact").assign(measure="sphere-slab")],
                       ignore_index=True)
     blocks = [heading(2, "Stiffness convergence of the quick preset"),
-              paragraph(f"From `{path}` (`make convergence`). The quick preset must lie within {TOLERANCE} "
+              paragraph(f"From `{path}` (`make convergence`), {_adhesion_rule(path)}. "
+                        f"The quick preset must lie within {TOLERANCE} "
                         "of the converged Φ; a difference counts only where it exceeds the seed-to-seed "
                         "scatter and the sub-box standard error."
                         + ("" if quick_table is None else

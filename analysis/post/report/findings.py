@@ -48,7 +48,7 @@ def _set_lines(set_cells, samples, src):
 
 def _size_trend(fit, label, src):
     """One line on the size dependence a set's Eq. 12 fit (Phi_inf free) finds."""
-    if isinstance(fit, ParameterError):
+    if fit is None or isinstance(fit, ParameterError):
         return None
     if not fit.determined and not fit.step:
         return (f"{label} shows no size trend: its Eq. 12 fit with Φ∞ free runs to α → 0, "
