@@ -1,7 +1,10 @@
-"""`powderpack table RESULTS.csv`: Phi per sample and model beside the experiment."""
+"""`powderpack table RESULTS.csv`: Phi per sample and model beside the experiment, the mean
+over seeds +- its standard error where a cell has several seeds."""
 from __future__ import annotations
 
 from pathlib import Path
+
+import pandas as pd
 
 from analysis.errors import ParameterError
 from analysis.model.parameters import MODELS
@@ -13,9 +16,27 @@ def add_parser(sub):
     p.set_defaults(func=run)
 
 
-def format_table(results_csv: Path) -> str:
-    import pandas as pd
+CELL_WIDTH = 20
 
+
+def _cell(sel) -> str:
+    """Phi of the runs of one sample and model: several runs of distinct seeds are one
+    cell, their mean +- its standard error and the seed count (as Fig. 3 and
+    docs/results.md); one run, +- the std over its 4 sub-boxes; runs of other settings
+    (seeds repeated), the first of them marked +."""
+    from analysis.post.fit import seed_means
+
+    flag = "" if bool(sel.get("relaxed", pd.Series([True])).all()) else "*"
+    seeds = sel["seed"] if "seed" in sel else None
+    if len(sel) >= 2 and seeds is not None and seeds.is_unique:
+        c = seed_means(sel.assign(mean_d_um=sel.get("mean_d_um", 1.0))).iloc[0]
+        return f"{c.phi:.3f} +- {c.phi_sem:.3f} n={int(c.n_seeds)}{flag}"
+    r = sel.iloc[0]
+    flag = ("" if bool(r.get("relaxed", True)) else "*") + ("+" if len(sel) > 1 else "")
+    return f"{r['phi_mean']:.3f} +- {r['phi_std']:.3f}{flag}"
+
+
+def format_table(results_csv: Path) -> str:
     from analysis.sample.psd import load_samples
 
     path = Path(results_csv)
@@ -23,22 +44,19 @@ def format_table(results_csv: Path) -> str:
         raise ParameterError(f"results table {path} does not exist")
     res = pd.read_csv(path)
     exp = load_samples()
-    lines = [f"{'sample':>6} {'<d>/um':>7} {'exp':>6} " + " ".join(f"{m:>17}" for m in MODELS)]
+    lines = [f"{'sample':>6} {'<d>/um':>7} {'exp':>6} " + " ".join(f"{m:>{CELL_WIDTH}}" for m in MODELS)]
     for s, row in exp.iterrows():
         cells = []
         for m in MODELS:
             sel = res[(res["sample"] == s) & (res["model"] == m)] if "sample" in res else res.iloc[0:0]
-            if len(sel):
-                r = sel.iloc[0]
-                flag = ("" if bool(r.get("relaxed", True)) else "*") + ("+" if len(sel) > 1 else "")
-                cells.append(f"{r['phi_mean']:.3f} +- {r['phi_std']:.3f}{flag:1}")
-            else:
-                cells.append(f"{'-':>17}")
-        lines.append(f"{s:>6} {row['mean_d_um']:7.2f} {row['phi_exp']:6.2f} " + " ".join(f"{c:>17}" for c in cells))
-    lines.append("Phi = mean +- std over the 4 sub-boxes (Eq. 11); * = time limit hit before relaxation; "
-                 "+ = the first of several runs, all listed below")
+            cells.append(_cell(sel) if len(sel) else "-")
+        lines.append(f"{s:>6} {row['mean_d_um']:7.2f} {row['phi_exp']:6.2f} "
+                     + " ".join(f"{c:>{CELL_WIDTH}}" for c in cells))
+    lines.append("Phi (Eq. 11): one run, +- the std over its 4 sub-boxes; n=k, the mean over k seeds "
+                 "+- its standard error; * = a run hit the time limit before relaxing; "
+                 "+ = the first of several runs of other settings, all listed below")
     if "sample" in res and res.duplicated(["sample", "model"]).any():
-        # several runs per sample and model (a convergence study): list them all
+        # several runs per sample and model (seeds, a convergence study): list them all
         lines.append("")
         lines.append(f"{'name':>24} {'sample':>6} {'model':>8} {'Y scale':>8} {'box':>5} {'N':>6} "
                      f"{'Phi':>7} {'std':>6} {'exact':>7} {'relaxed_by':>15}")

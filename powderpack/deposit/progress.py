@@ -1,5 +1,6 @@
-"""The progress line of a running deposition: live on a terminal, a line a minute in a
-batch row's log (stderr, rank 0 only)."""
+"""The progress line of a running deposition (stderr, rank 0 only): a line rewritten in
+place on a terminal, and one line per update, a minute apart, where stderr is a file or a
+pipe (a batch row's log, ``run ... 2> log``), so that a log stays readable."""
 from __future__ import annotations
 
 import math
@@ -39,12 +40,22 @@ def eta_from_line(line: str | None) -> float | None:
         return None
 
 
+def _is_terminal(stream) -> bool:
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):     # no isatty, or a closed stream
+        return False
+
+
 class ProgressLine:
     """Prints the state of the run every LIVE_INTERVAL_S (``live``: over itself) or
     LOG_INTERVAL_S of wall time; the ETA is to max(2 T_fall, 1.2 t) at this segment's rate."""
 
     def __init__(self, label: str, live: bool, fall_time_s: float, time_limit_s: float,
-                 ke_target_j: float, n_rattlers: int, clock, t_start_s: float):
+                 ke_target_j: float, n_rattlers: int, clock, t_start_s: float, stream=None):
+        self.stream = sys.stderr if stream is None else stream
+        # rewriting a line in place (carriage return) needs a terminal to show it
+        live = bool(live) and _is_terminal(self.stream)
         self.label, self.live, self.fall_time_s, self.time_limit_s = label, live, fall_time_s, time_limit_s
         self.ke_target_j, self.n_rattlers, self.clock, self.t_start_s = ke_target_j, n_rattlers, clock, t_start_s
         self.tick = time.time()
@@ -62,9 +73,9 @@ class ProgressLine:
               f"KE = {ke:.3e} J, w/o {self.n_rattlers} rattlers {ke_bulk:.3e} J (target {self.ke_target_j:.1e})  "
               f"drift {drift:.1e} m/s  springs' net work {spring_net_work_j(*springs_j, held_j):+.1e} J  "
               f"wall {fmt_time(wall)}  {ETA_MARK}{fmt_time(eta)}   ",
-              end="" if self.live else "\n", file=sys.stderr, flush=True)
+              end="" if self.live else "\n", file=self.stream, flush=True)
 
     def finish(self):
         """End the live line."""
         if self.live:
-            print(file=sys.stderr)
+            print(file=self.stream)
