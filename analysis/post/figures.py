@@ -36,8 +36,8 @@ from scipy import special
 
 from analysis.errors import ParameterError
 from analysis.post.canvas import save_figure
-from analysis.post.fit import (PHI_INF_DEFAULT, SET_NAME, fit_sets, read_results,
-                                seed_means)
+from analysis.post.fit import (PHI_INF_DEFAULT, SET_NAME, adhesion_rule, fit_sets,
+                                read_results, seed_means)
 
 __all__ = ["figure_psd", "figure_deposition", "figure_phi", "phi_figure", "find_snapshots",
            "default_run_dir", "main", "MODEL_STYLE", "FIGURE_STEMS"]
@@ -352,23 +352,30 @@ def _draw_side_view(ax, frame, c, colour, view):
 # ---------------------------------------------------------------------------
 # Fig. 3: packing fraction versus size
 # ---------------------------------------------------------------------------
-PREVIOUS_LABEL = "set III, previous model"
-"""Legend label of the previous model's set III in Fig. 3."""
+PREVIOUS_LABEL = "set III, compared table"
+"""Start of the legend label of a second table's set III in Fig. 3 (``--previous``)."""
 
 _FIT_LINESTYLE = {False: "-", True: "--"}   # Phi_inf fixed, free
 
 
 def _fit_label(name, f):
+    """The legend line of a drawn Eq. 12 fit; its parameters go to the table under the plot."""
+    if f.free_phi_inf:
+        return rf"Eq. 12, {name}: $\Phi_\infty$ = {f.phi_inf:.3f} (free)"
+    return rf"Eq. 12, {name}: $\Phi_\infty$ = {f.phi_inf:g} (fixed)"
+
+
+def _fit_row(name, f):
+    """The cells of a drawn fit in the parameter table under Fig. 3."""
+    how = "free" if f.free_phi_inf else "fixed"
     if f.step:
-        return (f"Eq. 12, {name}: a step ($\\alpha \\to \\infty$), plateau\n"
-                f"    $\\Phi_\\infty$ = {f.phi_const:.3f} ± {f.phi_const_err:.3f}, $r$ = {f.r:.3f}")
+        return [f"{name}, Φ∞ {how}", f"{f.phi_const:.3f} ± {f.phi_const_err:.3f} (step)",
+                "–", "→ ∞", f"{f.r:.3f}"]
     if not f.determined:
-        return (f"Eq. 12, {name}: parameters not determined ($\\alpha \\to 0$),\n"
-                f"    mean $\\Phi$ = {f.phi_const:.3f} ± {f.phi_const_err:.3f}, $r$ = {f.r:.3f}")
-    pi = (rf"$\Phi_\infty$ = {f.phi_inf:.3f} ± {f.phi_inf_err:.3f} (free)" if f.free_phi_inf
-          else rf"$\Phi_\infty$ = {f.phi_inf:g} (fixed)")
-    return (f"Eq. 12, {name}: {pi},\n    $C$ = {f.C:.3g} ± {f.C_err:.2g}, "
-            rf"$\alpha$ = {f.alpha:.3g} ± {f.alpha_err:.2g}, $r$ = {f.r:.3f}")
+        return [f"{name}, Φ∞ {how}", "–", "–", "→ 0", f"{f.r:.3f}"]
+    pi = f"{f.phi_inf:.3f} ± {f.phi_inf_err:.3f}" if f.free_phi_inf else f"{f.phi_inf:g}"
+    return [f"{name}, Φ∞ {how}", pi, f"{f.C:.3g} ± {f.C_err:.2g}",
+            f"{f.alpha:.3g} ± {f.alpha_err:.2g}", f"{f.r:.3f}"]
 
 
 def _note(text):
@@ -416,18 +423,20 @@ def _draw_previous(ax, previous_results_csv):
     prev = prev[prev["model"] == "jkr+vdw"]
     if prev.empty:
         return []
+    where = Path(previous_results_csv).parent.name
+    rule = adhesion_rule(previous_results_csv)
     return [ax.scatter(prev["mean_d_um"].to_numpy(float), prev["phi"].to_numpy(float), s=55,
                        marker=MODEL_STYLE["jkr+vdw"]["marker"], facecolors="none",
                        edgecolors="0.45", linewidths=1.3, alpha=0.35, zorder=3.5,
-                       label=PREVIOUS_LABEL)]
+                       label=f"{PREVIOUS_LABEL} ({where}/, adhesion scaling {rule})")]
 
 
 def _draw_fits(ax, fits, grid):
     """Eq. 12 fits (:func:`analysis.post.fit.fit_sets`) as lines, Phi_inf fixed solid and
     free dashed; a free fit that is undetermined, a fixed one that runs to a step (the
     runs above Phi_inf), and any fit that failed, are left out and named in a note.
-    Returns the legend handles."""
-    handles, left_out = [], []
+    Returns the legend handles and the rows of the parameter table."""
+    handles, left_out, rows = [], [], []
     for (data, free), f in fits.items():
         name = _set_name(data)
         failed = isinstance(f, ParameterError)
@@ -443,9 +452,41 @@ def _draw_fits(ax, fits, grid):
         (ln,) = ax.plot(grid, f(grid), color=color, ls=_FIT_LINESTYLE[free], lw=1.4,
                         zorder=3, label=_fit_label(name, f))
         handles.append(ln)
+        rows.append(_fit_row(name, f))
     if left_out:
         handles.append(_note("Eq. 12 not drawn: " + ";\n    ".join(left_out)))
-    return handles
+    return handles, rows
+
+
+def _fit_table(ax, rows):
+    """The parameters of the drawn Eq. 12 fits as a table (C in um^alpha)."""
+    ax.axis("off")
+    if not rows:
+        return
+    tab = ax.table(cellText=rows, colLabels=["Eq. 12 fit", "Φ∞", "C (µm^α)", "α", "r"],
+                   loc="upper center", cellLoc="center", colLoc="center")
+    tab.auto_set_font_size(False)
+    tab.set_fontsize(7.6)
+    tab.scale(1.0, 1.25)
+
+
+def _sample_letters(ax, table):
+    """Each sample's letter beside its experimental point."""
+    for s, row in table.iterrows():
+        ax.annotate(str(s), (row["mean_d_um"], row["phi_exp"]), xytext=(-4, -11),
+                    textcoords="offset points", fontsize=8, color="0.25", ha="right")
+
+
+def _above_phi_inf_note(ax, cells, phi_inf):
+    """Where set I lies above Phi_inf, which Eq. 12 with C > 0 cannot reach: a note."""
+    if cells is None:
+        return
+    set1 = cells[cells["model"] == "none"]
+    above = set1[set1["phi"] > phi_inf]
+    if len(above):
+        ax.text(0.012, phi_inf + 0.012, f"set I above Φ∞ on {', '.join(map(str, above['sample']))} "
+                "(Eq. 12 with C > 0 stays below Φ∞)", transform=ax.get_yaxis_transform(),
+                fontsize=7.5, color=MODEL_STYLE["none"]["color"], va="bottom")
 
 
 def phi_figure(results_csv, samples=None, phi_inf=PHI_INF_DEFAULT,
@@ -455,13 +496,14 @@ def phi_figure(results_csv, samples=None, phi_inf=PHI_INF_DEFAULT,
 
     table = load_samples() if samples is None else samples
     res = None if results_csv is None else read_results(results_csv)
-    fig = Figure(figsize=(11.6, 6.6), layout="constrained")
-    ax = fig.add_subplot()
+    fig = Figure(figsize=(11.6, 8.0), layout="constrained")
+    ax, ax_table = fig.subplots(2, 1, height_ratios=(4.6, 1.4))
     handles = [ax.scatter(table["mean_d_um"], table["phi_exp"], s=55, facecolors="none",
                           edgecolors="k", linewidths=1.4, zorder=5, label="experiment")]
+    _sample_letters(ax, table)
     d_all = list(table["mean_d_um"])
     phi_top = [float(table["phi_exp"].max())]
-    notes = []
+    notes, cells = [], None
     if res is not None:
         cells = seed_means(res)
         cell_handles, notes = _draw_cells(ax, cells)
@@ -471,18 +513,22 @@ def phi_figure(results_csv, samples=None, phi_inf=PHI_INF_DEFAULT,
     handles += _draw_previous(ax, previous_results_csv) + notes
     d_hi = 1.1 * max(d_all)
     grid = np.linspace(max(0.5, 0.8 * min(d_all)), d_hi, 400)
-    handles += _draw_fits(ax, fit_sets(res, table, phi_inf), grid)
+    fit_handles, fit_rows = _draw_fits(ax, fit_sets(res, table, phi_inf), grid)
+    handles += fit_handles
     ax.axhline(phi_inf, color="0.5", lw=0.8, ls=":", zorder=1)
     ax.text(0.985 * d_hi, phi_inf + 0.005, r"$\Phi_\infty$" + f" = {phi_inf:g}", ha="right",
             va="bottom", fontsize=8, color="0.35")
+    _above_phi_inf_note(ax, cells, phi_inf)
     ax.set_xlim(0.0, d_hi)
     ax.set_ylim(0.0, max([0.7] + [float(v) + 0.05 for v in phi_top if np.isfinite(v)]))
     ax.set_xlabel(r"volume-weighted mean particle diameter $\langle d\rangle$ (µm)")
     ax.set_ylabel(r"packing fraction $\Phi$ (Eq. 11; models: mean over seeds)")
     ax.grid(True, lw=0.3, alpha=0.5)
-    ax.set_title("Fig. 3  Packing fraction versus particle size", fontsize=11)
+    ax.set_title("Fig. 3  Packing fraction versus particle size (letters: samples a-i)",
+                 fontsize=11)
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0),
               borderaxespad=0.0, fontsize=7.6, framealpha=0.9)
+    _fit_table(ax_table, fit_rows)
     return fig
 
 

@@ -57,7 +57,7 @@ from analysis.errors import ParameterError, plain
 from analysis.model.parameters import MODELS
 from analysis.paths import SAMPLES_CSV
 
-__all__ = ["Eq12Fit", "eq12", "fit_eq12", "fit_experiment", "fit_results", "fit_sets",
+__all__ = ["Eq12Fit", "adhesion_rule", "eq12", "fit_eq12", "fit_experiment", "fit_results", "fit_sets",
            "read_results", "seed_means", "rms_to_experiment", "MODELS", "PHI_INF_DEFAULT",
            "SET_NAME"]
 
@@ -539,6 +539,17 @@ def fit_sets(results=None, samples=None, phi_inf=PHI_INF_DEFAULT):
             except ParameterError as exc:
                 fits[model, free] = exc
     return fits
+
+
+def adhesion_rule(results) -> str:
+    """The adhesion scaling (``--adhesion-scaling``) the runs of a results table ran with,
+    e.g. ``"similar"`` or ``"none, similar"``; a run that records none ran with γ and A_H
+    kept, ``"none"`` (the rule of the runs made before the column existed)."""
+    df = read_results(results)
+    if "adhesion_scaling" not in df.columns:
+        return "none"
+    rules = sorted({str(v) for v in df["adhesion_scaling"].fillna("none")})
+    return ", ".join(rules)
 
 
 def seed_means(results) -> pd.DataFrame:

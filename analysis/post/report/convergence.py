@@ -6,18 +6,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis.post.fit import read_results
+from analysis.post.fit import adhesion_rule
 from analysis.post.report.document import heading, paragraph, table
-from analysis.post.report.text import distinct_values
 
 
 def _adhesion_rule(path):
-    """The adhesion scaling the runs of a results table ran with, as text; a run that
-    records none ran with gamma and A_H kept (the rule before the column existed)."""
-    runs = read_results(path)
-    rules = (distinct_values(runs, "adhesion_scaling") if "adhesion_scaling" in runs.columns
-             else "–")
-    rules = "none" if rules == "–" else rules
+    """The adhesion scaling of a results table's runs, as text."""
+    rules = adhesion_rule(path)
     kept = " (γ and A_H kept at the softened Y)" if rules == "none" else ""
     return f"adhesion scaling {rules}{kept}"
 

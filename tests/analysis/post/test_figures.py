@@ -131,25 +131,43 @@ def test_figure_phi_fits_fixed_and_free():
 
 
 def test_figure_phi_previous_model_overlay(tmp_path):
-    """With a previous results table its set III seed means are faint open markers
-    labelled 'set III, previous model'; a path that does not exist draws nothing and
-    raises nothing."""
+    """With a second results table its set III seed means are faint open markers labelled
+    with its folder and adhesion rule (a table without the column ran with γ kept, none);
+    a path that does not exist draws nothing and raises nothing."""
     now = results_table({"jkr+vdw": {"e": [0.43], "i": [0.46]}})
     prev = results_table({"jkr+vdw": {"e": [0.40, 0.42], "i": [0.50]}, "none": {"e": [0.66]}})
     path = tmp_path / "previous.csv"
     prev.to_csv(path, index=False)
     ax = figures.phi_figure(now, previous_results_csv=path).axes[0]
-    assert figures.PREVIOUS_LABEL == "set III, previous model"
-    (over,) = [c for c in ax.collections if c.get_label() == figures.PREVIOUS_LABEL]
+    label = f"{figures.PREVIOUS_LABEL} ({tmp_path.name}/, adhesion scaling none)"
+    (over,) = [c for c in ax.collections if c.get_label() == label]
     np.testing.assert_allclose(over.get_offsets(), [[19.87, 0.41], [52.04, 0.50]], atol=1e-12)
     assert over.get_alpha() == pytest.approx(0.35)
     assert len(over.get_facecolors()) == 0 or over.get_facecolors()[0][3] == 0
-    assert figures.PREVIOUS_LABEL in _legend_texts(ax)
+    assert label in _legend_texts(ax)
     for missing in (tmp_path / "no_such.csv", None):
         ax = figures.phi_figure(now, previous_results_csv=missing).axes[0]
-        assert not [c for c in ax.collections if c.get_label() == figures.PREVIOUS_LABEL]
-        assert figures.PREVIOUS_LABEL not in _legend_texts(ax)
+        assert not [c for c in ax.collections if c.get_label().startswith(figures.PREVIOUS_LABEL)]
+        assert not [t for t in _legend_texts(ax) if t.startswith(figures.PREVIOUS_LABEL)]
     _check_pair(figures.figure_phi(now, tmp_path / "fig3", previous_results_csv=path))
+
+
+def test_figure_phi_letters_table_and_set1_note():
+    """Fig. 3 names each experimental point by its sample letter, lists the drawn fits'
+    parameters in a table under the plot (set III exactly on Eq. 12 with C = 1.2, alpha =
+    1.1: its fixed row reads them back), and notes the samples where set I lies above
+    Phi_inf = 0.64 (here c and i at 0.66 and 0.67; e at 0.63 is below)."""
+    d = load_samples()["mean_d_um"]
+    exact = {s: [p] for s, p in zip(d.index, eq12(d.to_numpy(float), 0.64, 1.2, 1.1))}
+    fig = figures.phi_figure(results_table({"jkr+vdw": exact,
+                                            "none": {"c": [0.66], "e": [0.63], "i": [0.67]}}))
+    ax, ax_table = fig.axes[:2]
+    letters = {t.get_text() for t in ax.texts}
+    assert set("abcdefghi") <= letters
+    assert any(t.startswith("set I above Φ∞ on c, i ") for t in letters)
+    cells = {(r, c): cell.get_text().get_text() for (r, c), cell in ax_table.tables[0].get_celld().items()}
+    row = next(r for (r, c), text in cells.items() if c == 0 and text == "set III, Φ∞ fixed")
+    assert cells[row, 2].startswith("1.2 ±") and cells[row, 3].startswith("1.1 ±")
 
 
 def test_figure_phi_fixed_fit_above_phi_inf():
