@@ -237,7 +237,9 @@ def figure_deposition(run_dir, path_stem, color_by="size"):
     at the end.
 
     Every sphere is drawn as a circle of its true radius in data units, the spheres
-    nearer the viewer (smaller y) on top.  If the run folder holds ``result.json`` with
+    nearer the viewer (smaller y) on top.  The start panel shows a slab, the spheres
+    within half the largest diameter of the middle plane y = Ly/2, so that the dilute
+    column (Phi = 0.2) is not drawn dense by its projection; the others the whole depth.  If the run folder holds ``result.json`` with
     ``dt_s``, the panel titles give the simulated time ``step * dt``; otherwise
     "start", "during deposition", "final".
 
@@ -277,6 +279,9 @@ def figure_deposition(run_dir, path_stem, color_by="size"):
     view = _side_view(frames)
     fig = Figure(figsize=view["figsize"], layout="constrained")
     axes = fig.subplots(1, len(frames), sharex=True, sharey=True, squeeze=False)[0]
+    slab = _start_slab(frames[0])
+    frames[0], colour["values"][0] = _in_slab(frames[0], slab), colour["values"][0][slab["keep"]]
+    names[0] = f"{names[0]}, slab of {slab['width_um']:.3g} µm in y"
     for ax, frame, name, c in zip(axes, frames, names, colour["values"]):
         coll = _draw_side_view(ax, frame, c, colour, view)
         title = name
@@ -291,6 +296,22 @@ def figure_deposition(run_dir, path_stem, color_by="size"):
             if info else f": {n} particles")
     fig.suptitle(f"Fig. 2  Deposition, side view (x-z){what}", fontsize=10.5)
     return save_figure(fig, path_stem)
+
+
+def _start_slab(frame):
+    """The spheres of the start (a dilute column, which a projection through the whole
+    depth would show as dense) whose centres lie within half the largest diameter of the
+    box's middle plane y = Ly/2."""
+    box = frame["box"]
+    width = 2.0 * float(np.max(frame["radii"]))
+    mid = 0.5 * (box["ylo"] + box["yhi"])
+    keep = np.abs(frame["positions"][:, 1] - mid) <= 0.5 * width
+    return {"keep": keep, "width_um": width / UM}
+
+
+def _in_slab(frame, slab):
+    keep = slab["keep"]
+    return {**frame, "positions": frame["positions"][keep], "radii": frame["radii"][keep]}
 
 
 def _frame_colours(frames, color_by):

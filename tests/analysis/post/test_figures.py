@@ -182,3 +182,22 @@ def test_figure_phi_fixed_fit_above_phi_inf():
     assert labels == []
     assert any("set I, $\\Phi_\\infty$ fixed (the runs lie above $\\Phi_\\infty$ = 0.64)" in t
                for t in _legend_texts(ax))
+
+
+def test_figure_deposition_start_panel_is_a_slab(tmp_path, monkeypatch):
+    """The start panel draws the spheres whose centres lie within half the largest
+    diameter of y = Ly/2 (counted here from the dump itself), the other panels every
+    sphere: a dilute column is not drawn dense by its projection through the depth."""
+    from analysis.sample.packing import read_lammps_dump
+
+    drawn = {}
+    monkeypatch.setattr(figures, "save_figure", lambda fig, stem: drawn.setdefault("fig", fig))
+    figures.figure_deposition(RUN_SMALL, tmp_path / "fig2")
+    paths = figures.find_snapshots(RUN_SMALL)
+    start, final = read_lammps_dump(paths[0]), read_lammps_dump(paths[-1])
+    mid = 0.5 * (start["box"]["ylo"] + start["box"]["yhi"])
+    in_slab = np.abs(start["positions"][:, 1] - mid) <= start["radii"].max()
+    counts = [len(ax.collections[0].get_offsets()) for ax in drawn["fig"].axes[:len(paths)]]
+    assert counts[0] == int(in_slab.sum()) < len(start["radii"])
+    assert counts[-1] == len(final["radii"])
+    assert "slab of" in drawn["fig"].axes[0].get_title()
