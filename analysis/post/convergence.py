@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.errors import ParameterError
-from analysis.post.fit import read_results
+from analysis.post.fit import adhesion_rule, read_results
 from analysis.post.paired import paired_difference
 
 __all__ = ["convergence_table", "convergence_summary", "stiffness_trend", "paired_differences",
@@ -305,14 +305,16 @@ def quick_scales_from(results, extra: dict | None = None) -> dict:
     return out
 
 
-def figure_convergence(results, path_stem, quick_scales: dict | None = None):
+def figure_convergence(results, path_stem, quick_scales: dict | None = None,
+                       quick_label="quick preset"):
     """Phi (Eq. 11) versus Y_used/Y, one panel per sample; writes PNG and PDF.
 
     Filled circles: seed 1 in the sample's main box and bed, error bar = sub-box standard
     error; open circles: other seeds; other markers: other boxes or beds (shifted right by
     a factor 1.12 per geometry, so as not to hide the seeds at the same scale); dashed: the line of
-    :func:`stiffness_trend`.  The dotted line marks the quick preset's scale.  Returns the
-    two paths."""
+    :func:`stiffness_trend`.  The dotted line marks the quick preset's scale, labelled
+    ``quick_label`` (which table it is taken from); the title names the adhesion scaling
+    the runs ran with.  Returns the two paths."""
     from analysis.post.canvas import save_figure
     from matplotlib.figure import Figure
     from matplotlib.ticker import NullFormatter
@@ -355,7 +357,7 @@ def figure_convergence(results, path_stem, quick_scales: dict | None = None):
             ax.plot(xs, t["phi_at_Y"] + t["slope_per_decade"] * np.log10(xs), "--", color="#2ca02c", lw=1,
                     label=f"fit, {t['slope_per_decade']:+.3f} per decade")
         if quick_scales and sample in quick_scales:
-            ax.axvline(quick_scales[sample], color="0.4", ls=":", lw=1, label="quick preset")
+            ax.axvline(quick_scales[sample], color="0.4", ls=":", lw=1, label=quick_label)
         ax.set_xlim(x_lo, x_hi)    # one range for all panels: a single-scale sample too
         ax.set_xscale("log")
         ax.set_xticks(x_ticks, [f"{v:g}" for v in x_ticks])
@@ -365,7 +367,10 @@ def figure_convergence(results, path_stem, quick_scales: dict | None = None):
         ax.grid(True, lw=0.3, alpha=0.5)
         ax.legend(fontsize=7, loc="best")
     axes[0].set_ylabel(r"packing fraction $\Phi$ (Eq. 11)")
-    fig.suptitle("Fig. 4  Quick preset: packing fraction versus stiffness", fontsize=11)
+    rule = adhesion_rule(results)
+    kept = " (γ and A_H kept)" if rule == "none" else ""
+    fig.suptitle(f"Fig. 4  Quick preset: packing fraction versus stiffness, adhesion scaling "
+                 f"{rule}{kept}", fontsize=11)
     fig.tight_layout()
     return save_figure(fig, path_stem)
 

@@ -654,9 +654,14 @@ def main(argv=None) -> int:
             from analysis.post.convergence import (figure_convergence, parse_quick_scales,
                                                    quick_scales_from)
 
-            quick = quick_scales_from(args.convergence_quick or args.results,
-                                      parse_quick_scales(args.quick_scales))
-            for path in figure_convergence(args.convergence, out / FIGURE_STEMS["convergence"], quick):
+            quick_table = args.convergence_quick or args.results
+            quick = quick_scales_from(quick_table, parse_quick_scales(args.quick_scales))
+            rule = None if quick_table is None else adhesion_rule(quick_table)
+            label = ("quick preset" if quick_table is None else
+                     f"quick preset of {Path(quick_table).parent.name}/ "
+                     f"({'γ kept' if rule == 'none' else 'adhesion ' + rule})")
+            for path in figure_convergence(args.convergence, out / FIGURE_STEMS["convergence"],
+                                           quick, quick_label=label):
                 print(f"wrote {path}")
     except ParameterError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)

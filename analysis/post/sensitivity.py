@@ -227,10 +227,41 @@ def combinations_markdown(combos: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
+# what each choice name of the tables changes (docs/results.md, docs/model.md)
+CHOICE_MEANING = {
+    "default": "the defaults, γ kept", "fn-total": "Coulomb cap on the total normal force",
+    "td-clip": "tension damping clipped", "e0.7": "restitution 0.7", "e0.97": "restitution 0.97",
+    "mu0.2": "friction μ = 0.2", "gamma0.02": "γ = 0.02 J/m²", "vdwc-off": "no vdW at contact",
+    "jkr": "set II (no Hamaker)", "jkr-fn-total": "set II, cap on the total force",
+    "null": "e = 0.9001 (noise floor)", "realY": "real Y (S = 1)",
+    "similar": "adhesion scaled with Y", "gamma0.0032": "γ kept, γ and A_H / 15.8",
+    "box6": "box 6 ⟨d⟩, bed 10 ⟨d⟩", "box4.5": "box 4.5 ⟨d⟩, bed 6 ⟨d⟩",
+    "box4.5bed10": "box 4.5 ⟨d⟩, bed 10 ⟨d⟩", "box6bed6": "box 6 ⟨d⟩, bed 6 ⟨d⟩",
+}
+
+
+def runs_setting(paths) -> str:
+    """The box, preset and adhesion scaling of the runs of results tables, as a line for
+    a figure's title (each as its distinct values)."""
+    table = pd.concat([pd.read_csv(p) for p in paths], ignore_index=True)
+
+    def values(col, fmt="{}"):
+        if col not in table.columns:
+            return "–"
+        return ", ".join(fmt.format(v) for v in sorted(table[col].dropna().unique()))
+
+    rule = (values("adhesion_scaling") if "adhesion_scaling" in table.columns else "none")
+    rule = "none (γ and A_H kept)" if rule == "none" else rule
+    return (f"box {values('box_factor', '{:g}')} ⟨d⟩, preset {values('preset')}, "
+            f"adhesion scaling {rule}")
+
+
 def figure(summary: pd.DataFrame, path, samples_csv=SAMPLES_CSV,
-           title="Model choices, one at a time from the defaults"):
+           title="Model choices, one at a time from the defaults", setting=None):
     """Phi (sphere-slab, mean over seeds +- s.e.) per choice and sample, with the measured
-    Phi of each sample as a dashed line; writes path (PNG) and the PDF beside it."""
+    Phi of each sample as a dashed line, each choice's name explained under its tick and
+    ``setting`` (:func:`runs_setting`) in the title; writes path (PNG) and the PDF beside
+    it."""
     from matplotlib.figure import Figure
 
     from analysis.post.canvas import save_figure
@@ -238,7 +269,7 @@ def figure(summary: pd.DataFrame, path, samples_csv=SAMPLES_CSV,
     exp = load_samples(samples_csv)["phi_exp"]
     samples = list(dict.fromkeys(summary["sample"]))
     choices = list(dict.fromkeys(summary["choice"]))
-    fig = Figure(figsize=(8.0, 4.2), layout="tight")
+    fig = Figure(figsize=(9.0, 5.2), layout="tight")
     ax = fig.add_subplot(111)
     width = 0.5 / max(1, len(samples))    # the samples side by side within a choice's slot
     colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"]
@@ -251,9 +282,11 @@ def figure(summary: pd.DataFrame, path, samples_csv=SAMPLES_CSV,
                    label=f"sample {s}: experiment {float(exp[s]):.2f}")
     ax.set_xlim(-0.5, len(choices) - 0.5)
     ax.set_xticks(range(len(choices)))
-    ax.set_xticklabels(choices, rotation=30, ha="right")
-    ax.set_ylabel("packing fraction Φ (sphere-slab)")
-    ax.set_title(f"{title} (mean of seeds ± s.e.)")
+    ax.set_xticklabels([f"{c}\n({CHOICE_MEANING[c]})" if c in CHOICE_MEANING else c
+                        for c in choices], rotation=30, ha="right", fontsize=7.5)
+    ax.set_xlabel("choice (one setting changed; docs/results.md names each)")
+    ax.set_ylabel("packing fraction Φ (sphere-slab, mean of seeds ± s.e.)")
+    ax.set_title(title + ("" if setting is None else f"\n{setting}"), fontsize=10)
     ax.legend(fontsize=7, ncol=2)
     path = Path(path)
     save_figure(fig, path.with_suffix(""))
@@ -291,8 +324,10 @@ def main(argv=None) -> int:
         return 2
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     summary.to_csv(args.out, index=False, float_format="%.5f")
-    figure(summary, args.figure, **({} if args.reference is None else
-                                    {"title": f"Each choice and {args.reference}, the same seeds"}))
+    setting = runs_setting(args.results or ["results/sensitivity/results.csv"])
+    figure(summary, args.figure, setting=setting,
+           **({} if args.reference is None else
+              {"title": f"Each choice and {args.reference}, the same seeds"}))
     table = markdown_table(summary)
     rule = choices_to_extend(summary)
     if len(rule):

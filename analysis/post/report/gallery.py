@@ -11,13 +11,15 @@ from analysis.post.report.document import heading, image, paragraph
 FIGURE_CAPTIONS = {
     "psd": "Fig. 1. Reconstructed volume (mass) size distributions of samples a-i with the "
            "published d1, d50, d99 and the truncation size.",
-    "deposition": "Fig. 2. Side view of one deposition at the start, during the fall and at "
-                  "the end.",
-    "phi": "Fig. 3. Packing fraction versus the volume-weighted mean size, experiment and "
-           "model sets I-III (mean over seeds; error bar: standard error over the seeds, none "
-           "for one seed), with the Eq. 12 fits, Φ∞ fixed (solid) and free (dashed).",
+    "deposition": "Fig. 2. Side view of one deposition at the start (a slab one largest "
+                  "diameter thick), during the fall and at the end.",
+    "phi": "Fig. 3. Packing fraction versus the volume-weighted mean size, experiment (letters: "
+           "the samples) and model sets I-III (mean over seeds; error bar: standard error over "
+           "the seeds, none for one seed), with the Eq. 12 fits, Φ∞ fixed (solid) and free "
+           "(dashed), their parameters in the table under the plot.",
     "convergence": "Fig. 4. Packing fraction of jkr+vdw depositions versus the stiffness used "
-                   "(studies/convergence.csv); error bars: standard error of the 4 sub-boxes.",
+                   "(studies/convergence.csv, γ and A_H kept); error bars: standard error of "
+                   "the 4 sub-boxes.",
 }
 
 

@@ -153,3 +153,20 @@ def test_only_choices_that_move_i_or_e_by_more_than_0_01_run_on_d(tmp_path):
     assert "default" not in rule.index and "jkr" not in rule.index    # set II: i and e only
     text = sensitivity.extend_markdown(sensitivity.choices_to_extend(summary))
     assert "`vdwc-off`, `fn-total`" in text and "below it: `mu0.2`" in text
+
+
+def test_runs_setting_names_box_preset_and_rule(tmp_path):
+    """The sensitivity figure's title line: the distinct boxes and presets of the runs and
+    their adhesion rule; a table without the column ran with γ kept (none)."""
+    import pandas as pd
+
+    from analysis.post.sensitivity import CHOICE_MEANING, runs_setting
+
+    a = tmp_path / "a.csv"
+    pd.DataFrame({"box_factor": [3.5, 3.6, 3.5], "preset": ["quick"] * 3}).to_csv(a, index=False)
+    assert runs_setting([a]) == "box 3.5, 3.6 ⟨d⟩, preset quick, adhesion scaling none (γ and A_H kept)"
+    b = tmp_path / "b.csv"
+    pd.DataFrame({"box_factor": [6.0], "preset": ["quick"],
+                  "adhesion_scaling": ["similar"]}).to_csv(b, index=False)
+    assert runs_setting([b]) == "box 6 ⟨d⟩, preset quick, adhesion scaling similar"
+    assert CHOICE_MEANING["realY"] == "real Y (S = 1)"
