@@ -20,7 +20,8 @@ OUT ?= runs/$(basename $(notdir $(STUDY)))
 
 # the committed results that figures and report draw
 RESULTS ?= results/quick/results.csv
-# the previous model's table: its set III in Fig. 3 and its RMS in the report, if it exists
+# the compared table (the quick preset with gamma kept): its set III in Fig. 3 and its RMS in
+# the report, if it exists
 PREVIOUS ?= results/quick_v1/results.csv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
@@ -59,7 +60,7 @@ study: $(PLUGIN)
 	  $(PY) -m analysis.post.figures --results $(OUT)/results.csv --out $(OUT)/figures; exit $$status
 
 CONVERGENCE ?= results/convergence/results.csv
-# the convergence study (gamma kept) checks the softening of the previous quick table, so
+# the convergence study (gamma kept) checks the softening of the gamma-kept quick table, so
 # its quick rows are marked at that table's Y_used/Y; sample a's scale with gamma kept (the
 # rule of analysis.model.presets.auto_stiffness_scale under adhesion-scaling none) was run
 # in the convergence study only (studies/convergence.csv, a_S0.05_box5.5)

@@ -436,7 +436,7 @@ def _draw_cells(ax, cells):
 
 
 def _draw_previous(ax, previous_results_csv):
-    """The previous model's set III seed means as faint open markers, if its table
+    """A second table's set III seed means as faint open markers, if the table
     exists; returns the legend handles (none otherwise)."""
     if previous_results_csv is None or not Path(previous_results_csv).is_file():
         return []
@@ -568,7 +568,8 @@ def figure_phi(results_csv, path_stem, samples=None, phi_inf=PHI_INF_DEFAULT,
     (dashed), the parameters in the legend; a free fit that is undetermined
     (``alpha -> 0``) and any fit that fails are not drawn and are named in the legend.
     With ``previous_results_csv``, if that file exists, its set III seed means are
-    overlaid as faint open markers, ``"set III, previous model"``.
+    overlaid as faint open markers, labelled :data:`PREVIOUS_LABEL` with its folder and
+    adhesion rule.
 
     Parameters
     ----------
@@ -582,7 +583,8 @@ def figure_phi(results_csv, path_stem, samples=None, phi_inf=PHI_INF_DEFAULT,
     phi_inf : float
         The fixed ``Phi_inf`` of the fits (start value of the free ones), default 0.64.
     previous_results_csv : str or Path, optional
-        Results table of the previous model; nothing is drawn if None or absent.
+        A second results table (the compared table, e.g. the γ-kept quick table);
+        nothing is drawn if None or absent.
 
     Returns
     -------
@@ -630,7 +632,7 @@ def main(argv=None) -> int:
                    help="results.csv whose stiffness scales Fig. 4 marks as the quick "
                         "preset's (the table the convergence study checks; default --results)")
     p.add_argument("--previous", default=None, metavar="RESULTS_CSV",
-                   help="results.csv of the previous model: its set III in Fig. 3 as faint "
+                   help="a second results.csv (the compared table): its set III in Fig. 3 as faint "
                         "open markers (skipped if the file does not exist)")
     args = p.parse_args(argv)
     out = Path(args.out)

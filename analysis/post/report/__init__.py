@@ -15,7 +15,7 @@ and the hand-written text around them is kept; otherwise the whole file is writt
 Modules: :mod:`.document` (the blocks and their Markdown and HTML), :mod:`.text` (table
 cells), one module per section (:mod:`.findings`: the numbered findings; :mod:`.samples`: packing fraction per sample and model
 beside the experiment; :mod:`.fits`: the Eq. 12 fits with each model set's RMS distance to
-the experiment and, with ``--previous``, that of the previous model's table;
+the experiment and, with ``--previous``, that of a compared table;
 :mod:`.gallery`: the figures; :mod:`.structure`: the packing structure; :mod:`.settings`:
 the run settings and provenance; :mod:`.costs`: the measured cost of the runs and, when
 the file exists, "Cost of the paper preset"; :mod:`.convergence`: the stiffness

@@ -29,7 +29,7 @@ def main(argv=None) -> int:
                    help="quick preset's Y_used/Y for samples whose quick run is not in "
                         "--results yet, e.g. a=0.05")
     p.add_argument("--previous", default=None, metavar="RESULTS_CSV",
-                   help="results.csv of the previous model: its RMS distance to the "
+                   help="a second results.csv (the compared table): its RMS distance to the "
                         "experiment per set beside the present one (skipped if absent)")
     p.add_argument("--convergence-quick", default=None, metavar="RESULTS_CSV",
                    help="results.csv whose stiffness scales mark the quick rows of the "

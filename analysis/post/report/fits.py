@@ -1,5 +1,5 @@
 """Report section: the Eq. 12 fits of the experiment and of each model set, with each set's
-RMS distance to the experiment (and that of a previous results table)."""
+RMS distance to the experiment (and that of a compared results table)."""
 from __future__ import annotations
 
 import math

@@ -60,7 +60,7 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
         ``{sample: stiffness_scale}`` of the quick preset for samples whose quick run is not
         in ``results`` (see :func:`analysis.post.convergence.quick_scales_from`).
     previous : str, Path or None
-        Results table of the previous model: one line per set with its RMS distance to
+        A compared results table: one line per set with its RMS distance to
         the experiment in the fit section; skipped if None or absent.
     convergence_quick : str, Path or None
         Results table whose stiffness scales mark the quick rows of the convergence
