@@ -37,7 +37,7 @@ from scipy import special
 from analysis.errors import ParameterError
 from analysis.post.canvas import save_figure
 from analysis.post.fit import (PHI_INF_DEFAULT, SET_NAME, adhesion_rule, fit_sets,
-                                read_results, seed_means)
+                                read_results, seed_means, seed_sigma)
 
 __all__ = ["figure_psd", "figure_deposition", "figure_phi", "phi_figure", "find_snapshots",
            "default_run_dir", "main", "MODEL_STYLE", "FIGURE_STEMS"]
@@ -412,7 +412,7 @@ def _draw_cells(ax, cells):
     """Seed means of every model set (:func:`analysis.post.fit.seed_means`) with their
     standard errors, a ring at cells with a run that did not relax; returns the legend
     handles and notes."""
-    handles, notes = [], []
+    handles, notes, pooled_shown = [], [], False
     for model, sel in cells.groupby("model", sort=False):
         st = MODEL_STYLE.get(model, {"label": model, "color": "0.4", "marker": "o"})
         d, phi = sel["mean_d_um"].to_numpy(float), sel["phi"].to_numpy(float)
@@ -420,6 +420,12 @@ def _draw_cells(ax, cells):
         handles.append(ax.errorbar(d, phi, yerr=sem, fmt=st["marker"], color=st["color"],
                                    ms=6.5, mec="k", mew=0.5, capsize=2.5, elinewidth=1.0,
                                    label=st["label"], zorder=4))
+        sigma, absolute, _ = seed_sigma(sel)
+        one = (sel["n_seeds"] == 1).to_numpy()
+        if absolute and one.any():   # the fit's weight of a one-seed cell: the pooled SD
+            ax.errorbar(d[one], phi[one], yerr=sigma[one], fmt="none", color=st["color"],
+                        alpha=0.45, capsize=0, elinewidth=0.8, ls=":", zorder=3.8)
+            pooled_shown = True
     bad = ~cells["relaxed"].to_numpy(bool)
     if bad.any():
         ax.scatter(cells["mean_d_um"].to_numpy(float)[bad], cells["phi"].to_numpy(float)[bad],
@@ -430,7 +436,9 @@ def _draw_cells(ax, cells):
                               label="ring: not relaxed (time limit reached)"))
     if (cells["n_seeds"] >= 2).any():
         notes.append(_note("error bar: standard error of the mean over the seeds"))
-    if (cells["n_seeds"] == 1).any():
+    if pooled_shown:
+        notes.append(_note("one seed: faint bar, the set's pooled seed SD (its weight in the fit)"))
+    elif (cells["n_seeds"] == 1).any():
         notes.append(_note("one seed: no error bar"))
     return handles, notes
 
@@ -561,7 +569,9 @@ def figure_phi(results_csv, path_stem, samples=None, phi_inf=PHI_INF_DEFAULT,
     III ``jkr+vdw``) is drawn per sample as the mean of Eq. 11's Phi over its seeds
     (:func:`analysis.post.fit.seed_means`), with an error bar of the standard error of
     that mean, ``s / sqrt(n)`` (``ddof = 1``), where ``n >= 2``; a cell of one seed has
-    no bar, and the legend says so.  A cell with a run that hit the time limit before
+    a faint bar of the set's pooled seed SD, its weight in the fit
+    (:func:`analysis.post.fit.seed_sigma`), or none when the set has no seeds, and the
+    legend says which.  The Eq. 12 fits weight each sample by that pooled seed scatter.  A cell with a run that hit the time limit before
     relaxing (``relaxed == False``) gets a red ring.  Eq. 12,
     ``Phi = Phi_inf - C / <d>^alpha``, is fitted to the experiment and to each set
     (:func:`analysis.post.fit.fit_sets`) with ``Phi_inf`` fixed (solid lines) and free

@@ -13,12 +13,33 @@ Units
 Uncertainties
 -------------
 The standard uncertainties are the square roots of the diagonal of the covariance
-matrix of :func:`scipy.optimize.curve_fit`.  By default (``absolute_sigma=False``) the
-``sigma`` given are relative weights and the covariance is scaled by the reduced
-chi-square, i.e. the scatter of the points about the fit sets the size of the errors;
-this is the appropriate choice for ``phi_std`` of a run (a spread over four sub-boxes,
-not a calibrated standard error, and blind to the systematic error of the model).
-``absolute_sigma=True`` takes ``sigma`` as standard errors.
+matrix of :func:`scipy.optimize.curve_fit`.  With ``absolute_sigma=True`` the ``sigma``
+given are standard errors and the covariance follows from them alone; with
+``absolute_sigma=False`` (the default of :func:`fit_eq12`) they are relative weights and
+the covariance is scaled by the reduced chi-square, i.e. the scatter of the points about
+the fit sets the size of the errors.
+
+Weights of a results table
+--------------------------
+:func:`fit_results` fits one point per sample: the mean of Eq. 11's ``phi_mean`` over
+its ``n`` seeds (:func:`seed_means`), weighted by the seed scatter (:func:`seed_sigma`):
+
+* every sample of a model set has ``sigma = s_pool / sqrt(n)``, the standard error of its
+  mean, with ``s_pool^2 = sum (n_i - 1) s_i^2 / sum (n_i - 1)`` the pooled seed variance
+  (``ddof = 1``) of the set's samples that have seeds: a sample with one seed scatters
+  about its mean as the seeds of the other samples do, and one of three seeds weighs
+  three times as much;
+* these ``sigma`` are standard errors (``absolute_sigma=True``): the parameter errors
+  follow from them alone, ``cov = (J^T W J)^-1`` with ``W = diag(1 / sigma^2)``;
+* the pooled SD, not each sample's own: an SD of two or three seeds is itself uncertain
+  by 50 % or more, and weights ``1 / s_i^2`` from it favour the samples whose seeds agree
+  by chance.  On synthetic tables with three seeds per sample (noise SD 0.004-0.016,
+  Eq. 12 with ``alpha = 1.1``), the own-SD weights give parameter errors about three
+  times too small (36 % of the 1-sigma intervals hold the truth), the pooled SD 64 %
+  (68 % expected); ``per_sample=True`` selects the own SDs;
+* a set whose samples have no seeds at all is weighted by the runs' sub-box spread
+  ``phi_std`` as relative weights (covariance scaled by the reduced chi-square), and
+  unweighted where that spread is missing.
 
 Undetermined fits
 -----------------
@@ -58,7 +79,7 @@ from analysis.model.parameters import MODELS
 from analysis.paths import SAMPLES_CSV
 
 __all__ = ["Eq12Fit", "adhesion_rule", "eq12", "fit_eq12", "fit_experiment", "fit_results", "fit_sets",
-           "read_results", "seed_means", "rms_to_experiment", "MODELS", "PHI_INF_DEFAULT",
+           "read_results", "seed_means", "seed_sigma", "rms_to_experiment", "MODELS", "PHI_INF_DEFAULT",
            "SET_NAME"]
 
 PHI_INF_DEFAULT = 0.64
@@ -108,6 +129,9 @@ class Eq12Fit:
         standard error, scaled by the reduced chi-square of that constant unless
         ``absolute_sigma``: the ``alpha = 0`` limit of Eq. 12; when ``step``, the same
         over the data above the finest size, the plateau of the ``alpha -> inf`` limit.
+    weighting : str
+        How the points were weighted, in words (see :func:`seed_sigma`); empty when the
+        fit was given its ``sigma`` directly.
     """
 
     phi_inf: float
@@ -129,6 +153,7 @@ class Eq12Fit:
     step: bool = False
     phi_const: float = math.nan
     phi_const_err: float = math.nan
+    weighting: str = ""
 
     @property
     def above_phi_inf(self) -> bool:
@@ -454,34 +479,39 @@ def _as_bool(v):
 
 
 def fit_results(results_df, model, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
-                use_sigma=True, relaxed_only=False, absolute_sigma=False):
+                use_sigma=True, relaxed_only=False, per_sample=False):
     """Fit Eq. 12 to the simulated packing fractions of one model set.
+
+    One point per sample: the mean over its seeds (:func:`seed_means`) at the mean of the
+    runs' ``<d>``, weighted by the seed scatter (:func:`seed_sigma`, the rule of the module
+    notes).
 
     Parameters
     ----------
     results_df : DataFrame, str or Path
         Results table (one row per run; columns ``model``, ``mean_d_um``, ``phi_mean``
-        and optionally ``phi_std``, ``relaxed``), or its path.
+        and optionally ``sample``, ``phi_std``, ``relaxed``), or its path.
     model : {'none', 'jkr', 'jkr+vdw'}
-        Model set whose rows are fitted (each row is one point: several seeds of one
-        sample give several points).
-    phi_inf, free_phi_inf, absolute_sigma
+        Model set whose samples are fitted.
+    phi_inf, free_phi_inf
         As in :func:`fit_eq12`.
     use_sigma : bool
-        Weight by ``sigma = phi_std`` when that column exists and all its values of the
-        selected rows are positive and finite; otherwise unweighted.
+        Weight the samples (:func:`seed_sigma`); False: unweighted, errors scaled by the
+        reduced chi-square.
     relaxed_only : bool
         Use only rows with ``relaxed == True``.
+    per_sample : bool
+        Weight the samples with seeds by their own seed SD (:func:`seed_sigma`).
 
     Returns
     -------
     Eq12Fit
-        Label = ``model``.
+        Label = ``model``; ``weighting`` says how the samples were weighted.
 
     Raises
     ------
     ParameterError
-        Unknown model, a malformed table, or too few points for the fit.
+        Unknown model, a malformed table, or too few samples for the fit.
     """
     if model not in MODELS:
         raise ParameterError(f"unknown model {model!r} (choose from {', '.join(MODELS)})")
@@ -489,15 +519,52 @@ def fit_results(results_df, model, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
     sel = df[df["model"] == model]
     if relaxed_only and "relaxed" in sel.columns:
         sel = sel[sel["relaxed"]]
-    sigma = None
-    if use_sigma and "phi_std" in sel.columns and len(sel):
-        s = pd.to_numeric(sel["phi_std"], errors="coerce").to_numpy(float)
-        if np.all(np.isfinite(s) & (s > 0)):
-            sigma = s
-    d = pd.to_numeric(sel["mean_d_um"], errors="coerce").to_numpy(float)
-    phi = pd.to_numeric(sel["phi_mean"], errors="coerce").to_numpy(float)
-    return fit_eq12(d, phi, sigma=sigma, phi_inf=phi_inf, free_phi_inf=free_phi_inf,
-                    absolute_sigma=absolute_sigma, label=model)
+    cells = seed_means(sel)
+    sigma, absolute, how = (seed_sigma(cells, per_sample) if use_sigma
+                            else (None, False, "unweighted"))
+    f = fit_eq12(cells["mean_d_um"].to_numpy(float), cells["phi"].to_numpy(float), sigma=sigma,
+                 phi_inf=phi_inf, free_phi_inf=free_phi_inf, absolute_sigma=absolute,
+                 label=model)
+    return dataclasses.replace(f, weighting=how)
+
+
+def seed_sigma(cells, per_sample=False):
+    """Standard errors of the seed means of one model set, the weights of its Eq. 12 fit.
+
+    Every cell: ``s_pool / sqrt(n)``, ``s_pool`` the pooled seed standard deviation of
+    the cells with ``n >= 2`` seeds (module notes); ``per_sample``: a cell's own
+    ``s / sqrt(n)`` where it has seeds that differ, ``s_pool / sqrt(n)`` elsewhere.  With
+    no seed scatter in the set, the mean sub-box spread ``phi_std_sub / sqrt(n)`` as
+    relative weights, when every cell has one.
+
+    Parameters
+    ----------
+    cells : DataFrame
+        Output of :func:`seed_means` for one model set (``phi_sem``, ``n_seeds``,
+        ``phi_std_sub``).
+    per_sample : bool
+        Weight the cells with seeds by their own seed SD.
+
+    Returns
+    -------
+    (ndarray or None, bool, str)
+        ``sigma`` per cell (None: unweighted), whether it is absolute (standard errors)
+        and the rule in words.
+    """
+    n = cells["n_seeds"].to_numpy(float)
+    sd = cells["phi_sem"].to_numpy(float) * np.sqrt(n)
+    seeded = (n >= 2) & np.isfinite(sd)
+    if seeded.any() and np.sum((n[seeded] - 1) * sd[seeded] ** 2) > 0:
+        s_pool = math.sqrt(np.sum((n[seeded] - 1) * sd[seeded] ** 2) / np.sum(n[seeded] - 1))
+        own = seeded & (sd > 0) if per_sample else np.zeros(n.size, bool)
+        sigma = np.where(own, sd, s_pool) / np.sqrt(n)
+        how = (f"seed standard errors, pooled seed SD {s_pool:.3g} over "
+               f"{int(seeded.sum())} sample(s) with seeds")
+        return sigma, True, ("own " + how) if per_sample else how
+    sub = cells["phi_std_sub"].to_numpy(float)
+    if sub.size and np.all(np.isfinite(sub) & (sub > 0)):
+        return sub / np.sqrt(n), False, "sub-box spread phi_std (relative; no seed scatter)"
+    return None, False, "unweighted (no seed scatter, no sub-box spread)"
 
 
 def fit_sets(results=None, samples=None, phi_inf=PHI_INF_DEFAULT):

@@ -8,8 +8,8 @@ Usage::
 
 ``--experiment`` fits the measured packing fractions of ``data/samples.csv``; with a
 results table (``results.csv`` of ``powderpack batch``) the runs of one model set are
-fitted, one point per run at its ``mean_d_um``, weighted by ``1/phi_std`` when all
-``phi_std > 0``.  ``Phi_inf`` is fixed (default 0.64) unless ``--free-phi-inf``.
+fitted, one point per sample (its mean over the seeds), weighted by the set's pooled
+seed scatter (:func:`analysis.post.fit.seed_sigma`).  ``Phi_inf`` is fixed (default 0.64) unless ``--free-phi-inf``.
 ``--json`` prints ``phi_inf, phi_inf_err, C, C_err, alpha, alpha_err, r, rms, n, determined,
 phi_const, phi_const_err, ...`` (``determined`` false: the data fix only their mean
 ``phi_const``, see :mod:`analysis.post.fit`).
@@ -42,7 +42,7 @@ def add_parser(subparsers):
                         f"{PHI_INF_DEFAULT}")
     p.add_argument("--free-phi-inf", action="store_true", help="fit Phi_inf too")
     p.add_argument("--no-weights", action="store_true",
-                   help="do not weight the runs by 1/phi_std")
+                   help="do not weight the samples by their seed scatter")
     p.add_argument("--relaxed-only", action="store_true",
                    help="leave out runs that hit the time limit before relaxing")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -85,7 +85,7 @@ def run(args) -> int:
         print(json.dumps(out, indent=2))
         return 0
     what = "experiment" if args.experiment else f"model {f.label}"
-    w = "weighted by 1/phi_std" if f.weighted else "unweighted"
+    w = f.weighting or ("weighted" if f.weighted else "unweighted")
     print(f"Eq. 12 fit, Phi = Phi_inf - C / <d>^alpha (<d> in um), {what} ({source}), "
           f"{f.n} points, {w}:")
     if f.above_phi_inf:

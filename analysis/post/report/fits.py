@@ -124,17 +124,29 @@ def fit_section(res, samples, phi_inf, cells, previous=None):
         rows.append(row)
     blocks = [heading(2, "Fits of Eq. 12: Φ = Φ∞ − C / ⟨d⟩^α (⟨d⟩ in µm)"),
               table(pd.DataFrame(rows)),
-              paragraph("One row per data set. samples: the samples with runs of the set; runs: its "
-                        "runs (seeds), one fit point each; RMS Φ − Φ exp: root mean square over the "
+              paragraph("One row per data set. samples: the samples with runs of the set, one fit "
+                        "point each; runs: its runs (seeds); RMS Φ − Φ exp: root mean square over the "
                         "published samples present of the set's mean Φ over the seeds (Eq. 11, "
                         "`phi_mean`, the points of Fig. 3) minus the measured Φ of "
                         "data/samples.csv. Eq. 12 by least squares in Φ (scipy.optimize.curve_fit), "
-                        f"with Φ∞ fixed at {phi_inf:g} and with Φ∞ free; standard uncertainties "
-                        "from the covariance scaled by the reduced χ²; r: Pearson correlation "
+                        f"with Φ∞ fixed at {phi_inf:g} and with Φ∞ free; r: Pearson correlation "
                         "between data and fitted values. Experiment: published ⟨d⟩ and Φ, "
-                        "unweighted. Models: one point per run at the run's ⟨d⟩, weighted by "
-                        "1/phi_std when all phi_std > 0. Fig. 3 draws the fits, Φ∞ fixed solid "
-                        "and Φ∞ free dashed.")]
+                        "unweighted, uncertainties from the covariance scaled by the reduced χ². "
+                        "Models: one point per sample, its mean Φ over the n seeds at the runs' "
+                        "mean ⟨d⟩, weighted by σ = s_pool/√n, s_pool the pooled seed standard "
+                        "deviation of the set (√(Σ(n_i − 1)s_i² / Σ(n_i − 1)) over its samples with "
+                        "seeds): a sample of one seed scatters as the seeds of the others do. These "
+                        "σ are standard errors, so the parameter uncertainties follow from them "
+                        "alone (absolute σ, not rescaled by χ²). The pooled SD, not each sample's "
+                        "own: an SD of two or three seeds is itself uncertain by 50 % and more, and "
+                        "weights from it make the parameter errors about three times too small "
+                        "(tested on synthetic tables of known noise). A set without any seed "
+                        "scatter is weighted by the runs' sub-box spread phi_std, as relative "
+                        "weights. Fig. 3 draws the fits, Φ∞ fixed solid and Φ∞ free dashed.")]
+    weights = [f"{model_label(m)}: {fits[m, False].weighting}" for m in MODELS
+               if not isinstance(fits.get((m, False), ParameterError()), ParameterError)]
+    if weights:
+        blocks.append(paragraph("Weights of this table: " + "; ".join(weights) + "."))
     blocks += _fit_notes(fits, phi_inf)
     if res is not None and "relaxed" in res.columns:
         bad = {m: int((~res.loc[res["model"] == m, "relaxed"]).sum())

@@ -86,7 +86,9 @@ def _errorbar(ax, model):
 def test_figure_phi_draws_seed_means_with_standard_errors():
     """Set III with seeds 0.50, 0.52, 0.54 at sample i and one seed at e: the marker at
     i is at 0.52 and its bar spans 0.52 -+ 0.011547 (the standard error, to 1e-12); e
-    has a marker and no bar, and the legend says so."""
+    has no standard error but a faint bar of the set's pooled seed SD, 0.02 (i's seeds,
+    the weight of e in the fit), and the legend says so; a set without seeds has no bar
+    at its one-seed cells."""
     df = results_table({"jkr+vdw": {"i": [0.50, 0.52, 0.54], "e": [0.44]}})
     ax = figures.phi_figure(df).axes[0]
     eb = _errorbar(ax, "jkr+vdw")
@@ -100,9 +102,17 @@ def test_figure_phi_draws_seed_means_with_standard_errors():
     sem = 0.02 / np.sqrt(3)
     assert (hi - 0.52, 0.52 - lo) == (pytest.approx(sem, abs=1e-12), pytest.approx(sem, abs=1e-12))
     assert sem == pytest.approx(0.01155, abs=1e-5)
+    faint = [c for c in ax.containers if c not in (eb,) and not c.get_label().startswith("set")]
+    segs = [seg for c in faint for seg in c.lines[2][0].get_segments()]
+    assert len(segs) == 1
+    (x0, lo), (x1, hi) = segs[0]
+    assert x0 == pytest.approx(19.87) and (hi - 0.44, 0.44 - lo) == (
+        pytest.approx(0.02, abs=1e-12), pytest.approx(0.02, abs=1e-12))
     texts = _legend_texts(ax)
-    assert "one seed: no error bar" in texts
+    assert "one seed: faint bar, the set's pooled seed SD (its weight in the fit)" in texts
     assert "error bar: standard error of the mean over the seeds" in texts
+    single = figures.phi_figure(results_table({"jkr+vdw": {"i": [0.5], "e": [0.44]}})).axes[0]
+    assert "one seed: no error bar" in _legend_texts(single)
 
 
 def test_figure_phi_fits_fixed_and_free():

@@ -12,7 +12,7 @@ import pytest
 
 from analysis.errors import ParameterError
 from analysis.post.fit import (eq12, fit_eq12, fit_experiment, fit_results, fit_sets,
-                               read_results, rms_to_experiment, seed_means)
+                               read_results, rms_to_experiment, seed_means, seed_sigma)
 from analysis.sample.psd import load_samples
 from tests.helpers.data import DATA, RESULTS_SMALL, results_table
 
@@ -254,3 +254,97 @@ def test_fit_sets_free_fit_recovers_exact_eq12():
     assert isinstance(fits["jkr", True], ParameterError)
     assert "at least 4 points" in str(fits["jkr", True])
     assert list(fit_sets(None)) == [("experiment", False), ("experiment", True)]
+
+
+def _seeded_table(delta, singles):
+    """Set III on Eq. 12 (TRUE): samples with two seeds at Phi +- delta (mean on the curve,
+    SD delta sqrt(2)) and samples with one seed on the curve."""
+    d = load_samples()["mean_d_um"]
+    phi = {s: eq12(float(d[s]), **TRUE) for s in d.index}
+    by_sample = {s: [phi[s] - dl, phi[s] + dl] for s, dl in delta.items()}
+    by_sample.update({s: [phi[s]] for s in singles})
+    return results_table({"jkr+vdw": by_sample}), d
+
+
+def test_seed_sigma_rule():
+    """Seeds at Phi +- delta have SD delta sqrt(2); the pooled SD sqrt(sum (n-1) s^2 /
+    sum (n-1)) over e, g, i is sqrt(2 (0.01^2 + 0.02^2 + 0.03^2) / 3) = 0.030551, and every
+    sample's sigma is that over sqrt(n): 0.021602 for two seeds, 0.030551 for one; with
+    per_sample the seeded ones keep their own standard error delta.  The sigmas are
+    absolute.  Without seed scatter the sub-box spread is a relative weight, without it
+    none."""
+    delta = {"e": 0.01, "g": 0.02, "i": 0.03}
+    df, _ = _seeded_table(delta, ["a", "c"])
+    cells = seed_means(df)
+    pooled = np.sqrt(2 * (0.01**2 + 0.02**2 + 0.03**2) / 3)
+    sigma, absolute, how = seed_sigma(cells)
+    by = dict(zip(cells["sample"], sigma))
+    assert absolute and "pooled seed SD 0.0306" in how
+    for s in delta:
+        assert by[s] == pytest.approx(pooled / np.sqrt(2), rel=1e-9)
+    assert by["a"] == pytest.approx(pooled, rel=1e-9) and by["c"] == pytest.approx(0.030551, abs=1e-6)
+    own = dict(zip(cells["sample"], seed_sigma(cells, per_sample=True)[0]))
+    for s, dl in delta.items():
+        assert own[s] == pytest.approx(dl, rel=1e-9)
+    assert own["a"] == pytest.approx(pooled, rel=1e-9)
+    one = seed_means(results_table({"jkr+vdw": {"a": [0.2], "c": [0.3]}}, phi_std=0.02))
+    sigma, absolute, how = seed_sigma(one)
+    assert not absolute and np.allclose(sigma, 0.02) and "sub-box" in how
+    assert seed_sigma(one.assign(phi_std_sub=np.nan))[0] is None
+
+
+@pytest.mark.parametrize("free, per_sample", [(False, False), (True, False), (False, True)])
+def test_seed_weighted_fit_errors_are_the_closed_form(free, per_sample):
+    """Seed means exactly on Eq. 12 (Phi_inf 0.64, C 1.2, alpha 1.1) at the nine published
+    sizes, seeds +- delta on five samples, one seed on four: the fit returns the true
+    parameters (to 1e-6) and, its sigmas being absolute, the covariance (J^T W J)^-1 of the
+    linearised least squares, with J the analytic derivatives of Eq. 12 at the truth,
+    dPhi/dPhi_inf = 1, dPhi/dC = -d^-alpha, dPhi/dalpha = C d^-alpha ln d, and
+    W = 1/sigma^2 of the seed rule (pooled SD sqrt(2 mean(delta^2)) over sqrt(n); with
+    per_sample delta on the seeded samples), to 1e-5."""
+    delta = {"a": 0.004, "c": 0.006, "e": 0.01, "g": 0.008, "i": 0.012}
+    singles = ["b", "d", "f", "h"]
+    df, d = _seeded_table(delta, singles)
+    f = fit_results(df, "jkr+vdw", free_phi_inf=free, per_sample=per_sample)
+    assert f.weighted and f.absolute_sigma and "pooled" in f.weighting
+    for key in ("C", "alpha") + (("phi_inf",) if free else ()):
+        assert getattr(f, key) == pytest.approx(TRUE[key], rel=1e-6), key
+    pooled = np.sqrt(2 * np.mean(np.square(list(delta.values()))))
+    sig = {k: (dl if per_sample else pooled / np.sqrt(2)) for k, dl in delta.items()}
+    sig.update({k: pooled for k in singles})
+    x = d.to_numpy(float)
+    s = np.array([sig[k] for k in d.index])
+    power = x ** -TRUE["alpha"]
+    cols = [-power, TRUE["C"] * power * np.log(x)]
+    J = np.column_stack(([np.ones_like(x)] if free else []) + cols)
+    cov = np.linalg.inv(J.T @ (J / s[:, None] ** 2))
+    np.testing.assert_allclose(f.covariance, cov, rtol=1e-5)
+    assert f.alpha_err == pytest.approx(np.sqrt(cov[-1, -1]), rel=1e-5)
+
+
+@pytest.mark.slow
+def test_seed_weighted_fit_errors_cover_the_truth():
+    """Known noise: 200 synthetic tables, three seeds of SD 0.016 (finest) to 0.004
+    (coarsest) on each of the nine published sizes about Eq. 12 (TRUE, Phi_inf fixed).
+    With the pooled seed SD, about 68 % of the intervals alpha +- alpha_err and
+    C +- C_err hold the truth (200 draws: 0.55-0.80; the binomial SD is 0.033) and the
+    pulls have mean ~ 0 (within +-0.25); with each sample's own SD of three seeds the
+    errors are too small and fewer than half hold it, the reason for the pooled rule."""
+    rng = np.random.default_rng(49)
+    d = load_samples()["mean_d_um"]
+    true = eq12(d.to_numpy(float), **TRUE)
+    sd = np.interp(d.to_numpy(float), [3.9, 52.0], [0.016, 0.004])
+    pulls = {False: [], True: []}
+    for _ in range(200):
+        by = {s: list(p + sd_k * rng.standard_normal(3))
+              for s, p, sd_k in zip(d.index, true, sd)}
+        df = results_table({"jkr+vdw": by})
+        for per_sample in pulls:
+            f = fit_results(df, "jkr+vdw", per_sample=per_sample)
+            pulls[per_sample].append(((f.alpha - TRUE["alpha"]) / f.alpha_err,
+                                      (f.C - TRUE["C"]) / f.C_err))
+    pooled, own = np.array(pulls[False]), np.array(pulls[True])
+    covered = (np.abs(pooled) < 1).mean(axis=0)
+    assert np.all((covered > 0.55) & (covered < 0.80)), covered
+    assert np.all(np.abs(pooled.mean(axis=0)) < 0.25), pooled.mean(axis=0)
+    assert np.all((np.abs(own) < 1).mean(axis=0) < 0.5)

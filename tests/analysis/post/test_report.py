@@ -122,6 +122,10 @@ def test_report_fit_table_per_set(tmp_path):
     assert ("| i | 52.04 | 52.04 | 0.54 | 0.480 ± 0.010 | -0.060 | "
             f"{exp['i'] + 0.01:.3f} ± 0.005 (n=2) | +0.010 |") in md
     assert "Eq. 11, `phi_mean`" in md
+    # seeds +0.005, +0.015: SD 0.01 / sqrt(2) = 0.00707 on every sample, so the pool too
+    assert ("Weights of this table: set II (jkr): sub-box spread phi_std (relative; no seed "
+            "scatter); set III (jkr+vdw): seed standard errors, pooled seed SD 0.00707 over 9 "
+            "sample(s) with seeds.") in md
     assert "| set III (jkr+vdw) | 9 | 0.030 | 9 | 0.010 |" in md
     for previous in (None, tmp_path / "no_such.csv"):
         md = report.render_markdown(report.build_report(df, figures_dir=tmp_path,
