@@ -15,8 +15,9 @@ FIGURE_CAPTIONS = {
                   "diameter thick), during the fall and at the end.",
     "phi": "Fig. 3. Packing fraction versus the volume-weighted mean size, experiment (letters: "
            "the samples) and model sets I-III (mean over seeds; error bar: standard error over "
-           "the seeds, none for one seed), with the Eq. 12 fits, Φ∞ fixed (solid) and free "
-           "(dashed), their parameters in the table under the plot.",
+           "the seeds; faint bar at a sample of one seed: the set's pooled seed SD), with the "
+           "Eq. 12 fits weighted by that seed scatter, Φ∞ fixed (solid) and free (dashed), "
+           "their parameters in the table under the plot.",
     "convergence": "Fig. 4. Packing fraction of jkr+vdw depositions versus the stiffness used "
                    "(studies/convergence.csv, γ and A_H kept); error bars: standard error of "
                    "the 4 sub-boxes.",
