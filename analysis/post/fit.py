@@ -78,7 +78,7 @@ from analysis.errors import ParameterError, plain
 from analysis.model.parameters import MODELS
 from analysis.paths import SAMPLES_CSV
 
-__all__ = ["Eq12Fit", "adhesion_rule", "eq12", "fit_eq12", "fit_experiment", "fit_results", "fit_sets",
+__all__ = ["Eq12Fit", "adhesion_rule", "eq12", "fit_cells", "fit_eq12", "fit_experiment", "fit_results", "fit_sets",
            "read_results", "seed_means", "seed_sigma", "rms_to_experiment", "MODELS", "PHI_INF_DEFAULT",
            "SET_NAME"]
 
@@ -519,12 +519,20 @@ def fit_results(results_df, model, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
     sel = df[df["model"] == model]
     if relaxed_only and "relaxed" in sel.columns:
         sel = sel[sel["relaxed"]]
-    cells = seed_means(sel)
+    return fit_cells(seed_means(sel), phi_inf=phi_inf, free_phi_inf=free_phi_inf,
+                     use_sigma=use_sigma, per_sample=per_sample, label=model)
+
+
+def fit_cells(cells, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False, use_sigma=True,
+              per_sample=False, label=""):
+    """Eq. 12 fitted to the seed means of one curve (rows of :func:`seed_means`), each
+    weighted by the seed scatter (:func:`seed_sigma`); the arguments as in
+    :func:`fit_results` and :func:`fit_eq12`."""
     sigma, absolute, how = (seed_sigma(cells, per_sample) if use_sigma
                             else (None, False, "unweighted"))
     f = fit_eq12(cells["mean_d_um"].to_numpy(float), cells["phi"].to_numpy(float), sigma=sigma,
                  phi_inf=phi_inf, free_phi_inf=free_phi_inf, absolute_sigma=absolute,
-                 label=model)
+                 label=label)
     return dataclasses.replace(f, weighting=how)
 
 
@@ -619,7 +627,7 @@ def adhesion_rule(results) -> str:
     return ", ".join(rules)
 
 
-def seed_means(results) -> pd.DataFrame:
+def seed_means(results, keys=()) -> pd.DataFrame:
     """Packing fraction of each model set and sample, averaged over its runs (seeds).
 
     For the ``n`` runs of one cell (model, sample) with finite ``phi_mean`` (Eq. 11):
@@ -631,12 +639,15 @@ def seed_means(results) -> pd.DataFrame:
     ----------
     results : DataFrame, str or Path
         Results table (:func:`read_results`).
+    keys : sequence of str
+        Further columns of the table that split a cell (e.g. the release speed), kept in
+        the output after ``sample``, in that order of sorting.
 
     Returns
     -------
     DataFrame
         One row per cell, models in the order of :data:`MODELS` (others after them),
-        sizes ascending; columns ``model``, ``sample``, ``mean_d_um`` (um, mean over the
+        then ``keys``, sizes ascending; columns ``model``, ``sample``, ``mean_d_um`` (um, mean over the
         runs), ``phi``, ``phi_sem``, ``n_seeds`` (runs), ``phi_std_sub`` (mean of the
         runs' ``phi_std``, the spread over the four sub-boxes; NaN without that column)
         and ``relaxed`` (every run relaxed; True without that column).
@@ -650,9 +661,10 @@ def seed_means(results) -> pd.DataFrame:
         "phi": pd.to_numeric(df["phi_mean"], errors="coerce"),
         "phi_std_sub": (pd.to_numeric(df["phi_std"], errors="coerce")
                         if "phi_std" in df.columns else np.nan),
-        "relaxed": df["relaxed"] if "relaxed" in df.columns else True})
+        "relaxed": df["relaxed"] if "relaxed" in df.columns else True,
+        **{k: df[k] for k in keys}})
     runs = runs[np.isfinite(runs["phi"])]
-    cells = (runs.groupby(["model", "sample"], sort=False)
+    cells = (runs.groupby(["model", "sample", *keys], sort=False)
              .agg(mean_d_um=("mean_d_um", "mean"), phi=("phi", "mean"),
                   phi_sd=("phi", "std"), n_seeds=("phi", "size"),
                   phi_std_sub=("phi_std_sub", "mean"), relaxed=("relaxed", "all"))
@@ -660,8 +672,8 @@ def seed_means(results) -> pd.DataFrame:
     cells["phi_sem"] = cells["phi_sd"] / np.sqrt(cells["n_seeds"])
     order = {m: k for k, m in enumerate(MODELS)}
     cells["_order"] = cells["model"].map(lambda m: order.get(m, len(order)))
-    cells = cells.sort_values(["_order", "model", "mean_d_um"], kind="stable")
-    return cells[["model", "sample", "mean_d_um", "phi", "phi_sem", "n_seeds",
+    cells = cells.sort_values(["_order", "model", *keys, "mean_d_um"], kind="stable")
+    return cells[["model", "sample", *keys, "mean_d_um", "phi", "phi_sem", "n_seeds",
                   "phi_std_sub", "relaxed"]].reset_index(drop=True)
 
 

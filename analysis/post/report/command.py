@@ -34,6 +34,10 @@ def main(argv=None) -> int:
     p.add_argument("--convergence-quick", default=None, metavar="RESULTS_CSV",
                    help="results.csv whose stiffness scales mark the quick rows of the "
                         "convergence section (default --results)")
+    p.add_argument("--pouring", action="append", default=[], metavar="RESULTS_CSV",
+                   help="results.csv of released runs (make adhesion-number, make pouring; "
+                        "repeatable): a section on Phi against Ad and <d> each (skipped if "
+                        "absent; figures from python -m analysis.post.pouring)")
     p.add_argument("--make-figures", action="store_true",
                    help="make the figures first (python -m analysis.post.figures)")
     p.add_argument("--run-dir", default=None, help="run folder for Fig. 2 (--make-figures)")
@@ -64,7 +68,8 @@ def main(argv=None) -> int:
         md, page = write_report(args.results, args.out, figures_dir=args.figures,
                                 paper_cost=args.paper_cost, convergence=args.convergence,
                                 quick_scales=extra_quick, previous=args.previous,
-                                convergence_quick=args.convergence_quick)
+                                convergence_quick=args.convergence_quick,
+                                pouring=args.pouring)
     except ParameterError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
