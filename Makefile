@@ -74,18 +74,23 @@ STRUCTURE_RUNS ?= $(patsubst %/result.json,%,$(wildcard $(foreach s,quick conver
 structure: $(VENV)/.installed
 	$(VENV)/bin/powderpack structure $(STRUCTURE_RUNS) >/dev/null
 
+# the committed tables of released runs (make adhesion-number, make pouring): their figures
+# (python -m analysis.post.pouring, fig_<folder>_ad and _size) and a report section each
+POURING_TABLES ?= $(wildcard results/adhesion_number/results.csv results/pouring/results.csv)
+
 figures: $(VENV)/.installed structure
 	$(PY) -m analysis.post.figures --results $(RESULTS) --out figures \
 	  $(if $(wildcard $(CONVERGENCE)),--convergence $(CONVERGENCE)) --quick-scales '$(QUICK_SCALES)' \
 	  $(if $(wildcard $(CONVERGENCE_QUICK)),--convergence-quick $(CONVERGENCE_QUICK)) \
 	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS))
 	$(PY) -m analysis.post.figures_structure --out figures
+	$(foreach t,$(POURING_TABLES),$(PY) -m analysis.post.pouring --results $(t) --out figures &&) true
 
 report: figures
 	$(PY) -m analysis.post.report --results $(RESULTS) --out docs/results.md --figures figures \
 	  --convergence $(CONVERGENCE) --quick-scales '$(QUICK_SCALES)' \
 	  $(if $(wildcard $(CONVERGENCE_QUICK)),--convergence-quick $(CONVERGENCE_QUICK)) \
-	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS))
+	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS)) $(foreach t,$(POURING_TABLES),--pouring $(t))
 
 # the time-step capture check of docs/study.md for two pairs (equal fines; fine on coarse)
 capture-check: $(PLUGIN)
