@@ -141,17 +141,24 @@ def _set(model) -> str:
 
 
 def ad_figure(cells) -> Figure:
-    """Phi against Ad (log x): marker per model, colour per bed, seed standard errors as
+    """Phi against Ad (log x): marker per model, colour per bed (one bed's release speeds
+    joined by a thin line; a rule with air drag as open markers), seed standard errors as
     bars, the regime boundaries of Liu et al. as dotted lines."""
     fig = Figure(figsize=(8.4, 5.2), layout="constrained")
     ax = fig.add_subplot(111)
     beds = list(dict.fromkeys(cells.sort_values("mean_d_um")["sample"]))
     colour = {b: _COLOURS[k % len(_COLOURS)] for k, b in enumerate(beds)}
     ok = cells[np.isfinite(cells["ad"]) & (cells["ad"] > 0)]
-    for (model, bed), sub in ok.groupby(["model", "sample"], sort=False):
+    drag = ok["rule"].str.contains("drag")
+    for (model, bed), sub in ok[~drag].groupby(["model", "sample"], sort=False):
+        sub = sub.sort_values("ad")   # a thin line joins one bed's release speeds
         ax.errorbar(sub["ad"], sub["phi"], yerr=sub["phi_sem"].where(sub["n_seeds"] >= 2),
-                    fmt=_MARKERS.get(model, "o"), color=colour[bed], mec="k", mew=0.4, ms=6,
-                    capsize=2.5, ls="none", label=f"{bed}, {_set(model)}")
+                    fmt=_MARKERS.get(model, "o") + "-", color=colour[bed], mec="k", mew=0.4,
+                    ms=6, lw=0.6, capsize=2.5, label=f"{bed}, {_set(model)}")
+    for (model, bed, rule), sub in ok[drag].groupby(["model", "sample", "rule"], sort=False):
+        ax.errorbar(sub["ad"], sub["phi"], yerr=sub["phi_sem"].where(sub["n_seeds"] >= 2),
+                    fmt=_MARKERS.get(model, "o"), color=colour[bed], mfc="none", mew=1.2, ms=7,
+                    capsize=2.5, ls="none", label=f"{bed}, {_set(model)}, {rule}")
     for ad in LIU_BOUNDARIES:
         ax.axvline(ad, color="0.4", ls=":", lw=1.0)
         ax.text(ad, 0.02, f" Ad ≈ {ad:g}", transform=ax.get_xaxis_transform(), fontsize=8,

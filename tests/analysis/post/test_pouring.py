@@ -101,12 +101,17 @@ def test_ad_figure_marks_liu_boundaries_and_seed_errors():
     at Ad = 2.1, its marker the one of set II (^)."""
     ax = pouring.ad_figure(pouring.summary(_sweep())).axes[0]
     assert ax.get_xscale() == "log"
-    vertical = sorted(ln.get_xdata()[0] for ln in ax.lines if ln.get_linestyle() == ":")
+    vertical = sorted(ln.get_xdata()[0] for ln in ax.lines
+                      if ln.get_linestyle() == ":" and len(ln.get_xdata()) == 2
+                      and ln.get_xdata()[0] == ln.get_xdata()[1])
     assert vertical == [1.0, 20.0]
     eb = next(c for c in ax.containers if c.get_label() == "5 µm, set II")
     assert eb.lines[0].get_marker() == "^"
     (x0, lo), (_, hi) = eb.lines[2][0].get_segments()[0]
     assert x0 == pytest.approx(2.1) and (lo, hi) == (pytest.approx(0.40), pytest.approx(0.44))
+    term = next(c for c in ax.containers
+                if c.get_label() == "i, set III, terminal speed, drag schiller-naumann")
+    assert term.lines[0].get_markerfacecolor() == "none"   # drag: open marker
 
 
 def test_size_figure_draws_each_fit():
