@@ -40,7 +40,7 @@ from analysis.post.fit import (PHI_INF_DEFAULT, SET_NAME, adhesion_rule, fit_set
                                 read_results, seed_means, seed_sigma)
 
 __all__ = ["figure_psd", "figure_deposition", "figure_phi", "phi_figure", "find_snapshots",
-           "default_run_dir", "main", "MODEL_STYLE", "FIGURE_STEMS"]
+           "default_run_dir", "main", "sample_letters", "MODEL_STYLE", "FIGURE_STEMS"]
 
 UM = 1e-6
 UNRELAXED_COLOR = "#d62728"
@@ -499,7 +499,7 @@ def _fit_table(ax, rows):
     tab.scale(1.0, 1.25)
 
 
-def _sample_letters(ax, table):
+def sample_letters(ax, table):
     """Each sample's letter beside its experimental point."""
     for s, row in table.iterrows():
         ax.annotate(str(s), (row["mean_d_um"], row["phi_exp"]), xytext=(-4, -11),
@@ -529,7 +529,7 @@ def phi_figure(results_csv, samples=None, phi_inf=PHI_INF_DEFAULT,
     ax, ax_table = fig.subplots(2, 1, height_ratios=(4.6, 1.4))
     handles = [ax.scatter(table["mean_d_um"], table["phi_exp"], s=55, facecolors="none",
                           edgecolors="k", linewidths=1.4, zorder=5, label="experiment")]
-    _sample_letters(ax, table)
+    sample_letters(ax, table)
     d_all = list(table["mean_d_um"])
     phi_top = [float(table["phi_exp"].max())]
     notes, cells = [], None

@@ -42,6 +42,7 @@ from matplotlib.figure import Figure
 
 from analysis.errors import ParameterError
 from analysis.post.canvas import save_figure
+from analysis.post.figures import sample_letters
 from analysis.post.fit import (PHI_INF_DEFAULT, SET_NAME, fit_cells, read_results,
                                rms_to_experiment, seed_means)
 
@@ -190,6 +191,7 @@ def size_figure(cells, samples, phi_inf=PHI_INF_DEFAULT) -> Figure:
     ax, ax_tab = fig.subplots(2, 1, height_ratios=(4.4, 1.6))
     ax.scatter(samples["mean_d_um"], samples["phi_exp"], s=55, facecolors="none",
                edgecolors="k", linewidths=1.4, zorder=5, label="experiment")
+    sample_letters(ax, samples)
     fits = curve_fits(cells, samples, phi_inf)
     grid = np.linspace(0.8 * float(samples["mean_d_um"].min()),
                        1.1 * float(samples["mean_d_um"].max()), 300)
