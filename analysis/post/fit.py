@@ -54,7 +54,10 @@ lies below a flat rest, the fit runs the other way, to ``alpha -> inf``: Eq. 12 
 a step, ``Phi_inf`` at every size but the finest, which ``C / <d>^alpha`` meets alone,
 and C and alpha again trade one for the other.  Such a fit (undetermined with
 ``alpha > 1``) is flagged ``step = True``, and ``phi_const`` is then the plateau
-``Phi_inf``: the (weighted) mean of the data above the finest size.
+``Phi_inf``: the (weighted) mean of the data above the finest size.  With ``Phi_inf``
+fixed, data at or above it are reached by such a step or by ``C < 0``; either is flagged
+``above_phi_inf`` (Eq. 12 with ``C > 0`` stays below ``Phi_inf``), ``phi_const`` the same
+mean above the finest size.
 
 Per-sample statistics
 ---------------------
@@ -157,9 +160,9 @@ class Eq12Fit:
 
     @property
     def above_phi_inf(self) -> bool:
-        """A step with ``phi_inf`` fixed: the data above the finest size lie at or above
-        that ``phi_inf``, which Eq. 12 with ``C > 0`` cannot reach (no plateau is fitted)."""
-        return self.step and not self.free_phi_inf
+        """``phi_inf`` fixed and the fit a step or ``C < 0``: the data above the finest size
+        lie at or above that ``phi_inf``, which Eq. 12 with ``C > 0`` cannot reach."""
+        return not self.free_phi_inf and (self.step or self.C < 0)
 
     def __call__(self, d_um):
         """Fitted ``Phi`` at the mean sizes ``d_um`` (um, array_like, any shape)."""
@@ -183,7 +186,8 @@ class Eq12Fit:
     def describe(self, digits: int = 3) -> str:
         """One-line text, e.g. ``Phi_inf = 0.64 (fixed), C = 1.05 +- 0.11, ...``."""
         if self.above_phi_inf:
-            return (f"C, alpha not determined (alpha -> inf, singular covariance): the data "
+            how = "alpha -> inf, singular covariance" if self.step else "C < 0"
+            return (f"C, alpha not determined ({how}): the data "
                     f"above the finest size lie at or above the fixed Phi_inf = "
                     f"{self.phi_inf:g} (mean {self.phi_const:.{digits}f} +- "
                     f"{self.phi_const_err:.{digits}f}), n = {self.n}")
@@ -326,7 +330,8 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
     r = float(np.corrcoef(y, fitted)[0, 1]) if np.ptp(fitted) > 0 and np.ptp(y) > 0 else math.nan
     determined = _parameters_determined(pcov)
     step = bool(not determined and alpha > 1.0)
-    keep = d > d.min() if step else np.ones(d.size, bool)   # the plateau of a step
+    above = not free_phi_inf and (step or C < 0)   # Eq. 12 with C > 0 cannot reach the data
+    keep = d > d.min() if step or above else np.ones(d.size, bool)   # the plateau of a step
     phi_const, phi_const_err = _weighted_mean(y[keep], None if s is None else s[keep],
                                               absolute_sigma)
     return Eq12Fit(phi_inf=float(pi), C=float(C), alpha=float(alpha),

@@ -89,9 +89,10 @@ def run(args) -> int:
     print(f"Eq. 12 fit, Phi = Phi_inf - C / <d>^alpha (<d> in um), {what} ({source}), "
           f"{f.n} points, {w}:")
     if f.above_phi_inf:
-        print(f"  C and alpha are not determined: the fit runs to alpha -> inf and its "
-              f"covariance is singular; the data above the finest size lie at or above the "
-              f"fixed Phi_inf = {f.phi_inf:g} (mean {f.phi_const:.4f} +- "
+        how = ("the fit runs to alpha -> inf and its covariance is singular" if f.step
+               else "the fit runs to C < 0")
+        print(f"  C and alpha are not determined: {how}; the data above the finest size "
+              f"lie at or above the fixed Phi_inf = {f.phi_inf:g} (mean {f.phi_const:.4f} +- "
               f"{f.phi_const_err:.4f}), which Eq. 12 with C > 0 cannot reach.")
     elif f.step:
         print(f"  Phi_inf, C and alpha are not determined: the fit runs to alpha -> inf, a "

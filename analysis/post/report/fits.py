@@ -20,7 +20,7 @@ def _fit_columns(f, free, phi_inf):
     if isinstance(f, ParameterError):
         status, C, alpha, r = "not fitted‡", "–", "–", "–"
     elif f.above_phi_inf:
-        status, C, alpha, r = None, "above Φ∞†", "→ ∞", "–"
+        status, C, alpha, r = None, "above Φ∞†", "→ ∞" if f.step else "–", "–"
     elif f.step:
         # a step at the finest size: only the plateau Phi_inf is fixed
         status, C, alpha, r = f"{plus_minus(f.phi_const, f.phi_const_err)}†", "–", "→ ∞", f"{f.r:.4f}"
@@ -68,7 +68,8 @@ def _fit_notes(fits, phi_inf):
                    "the mean of the runs above the finest sample (weighted as the fit, ± its "
                    "standard error): " + "; ".join(step) + ".")
     if above:
-        why.append(f"Where the fit with Φ∞ = {phi_inf:g} runs to α → ∞, the runs above the "
+        why.append(f"Where the fit with Φ∞ = {phi_inf:g} runs to α → ∞ or to C < 0, the runs "
+                   "above the "
                    f"finest sample lie at or above Φ∞ = {phi_inf:g} (their mean, weighted as "
                    "the fit, ± its standard error), which Eq. 12 with C > 0 cannot reach: "
                    + "; ".join(above) + ".")

@@ -112,6 +112,21 @@ def test_fit_flags_a_step_at_the_finest_size():
     assert not fit_eq12(d[1:], phi[1:], free_phi_inf=True).step   # flat: alpha -> 0
 
 
+def test_fit_above_fixed_phi_inf_by_a_negative_c():
+    """Data on Phi = 0.64 + 0.01 d^0.1, above Phi_inf = 0.64 and rising: the fixed fit finds
+    C = -0.01 and alpha = -0.1 (to 1e-6), which Eq. 12 with C > 0 cannot be; it is flagged
+    above_phi_inf (not a step) and phi_const is the plain mean above the finest size."""
+    d = np.geomspace(4.0, 52.0, 7)
+    phi = 0.64 + 0.01 * d ** 0.1
+    f = fit_eq12(d, phi)
+    assert f.C == pytest.approx(-0.01, rel=1e-6) and f.alpha == pytest.approx(-0.1, rel=1e-6)
+    assert f.above_phi_inf and not f.step
+    assert f.phi_const == pytest.approx(phi[1:].mean(), rel=1e-12)
+    assert "(C < 0): the data above the finest size lie at or above the fixed Phi_inf = 0.64" \
+        in f.describe()
+    assert not fit_eq12(d, phi, free_phi_inf=True).above_phi_inf
+
+
 def test_fit_weights():
     """Equal sigma = unweighted estimates; absolute_sigma=True with the true noise gives
     errors close to the chi2-scaled ones (reduced chi2 ~ 1); weights change the fit when
