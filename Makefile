@@ -1,5 +1,7 @@
-# powderpack: `make study` (the main job) and `make test` set everything up on a fresh
-# machine: a venv with pinned dependencies (pyproject.toml) and the LAMMPS plugin.
+# powderpack: `make study` (the method end to end, about half an hour on 2 cores) and
+# `make test` set everything up on a fresh machine: a venv with pinned dependencies
+# (pyproject.toml) and the LAMMPS plugin. `make study STUDY=studies/quick.csv` is the
+# full reproduction (about 79 core-hours).
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -11,13 +13,15 @@ RANKS ?= 1
 # ROWS='a_*' runs only the matching rows of a table (powderpack batch --rows)
 ROWS ?=
 BATCH_OPTS = --jobs $(JOBS) --ranks $(RANKS) $(if $(ROWS),--rows '$(ROWS)')
-STUDY ?= studies/quick.csv
+# the default table is small (6 runs); studies/quick.csv is the full reproduction
+STUDY ?= studies/demo.csv
 # a user's runs go to an untracked folder; OUT=results/quick continues the committed table
 OUT ?= runs/$(basename $(notdir $(STUDY)))
 
 # the committed results that figures and report draw
 RESULTS ?= results/quick/results.csv
-# the previous model's table: its set III in Fig. 3 and its RMS in the report, if it exists
+# the compared table (the quick preset with gamma kept): its set III in Fig. 3 and its RMS in
+# the report, if it exists
 PREVIOUS ?= results/quick_v1/results.csv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
@@ -48,13 +52,15 @@ test: $(PLUGIN)
 test-fast: $(VENV)/.installed
 	$(PY) -m pytest -q -rs -m "not lammps and not mpi and not yade and not slow"
 
-# the table is printed even when some rows failed or were interrupted; the exit status tells
+# the table and the figures (Figs. 1-3 in OUT/figures) are made even when some rows failed
+# or were interrupted; the exit status tells
 study: $(PLUGIN)
 	$(VENV)/bin/powderpack batch $(STUDY) $(BATCH_OPTS) --out $(OUT); status=$$?; \
-	  $(VENV)/bin/powderpack table $(OUT)/results.csv; exit $$status
+	  $(VENV)/bin/powderpack table $(OUT)/results.csv; \
+	  $(PY) -m analysis.post.figures --results $(OUT)/results.csv --out $(OUT)/figures; exit $$status
 
 CONVERGENCE ?= results/convergence/results.csv
-# the convergence study (gamma kept) checks the softening of the previous quick table, so
+# the convergence study (gamma kept) checks the softening of the gamma-kept quick table, so
 # its quick rows are marked at that table's Y_used/Y; sample a's scale with gamma kept (the
 # rule of analysis.model.presets.auto_stiffness_scale under adhesion-scaling none) was run
 # in the convergence study only (studies/convergence.csv, a_S0.05_box5.5)
@@ -68,20 +74,25 @@ STRUCTURE_RUNS ?= $(patsubst %/result.json,%,$(wildcard $(foreach s,quick conver
 structure: $(VENV)/.installed
 	$(VENV)/bin/powderpack structure $(STRUCTURE_RUNS) >/dev/null
 
+# the committed tables of released runs (make adhesion-number, make pouring): their figures
+# (python -m analysis.post.pouring, fig_<folder>_ad and _size) and a report section each
+POURING_TABLES ?= $(wildcard results/adhesion_number/results.csv results/pouring/results.csv)
+
 figures: $(VENV)/.installed structure
 	$(PY) -m analysis.post.figures --results $(RESULTS) --out figures \
 	  $(if $(wildcard $(CONVERGENCE)),--convergence $(CONVERGENCE)) --quick-scales '$(QUICK_SCALES)' \
 	  $(if $(wildcard $(CONVERGENCE_QUICK)),--convergence-quick $(CONVERGENCE_QUICK)) \
 	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS))
 	$(PY) -m analysis.post.figures_structure --out figures
+	$(foreach t,$(POURING_TABLES),$(PY) -m analysis.post.pouring --results $(t) --out figures &&) true
 
 report: figures
 	$(PY) -m analysis.post.report --results $(RESULTS) --out docs/results.md --figures figures \
 	  --convergence $(CONVERGENCE) --quick-scales '$(QUICK_SCALES)' \
 	  $(if $(wildcard $(CONVERGENCE_QUICK)),--convergence-quick $(CONVERGENCE_QUICK)) \
-	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS))
+	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS)) $(foreach t,$(POURING_TABLES),--pouring $(t))
 
-# the time-step capture check of STUDY.md for two pairs (equal fines; fine on coarse)
+# the time-step capture check of docs/study.md for two pairs (equal fines; fine on coarse)
 capture-check: $(PLUGIN)
 	$(VENV)/bin/powderpack capture --d1 4 --d2 4
 	$(VENV)/bin/powderpack capture --d1 2 --d2 10
@@ -105,10 +116,13 @@ paper-cost: $(PLUGIN)
 	$(PY) benchmarks/paper_cost.py --results results/quick --out results/paper_cost.json
 
 # the quick table's stiffness scale, time step and expected cost per row under an adhesion
-# scaling rule (from the measured cost of finished runs; runs nothing)
+# scaling rule (from the measured cost of finished runs; runs nothing), on JOBS cores
 ADHESION_SCALING ?= similar
+COST_STUDY ?= studies/quick.csv
+COST_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/quick)
 quick-cost: $(PLUGIN)
-	$(VENV)/bin/powderpack batch $(STUDY) --dry-run --set adhesion-scaling=$(ADHESION_SCALING) --out $(OUT)
+	$(VENV)/bin/powderpack batch $(COST_STUDY) --dry-run --jobs $(JOBS) --set adhesion-scaling=$(ADHESION_SCALING) --out $(COST_OUT)
+	@echo "quick-cost: 'at most' is the cost if every row left runs to its time limit (none relaxes sooner)"
 
 # how well the dry-run prices a row: each finished quick row priced from every other run
 cost-check:
@@ -160,16 +174,18 @@ convergence: $(PLUGIN)
 POUR_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/$(1))
 
 # the adhesion-number map: beds of one size, d = 5-50 um, U0 = 0-3 m/s, sets II and III;
-# Phi and Z against Ad (figures/fig_adhesion_number.png, a table in docs/results.md)
+# Phi against Ad (figures/fig_adhesion_number_ad.png), Phi and Z against Ad with the cells
+# of equal Ad paired (figures/fig_adhesion_number.png); `make report` writes its section
 adhesion-number: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/adhesion_number.csv $(BATCH_OPTS) --out $(call POUR_OUT,adhesion_number); \
-	  status=$$?; $(PY) -m analysis.post.adhesion_map --results $(call POUR_OUT,adhesion_number)/results.csv \
-	  --figure figures/fig_adhesion_number.png --markdown docs/results.md; exit $$status
+	  status=$$?; $(PY) -m analysis.post.pouring --results $(call POUR_OUT,adhesion_number)/results.csv --out figures \
+	  && $(PY) -m analysis.post.adhesion_map --results $(call POUR_OUT,adhesion_number)/results.csv \
+	  --ad adhesion_number_material --figure figures/fig_adhesion_number.png; exit $$status
 
 # the size trend under pouring: samples c, d, e, g, i released at U0 = 0-1.5 m/s and at
 # terminal speed with drag; Phi against <d> per rule with its Eq. 12 fit and RMS to the
-# experiment (figures/fig_pouring.png, a table in docs/results.md)
+# experiment (figures/fig_pouring_size.png); `make report` writes its section
 pouring: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/pouring.csv $(BATCH_OPTS) --out $(call POUR_OUT,pouring); \
-	  status=$$?; $(PY) -m analysis.post.pouring --results $(call POUR_OUT,pouring)/results.csv \
-	  --figure figures/fig_pouring.png --markdown docs/results.md; exit $$status
+	  status=$$?; $(PY) -m analysis.post.pouring --results $(call POUR_OUT,pouring)/results.csv --out figures; \
+	  exit $$status

@@ -1,4 +1,4 @@
-"""Fit of STUDY.md Eq. 12, ``Phi = Phi_inf - C / <d>^alpha``, to packing fractions.
+"""Fit of docs/study.md Eq. 12, ``Phi = Phi_inf - C / <d>^alpha``, to packing fractions.
 
 The paper describes both the experiment and model set III by Eq. 12 with
 ``Phi_inf ~ 0.64`` (random close packing) and two free parameters ``C`` and ``alpha``.
@@ -13,12 +13,33 @@ Units
 Uncertainties
 -------------
 The standard uncertainties are the square roots of the diagonal of the covariance
-matrix of :func:`scipy.optimize.curve_fit`.  By default (``absolute_sigma=False``) the
-``sigma`` given are relative weights and the covariance is scaled by the reduced
-chi-square, i.e. the scatter of the points about the fit sets the size of the errors;
-this is the appropriate choice for ``phi_std`` of a run (a spread over four sub-boxes,
-not a calibrated standard error, and blind to the systematic error of the model).
-``absolute_sigma=True`` takes ``sigma`` as standard errors.
+matrix of :func:`scipy.optimize.curve_fit`.  With ``absolute_sigma=True`` the ``sigma``
+given are standard errors and the covariance follows from them alone; with
+``absolute_sigma=False`` (the default of :func:`fit_eq12`) they are relative weights and
+the covariance is scaled by the reduced chi-square, i.e. the scatter of the points about
+the fit sets the size of the errors.
+
+Weights of a results table
+--------------------------
+:func:`fit_results` fits one point per sample: the mean of Eq. 11's ``phi_mean`` over
+its ``n`` seeds (:func:`seed_means`), weighted by the seed scatter (:func:`seed_sigma`):
+
+* every sample of a model set has ``sigma = s_pool / sqrt(n)``, the standard error of its
+  mean, with ``s_pool^2 = sum (n_i - 1) s_i^2 / sum (n_i - 1)`` the pooled seed variance
+  (``ddof = 1``) of the set's samples that have seeds: a sample with one seed scatters
+  about its mean as the seeds of the other samples do, and one of three seeds weighs
+  three times as much;
+* these ``sigma`` are standard errors (``absolute_sigma=True``): the parameter errors
+  follow from them alone, ``cov = (J^T W J)^-1`` with ``W = diag(1 / sigma^2)``;
+* the pooled SD, not each sample's own: an SD of two or three seeds is itself uncertain
+  by 50 % or more, and weights ``1 / s_i^2`` from it favour the samples whose seeds agree
+  by chance.  On synthetic tables with three seeds per sample (noise SD 0.004-0.016,
+  Eq. 12 with ``alpha = 1.1``), the own-SD weights give parameter errors about three
+  times too small (36 % of the 1-sigma intervals hold the truth), the pooled SD 64 %
+  (68 % expected); ``per_sample=True`` selects the own SDs;
+* a set whose samples have no seeds at all is weighted by the runs' sub-box spread
+  ``phi_std`` as relative weights (covariance scaled by the reduced chi-square), and
+  unweighted where that spread is missing.
 
 Undetermined fits
 -----------------
@@ -33,7 +54,10 @@ lies below a flat rest, the fit runs the other way, to ``alpha -> inf``: Eq. 12 
 a step, ``Phi_inf`` at every size but the finest, which ``C / <d>^alpha`` meets alone,
 and C and alpha again trade one for the other.  Such a fit (undetermined with
 ``alpha > 1``) is flagged ``step = True``, and ``phi_const`` is then the plateau
-``Phi_inf``: the (weighted) mean of the data above the finest size.
+``Phi_inf``: the (weighted) mean of the data above the finest size.  With ``Phi_inf``
+fixed, data at or above it are reached by such a step or by ``C < 0``; either is flagged
+``above_phi_inf`` (Eq. 12 with ``C > 0`` stays below ``Phi_inf``), ``phi_const`` the same
+mean above the finest size.
 
 Per-sample statistics
 ---------------------
@@ -57,8 +81,8 @@ from analysis.errors import ParameterError, plain
 from analysis.model.parameters import MODELS
 from analysis.paths import SAMPLES_CSV
 
-__all__ = ["Eq12Fit", "eq12", "fit_eq12", "fit_experiment", "fit_results", "fit_sets",
-           "read_results", "seed_means", "rms_to_experiment", "MODELS", "PHI_INF_DEFAULT",
+__all__ = ["Eq12Fit", "adhesion_rule", "eq12", "fit_cells", "fit_eq12", "fit_experiment", "fit_results", "fit_sets",
+           "read_results", "seed_means", "seed_sigma", "rms_to_experiment", "MODELS", "PHI_INF_DEFAULT",
            "SET_NAME"]
 
 PHI_INF_DEFAULT = 0.64
@@ -108,6 +132,9 @@ class Eq12Fit:
         standard error, scaled by the reduced chi-square of that constant unless
         ``absolute_sigma``: the ``alpha = 0`` limit of Eq. 12; when ``step``, the same
         over the data above the finest size, the plateau of the ``alpha -> inf`` limit.
+    weighting : str
+        How the points were weighted, in words (see :func:`seed_sigma`); empty when the
+        fit was given its ``sigma`` directly.
     """
 
     phi_inf: float
@@ -129,12 +156,13 @@ class Eq12Fit:
     step: bool = False
     phi_const: float = math.nan
     phi_const_err: float = math.nan
+    weighting: str = ""
 
     @property
     def above_phi_inf(self) -> bool:
-        """A step with ``phi_inf`` fixed: the data above the finest size lie at or above
-        that ``phi_inf``, which Eq. 12 with ``C > 0`` cannot reach (no plateau is fitted)."""
-        return self.step and not self.free_phi_inf
+        """``phi_inf`` fixed and the fit a step or ``C < 0``: the data above the finest size
+        lie at or above that ``phi_inf``, which Eq. 12 with ``C > 0`` cannot reach."""
+        return not self.free_phi_inf and (self.step or self.C < 0)
 
     def __call__(self, d_um):
         """Fitted ``Phi`` at the mean sizes ``d_um`` (um, array_like, any shape)."""
@@ -158,7 +186,8 @@ class Eq12Fit:
     def describe(self, digits: int = 3) -> str:
         """One-line text, e.g. ``Phi_inf = 0.64 (fixed), C = 1.05 +- 0.11, ...``."""
         if self.above_phi_inf:
-            return (f"C, alpha not determined (alpha -> inf, singular covariance): the data "
+            how = "alpha -> inf, singular covariance" if self.step else "C < 0"
+            return (f"C, alpha not determined ({how}): the data "
                     f"above the finest size lie at or above the fixed Phi_inf = "
                     f"{self.phi_inf:g} (mean {self.phi_const:.{digits}f} +- "
                     f"{self.phi_const_err:.{digits}f}), n = {self.n}")
@@ -213,7 +242,7 @@ def _model(d, phi_inf, C, alpha):
 
 
 def eq12(d_um, phi_inf, C, alpha):
-    """Eq. 12 of STUDY.md: ``Phi = phi_inf - C / d^alpha``.
+    """Eq. 12 of docs/study.md: ``Phi = phi_inf - C / d^alpha``.
 
     Parameters
     ----------
@@ -289,9 +318,37 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
         sizes, a non-positive or non-finite size, a non-finite ``phi``, a non-positive
         ``sigma``, mismatched shapes, or a fit that does not converge.
     """
+    what = f" ({label})" if label else ""
+    d, y, s = _checked_points(mean_d_um, phi, sigma, phi_inf, free_phi_inf, what)
+    n_par = 3 if free_phi_inf else 2
+    pi, C, alpha, pi_err, C_err, a_err, pcov = _least_squares(d, y, s, phi_inf, free_phi_inf,
+                                                              absolute_sigma, what)
+    fitted = _model(d, pi, C, alpha)
+    res = y - fitted
+    w = 1.0 if s is None else 1.0 / s
+    chi2_red = float(np.sum((res * w) ** 2) / (d.size - n_par))
+    r = float(np.corrcoef(y, fitted)[0, 1]) if np.ptp(fitted) > 0 and np.ptp(y) > 0 else math.nan
+    determined = _parameters_determined(pcov)
+    step = bool(not determined and alpha > 1.0)
+    above = not free_phi_inf and (step or C < 0)   # Eq. 12 with C > 0 cannot reach the data
+    keep = d > d.min() if step or above else np.ones(d.size, bool)   # the plateau of a step
+    phi_const, phi_const_err = _weighted_mean(y[keep], None if s is None else s[keep],
+                                              absolute_sigma)
+    return Eq12Fit(phi_inf=float(pi), C=float(C), alpha=float(alpha),
+                   phi_inf_err=float(pi_err), C_err=float(C_err), alpha_err=float(a_err),
+                   r=r, rms=float(np.sqrt(np.mean(res ** 2))), n=int(d.size),
+                   free_phi_inf=bool(free_phi_inf), weighted=s is not None,
+                   absolute_sigma=bool(absolute_sigma), chi2_red=chi2_red,
+                   covariance=np.asarray(pcov, dtype=float), label=str(label),
+                   determined=determined, step=step, phi_const=phi_const,
+                   phi_const_err=phi_const_err)
+
+
+def _checked_points(mean_d_um, phi, sigma, phi_inf, free_phi_inf, what):
+    """The sizes, packing fractions and sigmas of an Eq. 12 fit as flat arrays (sigma
+    None when unweighted); ParameterError naming the first bad value."""
     d = np.asarray(mean_d_um, dtype=float).ravel()
     y = np.asarray(phi, dtype=float).ravel()
-    what = f" ({label})" if label else ""
     if d.shape != y.shape:
         raise ParameterError(f"mean_d_um and phi have different lengths ({d.size} and "
                              f"{y.size}){what}")
@@ -311,14 +368,19 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
                              f"{np.unique(d).size}{what}")
     if not (isinstance(phi_inf, (int, float, np.floating)) and math.isfinite(phi_inf)):
         raise ParameterError(f"phi_inf={plain(phi_inf)!r} must be a finite number")
-    s = None
-    if sigma is not None:
-        s = np.asarray(sigma, dtype=float).ravel()
-        if s.shape != d.shape:
-            raise ParameterError(f"sigma has {s.size} values for {d.size} points{what}")
-        if not np.all(np.isfinite(s) & (s > 0)):
-            raise ParameterError(f"sigma must be positive finite numbers{what}")
+    if sigma is None:
+        return d, y, None
+    s = np.asarray(sigma, dtype=float).ravel()
+    if s.shape != d.shape:
+        raise ParameterError(f"sigma has {s.size} values for {d.size} points{what}")
+    if not np.all(np.isfinite(s) & (s > 0)):
+        raise ParameterError(f"sigma must be positive finite numbers{what}")
+    return d, y, s
 
+
+def _least_squares(d, y, s, phi_inf, free_phi_inf, absolute_sigma, what):
+    """(phi_inf, C, alpha, their standard errors, covariance) of Eq. 12 by
+    scipy.optimize.curve_fit, phi_inf fixed or free (its error 0 when fixed)."""
     C0, a0 = _start(d, y, phi_inf if not free_phi_inf else max(phi_inf, y.max() + 0.02))
     try:
         if free_phi_inf:
@@ -326,8 +388,7 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
             popt, pcov = optimize.curve_fit(_model, d, y, p0=p0, sigma=s,
                                             absolute_sigma=absolute_sigma, maxfev=20000)
             pi, C, alpha = popt
-            errs = np.sqrt(np.diag(pcov))
-            pi_err, C_err, a_err = errs
+            pi_err, C_err, a_err = np.sqrt(np.diag(pcov))
         else:
             pi = float(phi_inf)
             f = lambda x, C, alpha: _model(x, pi, C, alpha)  # noqa: E731
@@ -338,28 +399,7 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
             pi_err = 0.0
     except (RuntimeError, ValueError, optimize.OptimizeWarning) as exc:
         raise ParameterError(f"Eq. 12 fit did not converge{what}: {exc}") from None
-    fitted = _model(d, pi, C, alpha)
-    res = y - fitted
-    w = 1.0 if s is None else 1.0 / s
-    dof = d.size - n_par
-    chi2_red = float(np.sum((res * w) ** 2) / dof)
-    if np.ptp(fitted) > 0 and np.ptp(y) > 0:
-        r = float(np.corrcoef(y, fitted)[0, 1])
-    else:
-        r = math.nan
-    determined = _parameters_determined(pcov)
-    step = bool(not determined and alpha > 1.0)
-    keep = d > d.min() if step else np.ones(d.size, bool)   # the plateau of a step
-    phi_const, phi_const_err = _weighted_mean(y[keep], None if s is None else s[keep],
-                                              absolute_sigma)
-    return Eq12Fit(phi_inf=float(pi), C=float(C), alpha=float(alpha),
-                   phi_inf_err=float(pi_err), C_err=float(C_err), alpha_err=float(a_err),
-                   r=r, rms=float(np.sqrt(np.mean(res ** 2))), n=int(d.size),
-                   free_phi_inf=bool(free_phi_inf), weighted=s is not None,
-                   absolute_sigma=bool(absolute_sigma), chi2_red=chi2_red,
-                   covariance=np.asarray(pcov, dtype=float), label=str(label),
-                   determined=determined, step=step, phi_const=phi_const,
-                   phi_const_err=phi_const_err)
+    return pi, C, alpha, pi_err, C_err, a_err, pcov
 
 
 def fit_experiment(samples=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
@@ -444,34 +484,39 @@ def _as_bool(v):
 
 
 def fit_results(results_df, model, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
-                use_sigma=True, relaxed_only=False, absolute_sigma=False):
+                use_sigma=True, relaxed_only=False, per_sample=False):
     """Fit Eq. 12 to the simulated packing fractions of one model set.
+
+    One point per sample: the mean over its seeds (:func:`seed_means`) at the mean of the
+    runs' ``<d>``, weighted by the seed scatter (:func:`seed_sigma`, the rule of the module
+    notes).
 
     Parameters
     ----------
     results_df : DataFrame, str or Path
         Results table (one row per run; columns ``model``, ``mean_d_um``, ``phi_mean``
-        and optionally ``phi_std``, ``relaxed``), or its path.
+        and optionally ``sample``, ``phi_std``, ``relaxed``), or its path.
     model : {'none', 'jkr', 'jkr+vdw'}
-        Model set whose rows are fitted (each row is one point: several seeds of one
-        sample give several points).
-    phi_inf, free_phi_inf, absolute_sigma
+        Model set whose samples are fitted.
+    phi_inf, free_phi_inf
         As in :func:`fit_eq12`.
     use_sigma : bool
-        Weight by ``sigma = phi_std`` when that column exists and all its values of the
-        selected rows are positive and finite; otherwise unweighted.
+        Weight the samples (:func:`seed_sigma`); False: unweighted, errors scaled by the
+        reduced chi-square.
     relaxed_only : bool
         Use only rows with ``relaxed == True``.
+    per_sample : bool
+        Weight the samples with seeds by their own seed SD (:func:`seed_sigma`).
 
     Returns
     -------
     Eq12Fit
-        Label = ``model``.
+        Label = ``model``; ``weighting`` says how the samples were weighted.
 
     Raises
     ------
     ParameterError
-        Unknown model, a malformed table, or too few points for the fit.
+        Unknown model, a malformed table, or too few samples for the fit.
     """
     if model not in MODELS:
         raise ParameterError(f"unknown model {model!r} (choose from {', '.join(MODELS)})")
@@ -479,15 +524,60 @@ def fit_results(results_df, model, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
     sel = df[df["model"] == model]
     if relaxed_only and "relaxed" in sel.columns:
         sel = sel[sel["relaxed"]]
-    sigma = None
-    if use_sigma and "phi_std" in sel.columns and len(sel):
-        s = pd.to_numeric(sel["phi_std"], errors="coerce").to_numpy(float)
-        if np.all(np.isfinite(s) & (s > 0)):
-            sigma = s
-    d = pd.to_numeric(sel["mean_d_um"], errors="coerce").to_numpy(float)
-    phi = pd.to_numeric(sel["phi_mean"], errors="coerce").to_numpy(float)
-    return fit_eq12(d, phi, sigma=sigma, phi_inf=phi_inf, free_phi_inf=free_phi_inf,
-                    absolute_sigma=absolute_sigma, label=model)
+    return fit_cells(seed_means(sel), phi_inf=phi_inf, free_phi_inf=free_phi_inf,
+                     use_sigma=use_sigma, per_sample=per_sample, label=model)
+
+
+def fit_cells(cells, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False, use_sigma=True,
+              per_sample=False, label=""):
+    """Eq. 12 fitted to the seed means of one curve (rows of :func:`seed_means`), each
+    weighted by the seed scatter (:func:`seed_sigma`); the arguments as in
+    :func:`fit_results` and :func:`fit_eq12`."""
+    sigma, absolute, how = (seed_sigma(cells, per_sample) if use_sigma
+                            else (None, False, "unweighted"))
+    f = fit_eq12(cells["mean_d_um"].to_numpy(float), cells["phi"].to_numpy(float), sigma=sigma,
+                 phi_inf=phi_inf, free_phi_inf=free_phi_inf, absolute_sigma=absolute,
+                 label=label)
+    return dataclasses.replace(f, weighting=how)
+
+
+def seed_sigma(cells, per_sample=False):
+    """Standard errors of the seed means of one model set, the weights of its Eq. 12 fit.
+
+    Every cell: ``s_pool / sqrt(n)``, ``s_pool`` the pooled seed standard deviation of
+    the cells with ``n >= 2`` seeds (module notes); ``per_sample``: a cell's own
+    ``s / sqrt(n)`` where it has seeds that differ, ``s_pool / sqrt(n)`` elsewhere.  With
+    no seed scatter in the set, the mean sub-box spread ``phi_std_sub / sqrt(n)`` as
+    relative weights, when every cell has one.
+
+    Parameters
+    ----------
+    cells : DataFrame
+        Output of :func:`seed_means` for one model set (``phi_sem``, ``n_seeds``,
+        ``phi_std_sub``).
+    per_sample : bool
+        Weight the cells with seeds by their own seed SD.
+
+    Returns
+    -------
+    (ndarray or None, bool, str)
+        ``sigma`` per cell (None: unweighted), whether it is absolute (standard errors)
+        and the rule in words.
+    """
+    n = cells["n_seeds"].to_numpy(float)
+    sd = cells["phi_sem"].to_numpy(float) * np.sqrt(n)
+    seeded = (n >= 2) & np.isfinite(sd)
+    if seeded.any() and np.sum((n[seeded] - 1) * sd[seeded] ** 2) > 0:
+        s_pool = math.sqrt(np.sum((n[seeded] - 1) * sd[seeded] ** 2) / np.sum(n[seeded] - 1))
+        own = seeded & (sd > 0) if per_sample else np.zeros(n.size, bool)
+        sigma = np.where(own, sd, s_pool) / np.sqrt(n)
+        how = (f"seed standard errors, pooled seed SD {s_pool:.3g} over "
+               f"{int(seeded.sum())} sample(s) with seeds")
+        return sigma, True, ("own " + how) if per_sample else how
+    sub = cells["phi_std_sub"].to_numpy(float)
+    if sub.size and np.all(np.isfinite(sub) & (sub > 0)):
+        return sub / np.sqrt(n), False, "sub-box spread phi_std (relative; no seed scatter)"
+    return None, False, "unweighted (no seed scatter, no sub-box spread)"
 
 
 def fit_sets(results=None, samples=None, phi_inf=PHI_INF_DEFAULT):
@@ -531,7 +621,18 @@ def fit_sets(results=None, samples=None, phi_inf=PHI_INF_DEFAULT):
     return fits
 
 
-def seed_means(results) -> pd.DataFrame:
+def adhesion_rule(results) -> str:
+    """The adhesion scaling (``--adhesion-scaling``) the runs of a results table ran with,
+    e.g. ``"similar"`` or ``"none, similar"``; a run that records none ran with γ and A_H
+    kept, ``"none"`` (the rule of the runs made before the column existed)."""
+    df = read_results(results)
+    if "adhesion_scaling" not in df.columns:
+        return "none"
+    rules = sorted({str(v) for v in df["adhesion_scaling"].fillna("none")})
+    return ", ".join(rules)
+
+
+def seed_means(results, keys=()) -> pd.DataFrame:
     """Packing fraction of each model set and sample, averaged over its runs (seeds).
 
     For the ``n`` runs of one cell (model, sample) with finite ``phi_mean`` (Eq. 11):
@@ -543,12 +644,15 @@ def seed_means(results) -> pd.DataFrame:
     ----------
     results : DataFrame, str or Path
         Results table (:func:`read_results`).
+    keys : sequence of str
+        Further columns of the table that split a cell (e.g. the release speed), kept in
+        the output after ``sample``, in that order of sorting.
 
     Returns
     -------
     DataFrame
         One row per cell, models in the order of :data:`MODELS` (others after them),
-        sizes ascending; columns ``model``, ``sample``, ``mean_d_um`` (um, mean over the
+        then ``keys``, sizes ascending; columns ``model``, ``sample``, ``mean_d_um`` (um, mean over the
         runs), ``phi``, ``phi_sem``, ``n_seeds`` (runs), ``phi_std_sub`` (mean of the
         runs' ``phi_std``, the spread over the four sub-boxes; NaN without that column)
         and ``relaxed`` (every run relaxed; True without that column).
@@ -562,9 +666,10 @@ def seed_means(results) -> pd.DataFrame:
         "phi": pd.to_numeric(df["phi_mean"], errors="coerce"),
         "phi_std_sub": (pd.to_numeric(df["phi_std"], errors="coerce")
                         if "phi_std" in df.columns else np.nan),
-        "relaxed": df["relaxed"] if "relaxed" in df.columns else True})
+        "relaxed": df["relaxed"] if "relaxed" in df.columns else True,
+        **{k: df[k] for k in keys}})
     runs = runs[np.isfinite(runs["phi"])]
-    cells = (runs.groupby(["model", "sample"], sort=False)
+    cells = (runs.groupby(["model", "sample", *keys], sort=False)
              .agg(mean_d_um=("mean_d_um", "mean"), phi=("phi", "mean"),
                   phi_sd=("phi", "std"), n_seeds=("phi", "size"),
                   phi_std_sub=("phi_std_sub", "mean"), relaxed=("relaxed", "all"))
@@ -572,8 +677,8 @@ def seed_means(results) -> pd.DataFrame:
     cells["phi_sem"] = cells["phi_sd"] / np.sqrt(cells["n_seeds"])
     order = {m: k for k, m in enumerate(MODELS)}
     cells["_order"] = cells["model"].map(lambda m: order.get(m, len(order)))
-    cells = cells.sort_values(["_order", "model", "mean_d_um"], kind="stable")
-    return cells[["model", "sample", "mean_d_um", "phi", "phi_sem", "n_seeds",
+    cells = cells.sort_values(["_order", "model", *keys, "mean_d_um"], kind="stable")
+    return cells[["model", "sample", *keys, "mean_d_um", "phi", "phi_sem", "n_seeds",
                   "phi_std_sub", "relaxed"]].reset_index(drop=True)
 
 

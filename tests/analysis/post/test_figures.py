@@ -86,7 +86,9 @@ def _errorbar(ax, model):
 def test_figure_phi_draws_seed_means_with_standard_errors():
     """Set III with seeds 0.50, 0.52, 0.54 at sample i and one seed at e: the marker at
     i is at 0.52 and its bar spans 0.52 -+ 0.011547 (the standard error, to 1e-12); e
-    has a marker and no bar, and the legend says so."""
+    has no standard error but a faint bar of the set's pooled seed SD, 0.02 (i's seeds,
+    the weight of e in the fit), and the legend says so; a set without seeds has no bar
+    at its one-seed cells."""
     df = results_table({"jkr+vdw": {"i": [0.50, 0.52, 0.54], "e": [0.44]}})
     ax = figures.phi_figure(df).axes[0]
     eb = _errorbar(ax, "jkr+vdw")
@@ -100,9 +102,17 @@ def test_figure_phi_draws_seed_means_with_standard_errors():
     sem = 0.02 / np.sqrt(3)
     assert (hi - 0.52, 0.52 - lo) == (pytest.approx(sem, abs=1e-12), pytest.approx(sem, abs=1e-12))
     assert sem == pytest.approx(0.01155, abs=1e-5)
+    faint = [c for c in ax.containers if c not in (eb,) and not c.get_label().startswith("set")]
+    segs = [seg for c in faint for seg in c.lines[2][0].get_segments()]
+    assert len(segs) == 1
+    (x0, lo), (x1, hi) = segs[0]
+    assert x0 == pytest.approx(19.87) and (hi - 0.44, 0.44 - lo) == (
+        pytest.approx(0.02, abs=1e-12), pytest.approx(0.02, abs=1e-12))
     texts = _legend_texts(ax)
-    assert "one seed: no error bar" in texts
+    assert "one seed: faint bar, the set's pooled seed SD (its weight in the fit)" in texts
     assert "error bar: standard error of the mean over the seeds" in texts
+    single = figures.phi_figure(results_table({"jkr+vdw": {"i": [0.5], "e": [0.44]}})).axes[0]
+    assert "one seed: no error bar" in _legend_texts(single)
 
 
 def test_figure_phi_fits_fixed_and_free():
@@ -131,25 +141,43 @@ def test_figure_phi_fits_fixed_and_free():
 
 
 def test_figure_phi_previous_model_overlay(tmp_path):
-    """With a previous results table its set III seed means are faint open markers
-    labelled 'set III, previous model'; a path that does not exist draws nothing and
-    raises nothing."""
+    """With a second results table its set III seed means are faint open markers labelled
+    with its folder and adhesion rule (a table without the column ran with γ kept, none);
+    a path that does not exist draws nothing and raises nothing."""
     now = results_table({"jkr+vdw": {"e": [0.43], "i": [0.46]}})
     prev = results_table({"jkr+vdw": {"e": [0.40, 0.42], "i": [0.50]}, "none": {"e": [0.66]}})
     path = tmp_path / "previous.csv"
     prev.to_csv(path, index=False)
     ax = figures.phi_figure(now, previous_results_csv=path).axes[0]
-    assert figures.PREVIOUS_LABEL == "set III, previous model"
-    (over,) = [c for c in ax.collections if c.get_label() == figures.PREVIOUS_LABEL]
+    label = f"{figures.PREVIOUS_LABEL} ({tmp_path.name}/, adhesion scaling none)"
+    (over,) = [c for c in ax.collections if c.get_label() == label]
     np.testing.assert_allclose(over.get_offsets(), [[19.87, 0.41], [52.04, 0.50]], atol=1e-12)
     assert over.get_alpha() == pytest.approx(0.35)
     assert len(over.get_facecolors()) == 0 or over.get_facecolors()[0][3] == 0
-    assert figures.PREVIOUS_LABEL in _legend_texts(ax)
+    assert label in _legend_texts(ax)
     for missing in (tmp_path / "no_such.csv", None):
         ax = figures.phi_figure(now, previous_results_csv=missing).axes[0]
-        assert not [c for c in ax.collections if c.get_label() == figures.PREVIOUS_LABEL]
-        assert figures.PREVIOUS_LABEL not in _legend_texts(ax)
+        assert not [c for c in ax.collections if c.get_label().startswith(figures.PREVIOUS_LABEL)]
+        assert not [t for t in _legend_texts(ax) if t.startswith(figures.PREVIOUS_LABEL)]
     _check_pair(figures.figure_phi(now, tmp_path / "fig3", previous_results_csv=path))
+
+
+def test_figure_phi_letters_table_and_set1_note():
+    """Fig. 3 names each experimental point by its sample letter, lists the drawn fits'
+    parameters in a table under the plot (set III exactly on Eq. 12 with C = 1.2, alpha =
+    1.1: its fixed row reads them back), and notes the samples where set I lies above
+    Phi_inf = 0.64 (here c and i at 0.66 and 0.67; e at 0.63 is below)."""
+    d = load_samples()["mean_d_um"]
+    exact = {s: [p] for s, p in zip(d.index, eq12(d.to_numpy(float), 0.64, 1.2, 1.1))}
+    fig = figures.phi_figure(results_table({"jkr+vdw": exact,
+                                            "none": {"c": [0.66], "e": [0.63], "i": [0.67]}}))
+    ax, ax_table = fig.axes[:2]
+    letters = {t.get_text() for t in ax.texts}
+    assert set("abcdefghi") <= letters
+    assert any(t.startswith("set I above Φ∞ on c, i ") for t in letters)
+    cells = {(r, c): cell.get_text().get_text() for (r, c), cell in ax_table.tables[0].get_celld().items()}
+    row = next(r for (r, c), text in cells.items() if c == 0 and text == "set III, Φ∞ fixed")
+    assert cells[row, 2].startswith("1.2 ±") and cells[row, 3].startswith("1.1 ±")
 
 
 def test_figure_phi_fixed_fit_above_phi_inf():
@@ -164,3 +192,22 @@ def test_figure_phi_fixed_fit_above_phi_inf():
     assert labels == []
     assert any("set I, $\\Phi_\\infty$ fixed (the runs lie above $\\Phi_\\infty$ = 0.64)" in t
                for t in _legend_texts(ax))
+
+
+def test_figure_deposition_start_panel_is_a_slab(tmp_path, monkeypatch):
+    """The start panel draws the spheres whose centres lie within half the largest
+    diameter of y = Ly/2 (counted here from the dump itself), the other panels every
+    sphere: a dilute column is not drawn dense by its projection through the depth."""
+    from analysis.sample.packing import read_lammps_dump
+
+    drawn = {}
+    monkeypatch.setattr(figures, "save_figure", lambda fig, stem: drawn.setdefault("fig", fig))
+    figures.figure_deposition(RUN_SMALL, tmp_path / "fig2")
+    paths = figures.find_snapshots(RUN_SMALL)
+    start, final = read_lammps_dump(paths[0]), read_lammps_dump(paths[-1])
+    mid = 0.5 * (start["box"]["ylo"] + start["box"]["yhi"])
+    in_slab = np.abs(start["positions"][:, 1] - mid) <= start["radii"].max()
+    counts = [len(ax.collections[0].get_offsets()) for ax in drawn["fig"].axes[:len(paths)]]
+    assert counts[0] == int(in_slab.sum()) < len(start["radii"])
+    assert counts[-1] == len(final["radii"])
+    assert "slab of" in drawn["fig"].axes[0].get_title()
