@@ -95,11 +95,11 @@ def _layer_violations(name, path):
 
 def test_analysis_layers_import_only_the_layers_below(tmp_path):
     """model imports nothing of sample or post, sample nothing of post, and the top-level
-    helpers (errors, paths, atomic_write) none of the layers; read from the import
+    helpers (errors, paths, atomic_write, table_file) none of the layers; read from the import
     statements, wherever they stand.  Every module of analysis/ but those helpers lies in
     one of the layers, and the check finds a planted upward import in each form."""
     modules = _analysis_modules()
-    helpers = {"analysis", "analysis.errors", "analysis.paths", "analysis.atomic_write"}
+    helpers = {"analysis", "analysis.errors", "analysis.paths", "analysis.atomic_write", "analysis.table_file"}
     assert not [m for m, _ in modules if m not in helpers and _layer(m) is None]
     bad = [v for m, path in modules for v in _layer_violations(m, path)]
     assert not bad, "an analysis layer imports a layer above it:\n" + "\n".join(bad)
