@@ -160,7 +160,7 @@ class Setup:
     dt_capture_s: float | None
     dt_damping_s: float
     dt_s: float
-    fall_time_s: float          # the clock: arrival time of the column top (analysis.model.fall)
+    fall_time_s: float          # the clock: the column top's arrival, at least its free fall from rest
     rest_fall_time_s: float     # the time limit's unit: the column top's fall from rest
     reference_impact_m_s: float     # the impact speed of Eq. 13's T_col
     impact_speed_m_s: float         # the column top's arrival speed (the adhesion number's)
@@ -292,19 +292,24 @@ def release_speeds_m_s(cfg: RunConfig, diameters_m: np.ndarray, mat: Material, a
 
 
 def _fall(cfg: RunConfig, mat: Material, air, height_m: float, mean_d_m: float):
-    """(the clock, the time limit's unit, the arrival speed) of the column top (s, s, m/s):
-    its fall over height_m released at U0 (with release_terminal: a <d> sphere's terminal
-    speed) and from rest, in free fall, or with drag as a sphere of <d> (docs/protocol.md,
-    "Release speed", "Air drag")."""
+    """(the clock, the time limit's unit, the arrival speed) of the column top (s, s, m/s).
+
+    The arrival is its fall over height_m released at U0 (with release_terminal: a <d>
+    sphere's terminal speed), in free fall or with drag as a sphere of <d>; the limit's
+    unit is that fall from rest.  The clock is the arrival, but never shorter than the free
+    fall from rest, sqrt(2 H / g): the bed settles on that time whatever the speed it was
+    poured at, and windows of the arrival time let a bed still moving look frozen (a 50 um
+    bed released at 3 m/s: Phi steady to 1e-4 over three half-arrival rows while its bulk
+    E_kin was 1.8e4 times the target; docs/protocol.md, "Release speed", "Air drag")."""
     g, u0 = mat.gravity_m_s2, cfg.release_velocity_m_s
     if cfg.release_terminal:
         u0 = drag.terminal_speed(mean_d_m, mat.density_kg_m3, g, air, cfg.air_drag)
+    free_rest = fall.fall_time_s(height_m, g)
     if air is None:
-        return (fall.fall_time_s(height_m, g, u0), fall.fall_time_s(height_m, g),
-                fall.arrival_speed_m_s(u0, height_m, g))
+        return free_rest, free_rest, fall.arrival_speed_m_s(u0, height_m, g)
     falling = functools.partial(drag.arrival, height_m, mean_d_m, mat.density_kg_m3, g, air, cfg.air_drag)
-    (clock, speed), (rest, _) = falling(u0), falling(0.0)
-    return clock, rest, speed
+    (arrival, speed), (rest, _) = falling(u0), falling(0.0)
+    return max(arrival, free_rest), rest, speed
 
 
 def falls_to_s(s: Setup, falls: float) -> float:

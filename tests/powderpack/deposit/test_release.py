@@ -72,10 +72,13 @@ def test_fall_time_is_the_arrival_of_the_column_top(u0):
 
 def test_time_limit_counts_falls_from_rest():
     """The time limit stays F fall times from rest whatever U0 (a flight under the lid
-    lasts at most about two of them), on a new run and on a resumed one."""
+    lasts at most about two of them), on a new run and on a resumed one; the clock of the
+    criteria too: a bed settles on the free fall from rest, sqrt(2 H / g), though the
+    column arrives in a tenth of it."""
     rest, fast = _prepared(), _prepared(release_velocity_m_s=1.0)
-    assert fast.fall_time_s < rest.fall_time_s / 10
-    assert fast.rest_fall_time_s == rest.fall_time_s
+    assert fall.fall_time_s(fast.fill_height_m, G, 1.0) < rest.fall_time_s / 10
+    assert fast.fall_time_s == fast.rest_fall_time_s == rest.fall_time_s
+    assert rest.fall_time_s == math.sqrt(2 * rest.fill_height_m / G)
     limit = setup.effective_time_limit_s(fast.config, fast)
     assert limit == pytest.approx(5.0 * rest.fall_time_s, rel=1e-15)
     cfg = dataclasses.replace(fast.config)
@@ -206,7 +209,7 @@ def test_drag_slows_the_clock_and_the_arrival():
     rest, slowed = _prepared(), _prepared(air_drag="stokes", release_velocity_m_s=0.3)
     air = drag.load_air()
     t, v = drag.arrival(slowed.fill_height_m, slowed.mean_d_m, 2500.0, G, air, "stokes", 0.3)
-    assert (slowed.fall_time_s, slowed.impact_speed_m_s) == (t, v)
+    assert (slowed.fall_time_s, slowed.impact_speed_m_s) == (max(t, rest.fall_time_s), v)
     assert slowed.rest_fall_time_s > rest.rest_fall_time_s
     assert v < math.sqrt(0.09 + 2 * G * slowed.fill_height_m)
     assert rest.impact_speed_m_s == math.sqrt(2 * G * rest.fill_height_m)
@@ -214,7 +217,8 @@ def test_drag_slows_the_clock_and_the_arrival():
 
 def test_release_at_terminal_speeds(tmp_path):
     """--release-velocity terminal: each particle starts at its own terminal speed in the
-    air (Stokes: ~ d^2), the clock is the column top's fall at the <d> sphere's, H / v_t,
+    air (Stokes: ~ d^2), the clock is the column top's fall at the <d> sphere's, H / v_t
+    (at least the free fall from rest),
     and Eq. 13 takes the largest speed; it needs a drag and no speed besides."""
     from analysis.model import drag
 
@@ -223,7 +227,9 @@ def test_release_at_terminal_speeds(tmp_path):
     v_t = (2500.0 - air.density_kg_m3) * G * s.diameters_m ** 2 / (18 * air.viscosity_pa_s)
     np.testing.assert_allclose(s.release_speeds_m_s, v_t, rtol=1e-14)
     v_mean = (2500.0 - air.density_kg_m3) * G * s.mean_d_m ** 2 / (18 * air.viscosity_pa_s)
-    assert s.fall_time_s == pytest.approx(s.fill_height_m / v_mean, rel=1e-6)
+    # the arrival at v_t, or the free fall from rest where that is longer (the clock's floor)
+    assert s.fall_time_s == pytest.approx(max(s.fill_height_m / v_mean, math.sqrt(2 * s.fill_height_m / G)),
+                                          rel=1e-6)
     assert s.reference_impact_m_s == max(1.0, v_t.max() + math.sqrt(2 * G * s.fill_height_m))
     setup.write_data_file(tmp_path / "p.data", s)
     rows = (tmp_path / "p.data").read_text().split("\nVelocities\n\n")[1].splitlines()
