@@ -74,9 +74,10 @@ STRUCTURE_RUNS ?= $(patsubst %/result.json,%,$(wildcard $(foreach s,quick conver
 structure: $(VENV)/.installed
 	$(VENV)/bin/powderpack structure $(STRUCTURE_RUNS) >/dev/null
 
-# the committed tables of released runs (make adhesion-number, make pouring): their figures
+# the committed tables of released runs (studies/release_small_box.csv, make adhesion-number,
+# make pouring): their figures
 # (python -m analysis.post.pouring, fig_<folder>_ad and _size) and a report section each
-POURING_TABLES ?= $(wildcard results/adhesion_number/results.csv results/pouring/results.csv)
+POURING_TABLES ?= $(wildcard results/release_small_box/results.csv results/adhesion_number/results.csv results/pouring/results.csv)
 
 figures: $(VENV)/.installed structure
 	$(PY) -m analysis.post.figures --results $(RESULTS) --out figures \
@@ -170,22 +171,30 @@ convergence: $(PLUGIN)
 
 # how the powder is poured (docs/protocol.md, "Release speed"): into runs/<table> unless
 # OUT= is given (resumable; the cost is printed first)
-.PHONY: adhesion-number pouring
+.PHONY: adhesion-number pouring release-small-box
 POUR_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/$(1))
 
 # the adhesion-number map: beds of one size, d = 5-50 um, U0 = 0-3 m/s, sets II and III;
-# Phi against Ad (figures/fig_adhesion_number_ad.png), Phi and Z against Ad with the cells
-# of equal Ad paired (figures/fig_adhesion_number.png); `make report` writes its section
+# Phi against Ad (fig_adhesion_number_ad.png), Phi and Z against Ad with the cells of equal
+# Ad paired (fig_adhesion_number.png), into <out>/figures; `make figures report` draws the
+# committed tables' figures into figures/ and writes their sections
 adhesion-number: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/adhesion_number.csv $(BATCH_OPTS) --out $(call POUR_OUT,adhesion_number); \
-	  status=$$?; $(PY) -m analysis.post.pouring --results $(call POUR_OUT,adhesion_number)/results.csv --out figures \
+	  status=$$?; $(PY) -m analysis.post.pouring --results $(call POUR_OUT,adhesion_number)/results.csv --out $(call POUR_OUT,adhesion_number)/figures \
 	  && $(PY) -m analysis.post.adhesion_map --results $(call POUR_OUT,adhesion_number)/results.csv \
-	  --ad adhesion_number_material --figure figures/fig_adhesion_number.png; exit $$status
+	  --ad adhesion_number_material --figure $(call POUR_OUT,adhesion_number)/figures/fig_adhesion_number.png; exit $$status
+
+# the release speed in the small box: samples i and d, set III, U0 = 0, 0.3, 1, 3 m/s, seeds
+# 1-3 (the particles of the stiffness validation); Phi against Ad and <d>
+release-small-box: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/release_small_box.csv $(BATCH_OPTS) --out $(call POUR_OUT,release_small_box); \
+	  status=$$?; $(PY) -m analysis.post.pouring --results $(call POUR_OUT,release_small_box)/results.csv --out $(call POUR_OUT,release_small_box)/figures; \
+	  exit $$status
 
 # the size trend under pouring: samples c, d, e, g, i released at U0 = 0-1.5 m/s and at
 # terminal speed with drag; Phi against <d> per rule with its Eq. 12 fit and RMS to the
-# experiment (figures/fig_pouring_size.png); `make report` writes its section
+# experiment (<out>/figures/fig_pouring_size.png)
 pouring: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/pouring.csv $(BATCH_OPTS) --out $(call POUR_OUT,pouring); \
-	  status=$$?; $(PY) -m analysis.post.pouring --results $(call POUR_OUT,pouring)/results.csv --out figures; \
+	  status=$$?; $(PY) -m analysis.post.pouring --results $(call POUR_OUT,pouring)/results.csv --out $(call POUR_OUT,pouring)/figures; \
 	  exit $$status
