@@ -170,3 +170,30 @@ def test_runs_setting_names_box_preset_and_rule(tmp_path):
                   "adhesion_scaling": ["similar"]}).to_csv(b, index=False)
     assert runs_setting([b]) == "box 6 ⟨d⟩, preset quick, adhesion scaling similar"
     assert CHOICE_MEANING["realY"] == "real Y (S = 1)"
+
+
+def test_a_cell_of_another_preset_pairs_with_that_presets_own_reference(tmp_path):
+    """Cells at the similar rule (S = 0.001) pair with similar-default, not with the
+    default cell of another S: classic JKR adds +0.10 to similar-default, its hysteresis
+    off takes 0.06 back from classic JKR (-0.06 against similar-cjkr, not +0.04 against
+    similar-default), set II's DMT is read against set II (+0.01 on similar-set2's
+    -0.02), and rolling against similar-default. The default cell of S = 0.005 sits 0.03
+    below similar-default and is paired with nothing of the similar rows."""
+    phi = {"default": 0.42, "similar-default": 0.45, "similar-cjkr": 0.55,
+           "similar-cjkr-nohyst": 0.49, "similar-set2": 0.43, "similar-set2-dmt": 0.44,
+           "similar-roll0.1": 0.47, "fn-total": 0.44}
+    scatter = {1: 0.0, 2: 0.03, 3: -0.02}
+    rows = [(f"i_{c}_s{seed}", p + dp, p + dp, True) for c, p in phi.items()
+            for seed, dp in scatter.items()]
+    s = sensitivity.paired_differences(sensitivity.read_runs(_results(tmp_path, rows))).set_index("choice")
+    expect = {"similar-default": ("", 0.0), "similar-cjkr": ("similar-default", 0.10),
+              "similar-cjkr-nohyst": ("similar-cjkr", -0.06),
+              "similar-set2": ("similar-default", -0.02), "similar-set2-dmt": ("similar-set2", 0.01),
+              "similar-roll0.1": ("similar-default", 0.02), "fn-total": ("default", 0.02)}
+    for choice, (ref, dphi) in expect.items():
+        assert s.loc[choice, "reference"] == ref
+        assert s.loc[choice, "dphi_slab"] == pytest.approx(dphi, abs=1e-12)
+        assert s.loc[choice, "dphi_slab_se"] == pytest.approx(0.0, abs=1e-12)    # paired: no scatter
+    explicit = sensitivity.paired_differences(sensitivity.read_runs(_results(tmp_path, rows)),
+                                              {"default": None}, "default").set_index("choice")
+    assert explicit.loc["similar-cjkr", "reference"] == "default"    # --reference: one for all
