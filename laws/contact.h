@@ -1,6 +1,7 @@
 /* contact.h -- one step of a contact of the composed law, engine-free: the normal force of
  * the chosen aspects (elastic + damping, contact adhesion, non-contact attraction), the
- * friction cap of the chosen reading and the tangential step of Eq. 5.  Both the pair
+ * friction cap of the chosen reading, the tangential step of Eq. 5 and the rolling
+ * resistance.  Both the pair
  * style (PairPowder::compute) and the floor (FixPowderFloor::post_force) call it, so a
  * pair contact and a floor contact are one law.  Dispatch is on the contact's kind, a
  * compile-time constant, and on the model's switches (no virtual calls in the loop).
@@ -16,7 +17,7 @@
 namespace powderpack {
 
 /* One choice per aspect (adhesion, noncontact, jkr_hysteresis, tension_damping,
- * friction_normal, tangential_form, vdw_contact) with the constants derived from the
+ * friction_normal, tangential_form, vdw_contact, rolling) with the constants derived from the
  * material: make_constants builds it. */
 using ContactModel = LawConstants;
 
@@ -85,6 +86,19 @@ POWDERPACK_CONTACT_INLINE void contact_tangential(const ContactModel &c, const C
                                                   SpringLedger *ledger) {
   tangential_step(c, s.sqrt_r_eff, normal.stiffness_radius, s.overlap_m, s.overlap_rate_m_s, normal.cap,
                   vt, dt_s, hist, ft, ledger);
+}
+
+/* The rolling phase (rolling sds, rolling_sds.h): the rolling resistance's torque on
+ * particle 1 (particle 2 takes minus it), capped by mu_r times the normal phase's cap.
+ *  relrot : w1 - w2 (w1 at the floor); n : e_n; xi : the rolling history (3 doubles),
+ *           already turned into the tangent plane; updated when dt_s > 0. */
+POWDERPACK_CONTACT_INLINE void contact_rolling(const ContactModel &c, const ContactState &s,
+                                               const ContactNormal &normal, const double relrot[3],
+                                               const double n[3], double dt_s, double *xi,
+                                               double torque1[3]) {
+  rolling_sds::rolling_torque(s.r_eff_m, c.rolling_k_prefactor * normal.stiffness_radius,
+                              c.rolling_c_prefactor * normal.stiffness_radius,
+                              c.rolling_friction * std::fabs(normal.cap), relrot, n, dt_s, xi, torque1);
 }
 
 /* One step of a touching contact, both phases: its normal force, and ft on particle 1.

@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "adhesion_jkr.h"
+#include "rolling_sds.h"
 
 // the contact functions the pair loop calls once per contact: inlined there, whatever the
 // compiler's size heuristics say (a call costs more than the function's own arithmetic)
@@ -49,6 +50,8 @@ enum class TangentialForm : int { Displacement = 0, Incremental = 1 };
 // D_min (On, STUDY.md as written), or only across a gap, h > 0 (Off: at touch the jump
 // is then JKR's alone, the "non-bonded" reading of van der Waals)
 enum class VdwContact : int { On = 0, Off = 1 };
+// rolling resistance: none, or the spring-dashpot-slider of LAMMPS `rolling sds` (rolling_sds.h)
+enum class Rolling : int { None = 0, Sds = 1 };
 
 /* Material and interaction constants plus the choices STUDY.md leaves open; the
  * initialisers are the defaults, powder_parameters.h the keywords and ranges. */
@@ -69,6 +72,10 @@ struct Material {
   FrictionNormal friction_normal = FrictionNormal::Viscoelastic;
   TangentialForm tangential_form = TangentialForm::Displacement;
   VdwContact vdw_contact = VdwContact::On;
+  Rolling rolling = Rolling::None;
+  double rolling_friction = 0.0;        // mu_r
+  double rolling_stiffness = 1.0;       // kappa_r: k_r = kappa_r k_t
+  double rolling_damping = 1.0;         // eta_r: gamma_r = eta_r A_t sqrt(R xi)
 };
 
 /* Constants derived once from a Material, so the pair loop does no divisions by
@@ -94,6 +101,10 @@ struct LawConstants {
   FrictionNormal friction_normal;
   TangentialForm tangential_form;
   VdwContact vdw_contact;
+  bool rolls;                 // rolling sds
+  double rolling_friction;    // mu_r
+  double rolling_k_prefactor; // kappa_r 4G/(2-nu): k_r = rolling_k_prefactor sqrt(R xi)
+  double rolling_c_prefactor; // eta_r A_t: gamma_r = rolling_c_prefactor sqrt(R xi)
 };
 
 /* The aspects the model set stands for, where not given explicitly. */
@@ -106,14 +117,23 @@ inline NonContact resolved_noncontact(const Material &m) {
   return (m.model == Model::JkrVdw) ? NonContact::Hamaker : NonContact::None;
 }
 
-/* Number of history doubles per contact: the tangential history (3) and the adhesion's. */
+/* The history of a contact, the aspects' declared slots in order: the tangential history
+ * (3), classic JKR's touching flag (with its hysteresis), the rolling history (rolling sds). */
+constexpr int kTangentialSlots = 3;
+constexpr double kTangentialSign = -1.0;    // zeta turns over seen from the other atom
+inline int rolling_offset(const LawConstants &c) {
+  return kTangentialSlots + (c.jkr_holds ? classic_jkr::kHistorySlots : 0);
+}
 inline int history_width(const LawConstants &c) {
-  return 3 + (c.jkr_holds ? classic_jkr::kHistorySlots : 0);
+  return rolling_offset(c) + (c.rolls ? rolling_sds::kHistorySlots : 0);
 }
 
 /* Sign of history slot k when the contact is seen from the other atom: the tangential
- * history turns over, the classic JKR touching flag does not. */
-inline double history_sign(int k) { return (k < 3) ? -1.0 : classic_jkr::kHistorySign; }
+ * history turns over, the classic JKR touching flag and the rolling history do not. */
+inline double history_sign(const LawConstants &c, int k) {
+  if (k < kTangentialSlots) return kTangentialSign;
+  return (k < rolling_offset(c)) ? classic_jkr::kHistorySign : rolling_sds::kHistorySign;
+}
 
 /* The paper's additive JKR in scaled form (adhesion_jkr.h): F/(pi gamma R) =
  * (16/3) sigma^(3/2) - 8 alpha^(3/2), alpha from Eq. 8 (classic_jkr::scaled_contact_radius
@@ -176,6 +196,10 @@ inline LawConstants make_constants(const Material &m) {
   c.friction_normal = m.friction_normal;
   c.tangential_form = m.tangential_form;
   c.vdw_contact = m.vdw_contact;
+  c.rolls = (m.rolling == Rolling::Sds);
+  c.rolling_friction = m.rolling_friction;
+  c.rolling_k_prefactor = m.rolling_stiffness * c.tangential_prefactor;
+  c.rolling_c_prefactor = m.rolling_damping * c.tangential_damping;
   return c;
 }
 

@@ -128,6 +128,7 @@ inline constexpr const char *kTensionDampingNames[] = {"allow", "clip"};
 inline constexpr const char *kFrictionNormalNames[] = {"ve", "total", "pulloff"};
 inline constexpr const char *kTangentialFormNames[] = {"displacement", "incremental"};
 inline constexpr const char *kVdwContactNames[] = {"on", "off"};
+inline constexpr const char *kRollingNames[] = {"none", "sds"};
 
 inline const Parameter kParameters[] = {
     number("youngs", &Material::youngs_pa, above_zero()),
@@ -146,6 +147,10 @@ inline const Parameter kParameters[] = {
     choice<FrictionNormal, &Material::friction_normal>("friction_normal", kFrictionNormalNames),
     choice<TangentialForm, &Material::tangential_form>("tangential_form", kTangentialFormNames),
     choice<VdwContact, &Material::vdw_contact>("vdw_contact", kVdwContactNames),
+    choice<Rolling, &Material::rolling>("rolling", kRollingNames),
+    number("rolling_friction", &Material::rolling_friction, at_least_zero()),
+    number("rolling_stiffness", &Material::rolling_stiffness, above_zero()),
+    number("rolling_damping", &Material::rolling_damping, at_least_zero()),
 };
 inline constexpr int kParameterCount = sizeof kParameters / sizeof kParameters[0];
 
@@ -164,12 +169,15 @@ inline const Parameter *first_invalid(const Material &m) {
 }
 
 /* Why the switches of m make no sense together, or nullptr: vdw_contact says where the
- * Hamaker force acts, so it needs one; jkr_hysteresis is classic JKR's. */
+ * Hamaker force acts, so it needs one; jkr_hysteresis is classic JKR's; rolling needs
+ * friction. */
 inline const char *invalid_combination(const Material &m) {
   if (m.vdw_contact == VdwContact::Off && resolved_noncontact(m) != NonContact::Hamaker)
     return "vdw_contact off needs the Hamaker force (noncontact hamaker, or model jkr+vdw)";
   if (m.jkr_hysteresis == JkrHysteresis::Off && resolved_adhesion(m) != Adhesion::Jkr)
     return "jkr_hysteresis off is a setting of classic JKR (adhesion jkr)";
+  if (m.rolling == Rolling::Sds && m.friction == 0.0)
+    return "rolling sds needs friction > 0 (a contact that cannot grip cannot resist rolling)";
   return nullptr;
 }
 

@@ -68,14 +68,7 @@ class TwoParticles:
         x2 = 0.5 * (d1_m + d2_m) + separation_m
         skin = neighbor_skin_m(mat, law, min(d1_m, d2_m), max(d1_m, d2_m))
         cmds = f"""
-{header("f f f", atom_modify="map array sort 0 0")}
-region box block {-half:.17g} {half:.17g} {-half:.17g} {half:.17g} {-half:.17g} {half:.17g}
-create_box 1 box
-create_atoms 1 single 0 0 0 units box
-create_atoms 1 single {x2:.17g} 0 0 units box
-set atom 1 diameter {d1_m:.17g}
-set atom 2 diameter {d2_m:.17g}
-set type 1 density {mat.density_kg_m3:.17g}
+{_held_pair(half, x2, d1_m, d2_m, mat)}
 {pair_style_command(mat, law)}
 pair_coeff * *
 comm_modify vel yes
@@ -355,6 +348,19 @@ def oblique_collision(d_m: float, v_normal_m_s: float, v_tangential_m_s: float, 
     return ObliqueResult(False, v_n / v_normal_m_s, e_t, float(omega[0, 1]), steps, dt_s)
 
 
+def _held_pair(half_m: float, x2_m: float, d1_m: float, d2_m: float, mat: Material) -> str:
+    """The input of two spheres in a closed box of half-width ``half_m``, particle 1 at the
+    origin and particle 2 at x = ``x2_m``, not sorted (so that tags keep their order)."""
+    return f"""{header("f f f", atom_modify="map array sort 0 0")}
+region box block {-half_m:.17g} {half_m:.17g} {-half_m:.17g} {half_m:.17g} {-half_m:.17g} {half_m:.17g}
+create_box 1 box
+create_atoms 1 single 0 0 0 units box
+create_atoms 1 single {x2_m:.17g} 0 0 units box
+set atom 1 diameter {d1_m:.17g}
+set atom 2 diameter {d2_m:.17g}
+set type 1 density {mat.density_kg_m3:.17g}"""
+
+
 def prescribed_path_forces(d1_m: float, d2_m: float, h_path_m: np.ndarray, mat: Material,
                            pair_commands: str, skin_m: float):
     """Normal force on particle 1 along e_n (N) as particle 2 is carried along the surface
@@ -369,14 +375,7 @@ def prescribed_path_forces(d1_m: float, d2_m: float, h_path_m: np.ndarray, mat: 
     h_real, fn = np.empty(len(h_path_m)), np.empty(len(h_path_m))
     try:
         lmp.commands_string(f"""
-{header("f f f", atom_modify="map array sort 0 0")}
-region box block {-half:.17g} {half:.17g} {-half:.17g} {half:.17g} {-half:.17g} {half:.17g}
-create_box 1 box
-create_atoms 1 single 0 0 0 units box
-create_atoms 1 single {0.5 * (d1_m + d2_m) + float(h_path_m[0]):.17g} 0 0 units box
-set atom 1 diameter {d1_m:.17g}
-set atom 2 diameter {d2_m:.17g}
-set type 1 density {mat.density_kg_m3:.17g}
+{_held_pair(half, 0.5 * (d1_m + d2_m) + float(h_path_m[0]), d1_m, d2_m, mat)}
 {pair_commands}
 comm_modify vel yes
 neighbor {skin_m:.17g} bin
@@ -395,3 +394,82 @@ thermo 0
     finally:
         lmp.close()
     return h_real, fn
+
+
+def rolling_pair_torques(d_m: float, overlap_m: float, spin_rad_s: float, steps: int, dt_s: float,
+                         mat: Material, pair_commands: str) -> np.ndarray:
+    """Torques (N m) on both particles, one row per step (shape steps x 2 x 3), of two
+    spheres of diameter ``d_m`` held at ``overlap_m`` on the x axis and spun about z as a
+    rolling pair: w1 = +spin, w2 = -spin, so that the contact point does not slide (the
+    tangential force stays 0) and w1 - w2 = 2 spin drives the rolling history.  No
+    integrator: positions and spins stay as set.  ``pair_commands`` set the pair style
+    (ours, or LAMMPS's native ``pair_style granular``)."""
+    _check_diameter("d", d_m)
+    half = 4.0 * d_m + 4.0 * mat.d_max_m
+    lmp = new_lammps()
+    out = np.empty((steps, 2, 3))
+    try:
+        lmp.commands_string(f"""
+{_held_pair(half, d_m - overlap_m, d_m, d_m, mat)}
+set atom 1 omega 0 0 {spin_rad_s:.17g}
+set atom 2 omega 0 0 {-spin_rad_s:.17g}
+{pair_commands}
+comm_modify vel yes
+neighbor {0.1 * d_m:.17g} bin
+neigh_modify every 1 delay 0 check yes
+timestep {dt_s:.17g}
+thermo 0
+run 0 post no
+""")
+        for k in range(steps):
+            lmp.command("run 1 pre no post no")
+            ids = lmp.numpy.extract_atom("id")
+            torque = np.array(lmp.numpy.extract_atom("torque"), dtype=float)[:2]
+            out[k] = torque[np.argsort(ids[:2])]
+    finally:
+        lmp.close()
+    return out
+
+
+def incline_run(d_m: float, theta_rad: float, times_s, mat: Material, law: LawSettings,
+                dt_s: float) -> np.ndarray:
+    """A sphere of diameter ``d_m`` released at rest on the floor (fix powder/floor) under
+    gravity tilted by ``theta_rad`` (down the slope along +x): the sphere on an incline.
+    It starts at the overlap where Hertz carries m g cos(theta).  Returns the downhill
+    displacement (m) at each of ``times_s`` (increasing)."""
+    _check_diameter("d", d_m)
+    r = 0.5 * d_m
+    mass = mat.density_kg_m3 * np.pi / 6.0 * d_m ** 3
+    e_star = mat.youngs_pa / (2.0 * (1.0 - mat.poisson ** 2))
+    weight_n = mass * mat.gravity_m_s2 * np.cos(theta_rad)
+    overlap = (weight_n / (4.0 / 3.0 * e_star * np.sqrt(r))) ** (2.0 / 3.0)
+    half = 4.0 * d_m
+    lmp = new_lammps()
+    out = np.empty(len(times_s))
+    try:
+        lmp.commands_string(f"""
+{header("p p f", atom_modify="map array")}
+region box block {-half:.17g} {half:.17g} {-half:.17g} {half:.17g} 0 {2 * d_m:.17g}
+create_box 1 box
+create_atoms 1 single 0 0 {r - overlap:.17g} units box
+set atom 1 diameter {d_m:.17g}
+set type 1 density {mat.density_kg_m3:.17g}
+{pair_style_command(mat, law)}
+pair_coeff * *
+fix floor all powder/floor zplane 0.0
+fix g all gravity {mat.gravity_m_s2:.17g} vector {np.sin(theta_rad):.17g} 0 {-np.cos(theta_rad):.17g}
+fix integrate all nve/sphere
+comm_modify vel yes
+neighbor {0.1 * d_m:.17g} bin
+timestep {dt_s:.17g}
+thermo 0
+""")
+        done = 0
+        for k, t in enumerate(times_s):
+            steps = int(round(t / dt_s)) - done
+            lmp.command(f"run {steps} pre no post no")
+            done += steps
+            out[k] = float(lmp.numpy.extract_atom("x")[0, 0])
+    finally:
+        lmp.close()
+    return out

@@ -108,8 +108,9 @@ def _si_value(path: Path, k: int, row: dict, param) -> float:
 
 def load_material(path: str | Path = GLASS_CSV) -> Material:
     """Read a parameter table with columns ``parameter,symbol,value,unit`` (glass.csv): every
-    symbol of analysis.model.parameters once, its value converted from its unit to SI;
-    rows of other symbols are ignored.  Anything else is refused naming the file and row."""
+    symbol of analysis.model.parameters once (an optional one, the rolling resistance's,
+    may be left out: its default), its value converted from its unit to SI; rows of other
+    symbols are ignored.  Anything else is refused naming the file and row."""
     path = Path(path)
     by_symbol = parameters.material_by_symbol()
     reader = csv.DictReader(table_lines(path, "material file"))
@@ -127,7 +128,7 @@ def load_material(path: str | Path = GLASS_CSV) -> Material:
         if param.attribute in values:
             raise ParameterError(f"material file {path}, row {k}: {param.symbol} given twice")
         values[param.attribute] = _si_value(path, k, row, param)
-    absent = [p.symbol for p in by_symbol.values() if p.attribute not in values]
+    absent = [p.symbol for p in by_symbol.values() if p.attribute not in values and not p.optional]
     if absent:
         raise ParameterError(f"material file {path}: no value for {', '.join(absent)}")
     return Material(**values)

@@ -67,6 +67,7 @@ class Parameter:
     range: Range | None = None
     choices: tuple[str, ...] = ()
     in_pair_style: bool = True
+    optional: bool = False    # a material table may leave it out: then its default
 
     @property
     def is_switch(self) -> bool:
@@ -140,6 +141,19 @@ PARAMETERS = {p.name: p for p in (
     _switch("vdw_contact", "on", ("on", "off"),
             "on: Hamaker force also between touching particles (clamped at D_min); off: across "
             "a gap only"),
+    # rolling resistance (analysis/model/rolling_sds.py, laws/rolling_sds.h)
+    _switch("rolling", "none", ("none", "sds"),
+            "rolling resistance: none, or sds (spring-dashpot-slider, LAMMPS rolling sds; "
+            "needs friction > 0)"),
+    _number("rolling_friction", "rolling_friction", "mu_r", "1", 0.0,
+            "rolling-resistance coefficient mu_r: the rolling force is capped at mu_r |F_n|",
+            NON_NEGATIVE, optional=True),
+    _number("rolling_stiffness", "rolling_stiffness", "kappa_r", "1", 1.0,
+            "rolling spring k_r = kappa_r k_t (k_t of Eq. 5 at the contact)", POSITIVE,
+            optional=True),
+    _number("rolling_damping", "rolling_damping", "eta_r", "1", 1.0,
+            "rolling dashpot gamma_r = eta_r A_t sqrt(R xi) (the dashpot of Eq. 5)",
+            NON_NEGATIVE, optional=True),
 )}
 
 PAIR_STYLE = tuple(p for p in PARAMETERS.values() if p.in_pair_style)
@@ -196,6 +210,14 @@ def check_combination(law) -> None:
                              f"not of adhesion={adhesion!r}")
 
 
+def check_pairing(material, law) -> None:
+    """ParameterError naming a law that makes no sense with the material: rolling
+    resistance acts through a contact that grips, so rolling sds needs friction > 0."""
+    if law.rolling == "sds" and material.friction == 0.0:
+        raise ParameterError(f"rolling='sds' needs friction > 0, not friction={plain(material.friction)!r} "
+                             "(a contact that cannot grip cannot resist rolling)")
+
+
 def validate(record, owner: str) -> None:
     """ParameterError naming the first of ``record``'s parameters outside its range, or a
     combination of the law's switches that makes no sense."""
@@ -219,7 +241,9 @@ def declare_fields(owner: str):
 
 
 def pair_style_values(material, law) -> list[tuple[str, str]]:
-    """(keyword, text) of every pair-style parameter, in table order."""
+    """(keyword, text) of every pair-style parameter, in table order; ParameterError if
+    the law makes no sense with the material (check_pairing)."""
+    check_pairing(material, law)
     records = {MATERIAL: material, LAW: law}
     return [(p.name, p.text(getattr(records[p.owner], p.attribute))) for p in PAIR_STYLE]
 
@@ -227,5 +251,6 @@ def pair_style_values(material, law) -> list[tuple[str, str]]:
 def abi_vector(material, law) -> list[float]:
     """The C ABI's parameter vector (laws/capi/powder_law_capi.cpp): the pair-style
     parameters in table order, a switch as the index of its choice."""
+    check_pairing(material, law)
     records = {MATERIAL: material, LAW: law}
     return [p.abi_number(getattr(records[p.owner], p.attribute)) for p in PAIR_STYLE]

@@ -36,7 +36,7 @@ FixPowderFloor::FixPowderFloor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, nar
   vector_flag = 1;    // the floor contacts' tangential springs, as fix powder/history's
   size_vector = 3;    // vector for the pair: gained from stiffness changes, held now,
   extvector = 0;      // removed by sliding (J, all ranks; a diagnostic)
-  maxexchange = 3;
+  maxexchange = kSlots;
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
@@ -82,14 +82,12 @@ void FixPowderFloor::post_force(int)
     const double overlap = rad - (x[i][2] - zplane_);
     double *zeta = zeta_[i];
     if (overlap <= 0.0) {
-      zeta[0] = zeta[1] = zeta[2] = 0.0;
+      for (int k = 0; k < kSlots; k++) zeta[k] = 0.0;
       continue;
     }
-    double zeta_setup[3];    // the setup force computation leaves the history untouched
+    double zeta_setup[kSlots];    // the setup force computation leaves the history untouched
     if (dt_history == 0.0) {
-      zeta_setup[0] = zeta[0];
-      zeta_setup[1] = zeta[1];
-      zeta_setup[2] = zeta[2];
+      for (int k = 0; k < kSlots; k++) zeta_setup[k] = zeta[k];
       zeta = zeta_setup;
     }
     ncontact_++;
@@ -100,8 +98,9 @@ void FixPowderFloor::post_force(int)
     double ft[3];
     powderpack::SpringLedger step;
     const powderpack::ContactState state{rad, 0.0, rad, std::sqrt(rad), 0.0, overlap, -v[i][2]};
-    const double fn = powderpack::contact_step<powderpack::ContactKind::Wall>(
-                          c, state, vt, dt_history, zeta, ft, &step).total;
+    const powderpack::ContactNormal normal = powderpack::contact_normal<powderpack::ContactKind::Wall>(c, state);
+    powderpack::contact_tangential(c, state, normal, vt, dt_history, zeta, ft, &step);
+    const double fn = normal.force.total;
     if (dt_history > 0.0) {
       sums.gained += step.gained;
       sums.slide_loss += step.slide_loss;
@@ -113,6 +112,16 @@ void FixPowderFloor::post_force(int)
     // torque = (-R e_z) x Ft = (R Fty, -R Ftx, 0)
     torque[i][0] += rad * ft[1];
     torque[i][1] -= rad * ft[0];
+    if (c.rolls) {    // the floor at rest: w1 - w2 = w1, e_n = +z, R_eff = R
+      static constexpr double up[3] = {0.0, 0.0, 1.0};
+      double *xi_roll = zeta + powderpack::kTangentialSlots;
+      xi_roll[2] = 0.0;    // the floor's tangent plane never turns
+      double roll[3];
+      powderpack::contact_rolling(c, state, normal, omega[i], up, dt_history, xi_roll, roll);
+      torque[i][0] += roll[0];
+      torque[i][1] += roll[1];
+      torque[i][2] += roll[2];
+    }
   }
   stiffening_energy_j_ += sums.gained;
   slide_loss_j_ += sums.slide_loss;
@@ -136,56 +145,53 @@ double FixPowderFloor::compute_vector(int k)
 
 void FixPowderFloor::grow_arrays(int nmax)
 {
-  memory->grow(zeta_, nmax, 3, "powder/floor:zeta");
-  for (int i = nmax_; i < nmax; i++) zeta_[i][0] = zeta_[i][1] = zeta_[i][2] = 0.0;
+  memory->grow(zeta_, nmax, kSlots, "powder/floor:zeta");
+  for (int i = nmax_; i < nmax; i++) set_arrays(i);
   nmax_ = nmax;
 }
 
 void FixPowderFloor::copy_arrays(int i, int j, int)
 {
-  std::memcpy(zeta_[j], zeta_[i], 3 * sizeof(double));
+  std::memcpy(zeta_[j], zeta_[i], kSlots * sizeof(double));
 }
 
-void FixPowderFloor::set_arrays(int i) { zeta_[i][0] = zeta_[i][1] = zeta_[i][2] = 0.0; }
+void FixPowderFloor::set_arrays(int i)
+{
+  for (int k = 0; k < kSlots; k++) zeta_[i][k] = 0.0;
+}
 
 int FixPowderFloor::pack_exchange(int i, double *buf)
 {
-  buf[0] = zeta_[i][0];
-  buf[1] = zeta_[i][1];
-  buf[2] = zeta_[i][2];
-  return 3;
+  for (int k = 0; k < kSlots; k++) buf[k] = zeta_[i][k];
+  return kSlots;
 }
 
 int FixPowderFloor::unpack_exchange(int nlocal, double *buf)
 {
-  zeta_[nlocal][0] = buf[0];
-  zeta_[nlocal][1] = buf[1];
-  zeta_[nlocal][2] = buf[2];
-  return 3;
+  for (int k = 0; k < kSlots; k++) zeta_[nlocal][k] = buf[k];
+  return kSlots;
 }
 
 int FixPowderFloor::pack_restart(int i, double *buf)
 {
-  buf[0] = 4;
-  buf[1] = zeta_[i][0];
-  buf[2] = zeta_[i][1];
-  buf[3] = zeta_[i][2];
-  return 4;
+  buf[0] = kSlots + 1;
+  for (int k = 0; k < kSlots; k++) buf[k + 1] = zeta_[i][k];
+  return kSlots + 1;
 }
 
+// a record of fewer slots (a file written without the rolling history) fills the rest with 0
 void FixPowderFloor::unpack_restart(int nlocal, int nth)
 {
   double **extra = atom->extra;
   int m = 0;
   for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
+  const int stored = static_cast<int>(extra[nlocal][m]) - 1;
   m++;
-  zeta_[nlocal][0] = extra[nlocal][m++];
-  zeta_[nlocal][1] = extra[nlocal][m++];
-  zeta_[nlocal][2] = extra[nlocal][m++];
+  for (int k = 0; k < kSlots; k++) zeta_[nlocal][k] = (k < stored) ? extra[nlocal][m + k] : 0.0;
 }
 
-int FixPowderFloor::size_restart(int) { return 4; }
+int FixPowderFloor::size_restart(int) { return kSlots + 1; }
 
-int FixPowderFloor::maxsize_restart() { return 4; }
+int FixPowderFloor::maxsize_restart() { return kSlots + 1; }
 
-double FixPowderFloor::memory_usage() { return 3.0 * sizeof(double) * atom->nmax; }
+double FixPowderFloor::memory_usage() { return kSlots * sizeof(double) * atom->nmax; }

@@ -14,6 +14,7 @@
 #define POWDERPACK_FIX_POWDER_FLOOR_H
 
 #include "fix.h"
+#include "../law_constants.h"
 
 namespace LAMMPS_NS {
 
@@ -41,7 +42,9 @@ class FixPowderFloor : public Fix {
 
  private:
   double zplane_ = 0.0;
-  double **zeta_ = nullptr;    // tangential displacement per atom (m)
+  // per atom: the tangential displacement (m), then the rolling history (rolling sds)
+  static constexpr int kSlots = powderpack::kTangentialSlots + powderpack::rolling_sds::kHistorySlots;
+  double **zeta_ = nullptr;
   int ncontact_ = 0;
   double stiffening_energy_j_ = 0.0;    // this rank's floor contacts, since creation
   double spring_energy_j_ = 0.0;        // held by them at the last force computation

@@ -44,7 +44,7 @@ FixPowderHistory::FixPowderHistory(LAMMPS *lmp, int narg, char **arg) : Fix(lmp,
   size_vector = 3;
   extvector = 0;
   // the history width is the pair style's: known before any restart record is read
-  if (auto *pair = dynamic_cast<PairPowder *>(force->pair_match("powder", 1))) set_width(pair->history_width());
+  if (auto *pair = dynamic_cast<PairPowder *>(force->pair_match("powder", 1))) set_width(*pair);
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
@@ -65,14 +65,15 @@ void FixPowderHistory::init()
 {
   if (!pair_) error->all(FLERR, "fix powder/history needs pair_style powder");
   margin_ = neighbor->skin - pair_->interaction_range();
-  set_width(pair_->history_width());
+  set_width(*pair_);
 }
 
-void FixPowderHistory::set_width(int width)
+void FixPowderHistory::set_width(const PairPowder &pair)
 {
+  const int width = pair.history_width();
   if (width > kMaxWidth) error->all(FLERR, "fix powder/history: history width {} > {}", width, kMaxWidth);
   width_ = width;
-  for (int k = 0; k < width_; k++) sign_[k] = powderpack::history_sign(k);
+  for (int k = 0; k < width_; k++) sign_[k] = powderpack::history_sign(pair.constants(), k);
 }
 
 /* ---- moving history between neighbour entries and per-atom records ------- */

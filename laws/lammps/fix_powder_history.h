@@ -83,7 +83,7 @@ class FixPowderHistory : public Fix {
   int pack_records(int i, double *buf) const;
   int unpack_records(int i, const double *buf, int stored);
   void update_maxexchange();
-  void set_width(int width);
+  void set_width(const PairPowder &pair);    // its history width and each slot's sign
 };
 
 }    // namespace LAMMPS_NS

@@ -176,12 +176,16 @@ void PairPowder::compute(int eflag, int vflag)
   if (!update->setupflag) history_->mark_dirty();
   // one loop per history layout: the width a compile-time constant, so that clearing and
   // copying a contact's history are a few stores (with a run-time width they become memset calls)
-  if (law_.jkr_holds) compute_pairs<true, true>();
-  else if (law_.adhesion == Adhesion::Jkr) compute_pairs<true, false>();
-  else compute_pairs<false, false>();
+  if (law_.rolls) {
+    if (law_.jkr_holds) compute_pairs<true, true, true>();
+    else if (law_.adhesion == Adhesion::Jkr) compute_pairs<true, false, true>();
+    else compute_pairs<false, false, true>();
+  } else if (law_.jkr_holds) compute_pairs<true, true, false>();
+  else if (law_.adhesion == Adhesion::Jkr) compute_pairs<true, false, false>();
+  else compute_pairs<false, false, false>();
 }
 
-template <bool ClassicJkr, bool Holds>
+template <bool ClassicJkr, bool Holds, bool Rolls>
 void PairPowder::compute_pairs()
 {
   double **x = atom->x;
@@ -196,7 +200,8 @@ void PairPowder::compute_pairs()
   const powderpack::LawConstants &c = law_;
   const bool with_vdw = (c.noncontact == NonContact::Hamaker);
   constexpr bool classic_jkr = ClassicJkr;
-  constexpr int width = 3 + (Holds ? powderpack::classic_jkr::kHistorySlots : 0);
+  constexpr int rolling_at = powderpack::kTangentialSlots + (Holds ? powderpack::classic_jkr::kHistorySlots : 0);
+  constexpr int width = rolling_at + (Rolls ? powderpack::rolling_sds::kHistorySlots : 0);
   // the springs' ledger of this computation, in locals: members written per contact
   // would be re-stored on every force update (they may alias the force arrays)
   powderpack::SpringLedger sums;
@@ -320,6 +325,17 @@ void PairPowder::compute_pairs()
       torque[i][0] -= radi * nxft[0];
       torque[i][1] -= radi * nxft[1];
       torque[i][2] -= radi * nxft[2];
+      double roll[3] = {0.0, 0.0, 0.0};    // the rolling torque on 1; on 2 its opposite
+      if constexpr (Rolls) {
+        const double relrot[3] = {omega[i][0] - omega[j][0], omega[i][1] - omega[j][1],
+                                  omega[i][2] - omega[j][2]};
+        double *xi_roll = zeta + rolling_at;
+        powderpack::project_to_tangent_plane(n, xi_roll);
+        powderpack::contact_rolling(c, state, normal, relrot, n, dt_history, xi_roll, roll);
+        torque[i][0] += roll[0];
+        torque[i][1] += roll[1];
+        torque[i][2] += roll[2];
+      }
       if (owner < nlocal) {
         f[owner][0] -= fx;
         f[owner][1] -= fy;
@@ -327,6 +343,11 @@ void PairPowder::compute_pairs()
         torque[owner][0] -= radj * nxft[0];
         torque[owner][1] -= radj * nxft[1];
         torque[owner][2] -= radj * nxft[2];
+        if constexpr (Rolls) {
+          torque[owner][0] -= roll[0];
+          torque[owner][1] -= roll[1];
+          torque[owner][2] -= roll[2];
+        }
       }
       if (evflag) ev_tally_xyz(i, owner, nlocal, 0, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
     }

@@ -83,7 +83,7 @@ class PairPowder : public Pair {
   void allocate();
   // the pair loop: classic JKR or not, and whether its contacts hold into tension (then
   // the history carries the touching flag)
-  template <bool ClassicJkr, bool Holds> void compute_pairs();
+  template <bool ClassicJkr, bool Holds, bool Rolls> void compute_pairs();
   // the value of `text`, or an error naming `keyword`
   double read_number(const char *keyword, const char *text);
   int read_choice(const char *keyword, const powderpack::Choices &choices, const char *text);

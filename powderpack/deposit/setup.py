@@ -81,6 +81,7 @@ class RunConfig:
     friction_normal: str | None = None
     tangential_form: str | None = None
     vdw_contact: str | None = None
+    rolling: str | None = None       # the rolling aspect (None: the variant's, none)
     adhesion_scaling: str = DEFAULT_ADHESION_SCALING    # how gamma, A_H, D_min follow Y' = S Y
     d_cut_um: float | None = None
     psd_shape: str = "exact"    # analysis.sample.psd.PSD_SHAPES: exact | unimodal (samples only)

@@ -30,7 +30,9 @@ def test_material_tables_use_the_table_symbols_and_units():
         with open(path, newline="") as fh:
             rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
         units = {row["symbol"]: row["unit"] for row in rows}
-        assert units == {p.symbol: p.unit for p in P.of(P.MATERIAL)}, path
+        # the rolling resistance's parameters are optional (their defaults when left out)
+        assert units == {p.symbol: p.unit for p in P.of(P.MATERIAL)
+                         if not p.optional or p.symbol in units}, path
 
 
 def test_messages_name_the_parameter_and_print_numbers_plainly():
