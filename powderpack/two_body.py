@@ -397,20 +397,23 @@ thermo 0
 
 
 def rolling_pair_torques(d_m: float, overlap_m: float, spin_rad_s: float, steps: int, dt_s: float,
-                         mat: Material, pair_commands: str) -> np.ndarray:
+                         mat: Material, pair_commands: str, swap_at: int | None = None) -> np.ndarray:
     """Torques (N m) on both particles, one row per step (shape steps x 2 x 3), of two
     spheres of diameter ``d_m`` held at ``overlap_m`` on the x axis and spun about z as a
     rolling pair: w1 = +spin, w2 = -spin, so that the contact point does not slide (the
     tangential force stays 0) and w1 - w2 = 2 spin drives the rolling history.  No
     integrator: positions and spins stay as set.  ``pair_commands`` set the pair style
-    (ours, or LAMMPS's native ``pair_style granular``)."""
+    (ours, or LAMMPS's native ``pair_style granular``).  ``swap_at`` (a step, or None):
+    particle 2 on the -x side instead, and after that step the atoms are sorted in space,
+    which reverses their local order: the contact passes from particle 1's neighbour list
+    to particle 2's, and its history is read from the other side (the sign on transfer)."""
     _check_diameter("d", d_m)
     half = 4.0 * d_m + 4.0 * mat.d_max_m
     lmp = new_lammps()
     out = np.empty((steps, 2, 3))
     try:
         lmp.commands_string(f"""
-{_held_pair(half, d_m - overlap_m, d_m, d_m, mat)}
+{_held_pair(half, (d_m - overlap_m) * (1 if swap_at is None else -1), d_m, d_m, mat)}
 set atom 1 omega 0 0 {spin_rad_s:.17g}
 set atom 2 omega 0 0 {-spin_rad_s:.17g}
 {pair_commands}
@@ -422,7 +425,9 @@ thermo 0
 run 0 post no
 """)
         for k in range(steps):
-            lmp.command("run 1 pre no post no")
+            if k == swap_at:
+                lmp.command(f"atom_modify sort 1 {0.5 * d_m:.17g}")
+            lmp.command("run 1 post no" + (" pre no" if k != swap_at else ""))
             ids = lmp.numpy.extract_atom("id")
             torque = np.array(lmp.numpy.extract_atom("torque"), dtype=float)[:2]
             out[k] = torque[np.argsort(ids[:2])]

@@ -78,6 +78,22 @@ def test_rolling_pair_equals_native_lammps_rolling_sds_and_the_twin():
 
 
 @pytest.mark.lammps
+def test_rolling_history_keeps_its_sign_when_the_contact_changes_sides():
+    """The rolling pair with the atoms' local order reversed after step 8 (a spatial
+    sort), so that the contact passes to the other atom's neighbour list and its history
+    is read as the other atom stores it: the torques are those of the run without the
+    reversal to 1e-12 (v_r = R_eff (w1 - w2) x e_n is the same seen from either atom, so
+    the slots carry sign +1; with -1 the torque would turn over at step 8)."""
+    spin, dt = _spin_and_step()
+    law = LawSettings(model="none", rolling="sds", damping_time_s=DAMPING_TIME_S)
+    command = pair_style_command(MAT, law) + "\npair_coeff * *"
+    swapped = tb.rolling_pair_torques(D_M, OVERLAP_M, spin, 16, dt, MAT, command, swap_at=8)
+    kept = tb.rolling_pair_torques(D_M, OVERLAP_M, spin, 16, dt, MAT, command, swap_at=100)
+    assert np.all(np.diff(kept[:, 0, 2]) < 0)    # the spring loads throughout
+    np.testing.assert_allclose(swapped, kept, rtol=1e-12, atol=0)
+
+
+@pytest.mark.lammps
 @pytest.mark.parametrize("tan_ratio", [0.5, 2.0])
 def test_sphere_on_an_incline_rolls_only_beyond_the_rolling_threshold(tan_ratio):
     """A 20 um sphere released on the floor tilted by theta (gravity tilted), mu = 0.5 so
