@@ -13,6 +13,9 @@ import numpy as np
 from analysis.model import forces
 from analysis.model.material import Material
 
+# the rows of analysis.model.parameters this aspect reads
+PARAMETERS = ("surface_energy",)
+
 HISTORY_SLOTS = 0
 
 

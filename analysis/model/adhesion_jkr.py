@@ -23,6 +23,9 @@ import numpy as np
 from analysis.model import forces
 from analysis.model.material import Material
 
+# the rows of analysis.model.parameters this aspect reads
+PARAMETERS = ("surface_energy", "jkr_hysteresis")
+
 #: sigma_c = -(3/4) 4^(-1/3): the end of the stable branch in scaled overlap R xi/a0^2
 SIGMA_SEPARATE = -0.75 * 4.0 ** (-1.0 / 3.0)
 HISTORY_SLOTS = 1

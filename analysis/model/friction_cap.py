@@ -11,6 +11,9 @@ import numpy as np
 
 from analysis.model.material import Material
 
+# the rows of analysis.model.parameters this aspect reads
+PARAMETERS = ("friction_normal",)
+
 
 @functools.lru_cache(maxsize=None)
 def _paper_jkr_scale() -> float:

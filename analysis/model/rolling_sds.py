@@ -13,6 +13,9 @@ import numpy as np
 
 from analysis.model.material import Material
 
+# the rows of analysis.model.parameters this aspect reads
+PARAMETERS = ("rolling", "rolling_friction", "rolling_stiffness", "rolling_damping")
+
 HISTORY_SLOTS = 3
 HISTORY_SIGN = 1.0    # v_r is the same seen from either atom
 

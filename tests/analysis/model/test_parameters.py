@@ -45,3 +45,24 @@ def test_messages_name_the_parameter_and_print_numbers_plainly():
     with pytest.raises(ParameterError, match=r"^parameter model='dmt' is unknown \(choose from "
                                              r"none, jkr, jkr\+vdw\)$"):
         LawSettings(model="dmt")
+
+
+def test_every_pair_style_parameter_sits_beside_an_aspect():
+    """The NumPy side is laid out as laws/ is, one module per aspect, each naming the rows
+    of the parameter table it reads (PARAMETERS): together they hold every pair-style
+    parameter, and each name is a row of the table; every aspect module has a header of
+    the same name under laws/ (adhesion_jkr.h, rolling_sds.h, ...), friction_cap's being
+    powder_law.h's friction_cap_force."""
+    import importlib
+
+    from analysis.model import forces
+    from analysis.paths import REPO_ROOT
+
+    claimed = set(forces.PARAMETERS) | set(importlib.import_module("analysis.model.contact_pair").PARAMETERS)
+    for name in forces.ASPECTS:
+        module = importlib.import_module(f"analysis.model.{name}")
+        assert set(module.PARAMETERS) <= set(P.PARAMETERS), name
+        claimed |= set(module.PARAMETERS)
+        if name != "friction_cap":
+            assert (REPO_ROOT / "laws" / f"{name}.h").is_file(), name
+    assert {p.name for p in P.PAIR_STYLE} <= claimed
