@@ -37,9 +37,9 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
 from analysis.errors import ParameterError, plain
-from analysis.model import forces
+from analysis.model import adhesion_jkr, forces
 from analysis.model.material import GLASS, Material
-from analysis.model.parameters import check
+from analysis.model.parameters import aspects, check
 
 __all__ = [
     "DEFAULT_RESTITUTION",
@@ -311,9 +311,41 @@ def default_damping_time(mat: Material = GLASS, tension_damping="allow"):
 # ---------------------------------------------------------------------------
 # static adhesive contact
 # ---------------------------------------------------------------------------
-def _static_force(xi, r1, r2, model, mat):
-    """Quasi-static normal force (rate 0) at overlap xi (array), N."""
-    return np.asarray(forces.normal_force(-np.asarray(xi, dtype=float), r1, r2, model, mat))
+@dataclasses.dataclass(frozen=True)
+class Aspects:
+    """The contact's aspects a static contact depends on: the model set and the adhesion
+    and non-contact choices that replace its (analysis.model.parameters), and classic
+    JKR's hysteresis.  Given explicitly, they take the place of the model alias."""
+
+    model: str
+    adhesion: str = "from-model"
+    noncontact: str = "from-model"
+    jkr_hysteresis: str = "on"
+
+    @classmethod
+    def of(cls, law) -> "Aspects":
+        """The aspects of a law record (powderpack.lammps_input.LawSettings)."""
+        return cls(law.model, law.adhesion, law.noncontact, law.jkr_hysteresis)
+
+    def resolved(self) -> tuple[str, str]:
+        """(adhesion, noncontact), each the model's where from-model; validates."""
+        for name in ("model", "adhesion", "noncontact", "jkr_hysteresis"):
+            check(name, getattr(self, name))
+        return aspects(self)
+
+
+def _aspects(model) -> Aspects:
+    """A model name (the alias) or an Aspects record as Aspects."""
+    return model if isinstance(model, Aspects) else Aspects(model)
+
+
+def _static_force(xi, r1, r2, contact: Aspects, mat):
+    """Quasi-static normal force (rate 0) at overlap xi (array), N; classic JKR on its
+    held branch (the contact exists) with its hysteresis, else touching only at xi > 0."""
+    adhesion, noncontact = contact.resolved()
+    return np.asarray(forces.normal_force(-np.asarray(xi, dtype=float), r1, r2, contact.model, mat,
+                                          adhesion=adhesion, noncontact=noncontact,
+                                          touching=contact.jkr_hysteresis == "on"))
 
 
 def _overlap_unit(r1, r2, mat):
@@ -325,15 +357,14 @@ def _overlap_unit(r1, r2, mat):
     return mat.d_min_m
 
 
-def _equilibrium_scalar(r1, r2, model, mat):
-    check("model", model)
+def _equilibrium_scalar(r1, r2, contact: Aspects, mat):
     r1 = float(forces.validate_radius("r1_m", r1))
     r2 = float(forces.validate_radius("r2_m", r2))
-    if model == "none":
+    if contact.resolved() == ("none", "none"):
         return 0.0
     unit = _overlap_unit(r1, r2, mat)
     grid = unit * np.geomspace(1e-10, 1e6, 1601)
-    f = _static_force(grid, r1, r2, model, mat)
+    f = _static_force(grid, r1, r2, contact, mat)
     if f[0] >= 0.0:          # no attraction at touch (gamma = A_H = 0): rest at xi = 0
         return 0.0
     # first sign change - -> + : the stable equilibrium (dF/dxi > 0)
@@ -343,7 +374,7 @@ def _equilibrium_scalar(r1, r2, model, mat):
     i = int(idx[0])
 
     def g(xi):
-        return float(_static_force(xi, r1, r2, model, mat))
+        return float(_static_force(xi, r1, r2, contact, mat))
 
     return brentq(g, grid[i], grid[i + 1], xtol=1e-16 * unit, rtol=1e-15, maxiter=200)
 
@@ -355,7 +386,9 @@ def equilibrium_overlap(r1_m, r2_m, model, mat: Material = GLASS):
     ----------
     r1_m, r2_m : array_like
         Radii, m.
-    model : {"none", "jkr", "jkr+vdw"}
+    model : {"none", "jkr", "jkr+vdw"} or Aspects
+        The model set, or an :class:`Aspects` record (its adhesion and non-contact
+        aspects in place of the model's).
     mat : Material
 
     Returns
@@ -367,32 +400,37 @@ def equilibrium_overlap(r1_m, r2_m, model, mat: Material = GLASS):
     return _per_pair(_equilibrium_scalar, r1_m, r2_m, model, mat)
 
 
-def _pulloff_scalar(r1, r2, model, mat):
-    check("model", model)
+def _pulloff_scalar(r1, r2, contact: Aspects, mat):
     r1 = float(forces.validate_radius("r1_m", r1))
     r2 = float(forces.validate_radius("r2_m", r2))
-    if model == "none":
+    adhesion, noncontact = contact.resolved()
+    if (adhesion, noncontact) == ("none", "none"):
         return 0.0
-    xi_eq = _equilibrium_scalar(r1, r2, model, mat)
+    xi_eq = _equilibrium_scalar(r1, r2, contact, mat)
+    # classic JKR with its hysteresis holds into tension down to xi_c < 0: the scan
+    # starts there; every other adhesion lets go at xi = 0
+    held = adhesion == "jkr" and contact.jkr_hysteresis == "on"
+    lo_xi = float(adhesion_jkr.separation_overlap(r1 * r2 / (r1 + r2), mat)) if held else 0.0
     candidates = [0.0]
     # h >= 0 branch (no contact): only vdW; -F is largest at h in [0, D_min] (clamp), i.e.
     # the one-sided limit xi -> 0- equals the value at h = D_min.
-    candidates.append(-float(_static_force(-mat.d_min_m, r1, r2, model, mat)))
+    candidates.append(-float(_static_force(-mat.d_min_m, r1, r2, contact, mat)))
     if xi_eq > 0.0:
         # xi -> 0+ one-sided limit (JKR switched on at a0) ...
         tiny = 1e-30 * xi_eq
-        candidates.append(-float(_static_force(tiny, r1, r2, model, mat)))
-        # ... and the interior maximum of the tension on (0, xi_eq] (a grows like xi,
+        candidates.append(-float(_static_force(tiny, r1, r2, contact, mat)))
+        # ... and the interior maximum of the tension on (lo_xi, xi_eq] (a grows like xi,
         # Hertz like xi^(3/2), so the tension first rises as xi grows from 0).
         u = np.linspace(0.0, 1.0, 2001)[1:]
-        tension = -_static_force(u * xi_eq, r1, r2, model, mat)
+        span = xi_eq - lo_xi
+        tension = -_static_force(lo_xi + u * span, r1, r2, contact, mat)
         k = int(np.argmax(tension))
         candidates.append(float(tension[k]))
         lo = u[k - 1] if k > 0 else 0.0
         hi = u[min(k + 1, u.size - 1)]
         if hi > lo:
             res = minimize_scalar(
-                lambda t: float(_static_force(t * xi_eq, r1, r2, model, mat)),
+                lambda t: float(_static_force(lo_xi + t * span, r1, r2, contact, mat)),
                 bounds=(lo, hi), method="bounded", options={"xatol": 1e-12})
             candidates.append(-float(res.fun))
     return max(candidates)
@@ -428,7 +466,9 @@ def pulloff_force(r1_m, r2_m, model, mat: Material = GLASS):
     ----------
     r1_m, r2_m : array_like
         Radii, m.
-    model : {"none", "jkr", "jkr+vdw"}
+    model : {"none", "jkr", "jkr+vdw"} or Aspects
+        The model set, or an :class:`Aspects` record (its adhesion and non-contact
+        aspects in place of the model's).
     mat : Material
 
     Returns
@@ -440,24 +480,25 @@ def pulloff_force(r1_m, r2_m, model, mat: Material = GLASS):
 
 
 def _per_pair(scalar, r1_m, r2_m, model, mat):
-    """scalar(r1, r2, model, mat) over broadcast radius arrays; a float for scalars."""
-    out = np.vectorize(lambda a, b: scalar(a, b, model, mat), otypes=[float])(r1_m, r2_m)
+    """scalar(r1, r2, Aspects, mat) over broadcast radius arrays; a float for scalars."""
+    contact = _aspects(model)
+    out = np.vectorize(lambda a, b: scalar(a, b, contact, mat), otypes=[float])(r1_m, r2_m)
     return out[()] if out.ndim == 0 else out
 
 
-def _snap_in_scalar(r1, r2, model, mat):
+def _snap_in_scalar(r1, r2, contact: Aspects, mat):
     from scipy.integrate import quad
 
-    xi_eq = _equilibrium_scalar(r1, r2, model, mat)    # validates; 0 for "none"
+    xi_eq = _equilibrium_scalar(r1, r2, contact, mat)    # validates; 0 without adhesion
     if xi_eq == 0.0:
         return 0.0
 
     def f(xi):
-        return float(_static_force(xi, r1, r2, model, mat))
+        return float(_static_force(xi, r1, r2, contact, mat))
 
     # xi < 0 is a gap h = -xi (vdW only: D_max cut-off, D_min clamp); JKR switches on at 0+
     pieces = [(0.0, xi_eq)]
-    if model == "jkr+vdw":
+    if contact.resolved()[1] == "hamaker":
         pieces = [(-mat.d_max_m, -mat.d_min_m), (-mat.d_min_m, 0.0)] + pieces
     return -sum(quad(f, a, b, epsabs=0.0, epsrel=1e-10, limit=200)[0] for a, b in pieces)
 

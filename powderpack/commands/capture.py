@@ -35,7 +35,7 @@ def run(args) -> int:
     dt = args.dt if args.dt is not None else eq13_time_step(min(d1, d2), mat)
     a = capture(d1, d2, dt, mat, law, gap_m=args.gap_nm * 1e-9)
     b = capture(d1, d2, 0.5 * dt, mat, law, gap_m=args.gap_nm * 1e-9)
-    eq = float(collision.equilibrium_overlap(d1 / 2, d2 / 2, law.model, mat))
+    eq = float(collision.equilibrium_overlap(d1 / 2, d2 / 2, collision.Aspects.of(law), mat))
     change = abs(a.final_overlap_m - b.final_overlap_m) / abs(b.final_overlap_m) if b.final_overlap_m else math.inf
     passed = bool(a.at_rest and b.at_rest and change < 0.01)
     # not at rest when the check stops following them: no verdict on the time step

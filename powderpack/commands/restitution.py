@@ -34,7 +34,7 @@ def run(args) -> int:
     mat = material_from_args(args)
     law, e = law_from_args(args, mat)
     d, v = args.d * UM, args.v
-    adhesion = adhesion_share(d, v, law.model, mat)
+    adhesion = adhesion_share(d, v, law, mat)
     target = None if adhesion > ADHESION_NEGLIGIBLE else float(collision.head_on_restitution(
         law.damping_time_s, d / 2, d / 2, v, mat, law.tension_damping))
     res = head_on_collision(d, v, mat, law, dt_s=args.dt, e_target=target)
@@ -55,10 +55,12 @@ def run(args) -> int:
     return 0
 
 
-def adhesion_share(d_m: float, v_m_s: float, model: str, mat) -> float:
+def adhesion_share(d_m: float, v_m_s: float, law, mat) -> float:
     """The snap-in energy of two spheres of diameter d over the kinetic energy of their
-    head-on impact at v (reduced mass m/2); 0 without adhesion."""
+    head-on impact at v (reduced mass m/2); 0 without adhesion.  ``law``: a LawSettings
+    (its adhesion and non-contact aspects) or a model name."""
     from analysis.model import collision
 
+    contact = law if isinstance(law, str) else collision.Aspects.of(law)
     m_eff = mat.density_kg_m3 * math.pi / 6.0 * d_m ** 3 / 2.0
-    return float(collision.snap_in_energy(d_m / 2, d_m / 2, model, mat)) / (0.5 * m_eff * v_m_s ** 2)
+    return float(collision.snap_in_energy(d_m / 2, d_m / 2, contact, mat)) / (0.5 * m_eff * v_m_s ** 2)

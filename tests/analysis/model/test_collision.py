@@ -234,3 +234,34 @@ def test_damping_limited_dt_is_the_step_at_the_limit():
     assert 2.169e-10 / dt == pytest.approx(2.06, abs=0.02)
     mat_i = GLASS.replace(youngs_pa=63e9 * 0.005)
     assert collision.damping_limited_dt(25.27e-6 / 2, 4.9712e-09, mat_i) / 1.311e-08 > 20.0
+
+
+def test_static_contact_follows_the_aspects_not_the_alias():
+    """Equilibrium and pull-off of a resting pair under each contact adhesion, against the
+    closed forms (E* = Y/(2(1-nu^2)), a0^3 = 4 pi gamma R^2/E*):
+    DMT: Hertz carries 4 pi gamma R, xi_eq = (3 pi gamma sqrt(R)/E*)^(2/3), pull-off 4 pi gamma R;
+    classic JKR: F = 0 at alpha^(3/2) = 3/2, xi = (alpha^2 - sqrt(alpha)) a0^2/R; pull-off
+    3 pi gamma R held into tension, (8/3) pi gamma R (the force at touch) without the
+    hysteresis.  The aspects spelt out equal their alias (set III = jkr-paper + hamaker)."""
+    from analysis.model.collision import Aspects
+
+    r1, r2 = PAIRS[0]
+    r = r1 * r2 / (r1 + r2)
+    e_star = MAT.youngs_pa / (2 * (1 - MAT.poisson ** 2))
+    a0 = (4 * np.pi * GAMMA * r ** 2 / e_star) ** (1 / 3)
+    dmt = Aspects("none", adhesion="dmt")
+    assert collision.equilibrium_overlap(r1, r2, dmt, MAT) == pytest.approx(
+        (3 * np.pi * GAMMA * np.sqrt(r) / e_star) ** (2 / 3), rel=1e-9)
+    assert collision.pulloff_force(r1, r2, dmt, MAT) == pytest.approx(4 * np.pi * GAMMA * r, rel=1e-9)
+    alpha = 1.5 ** (2 / 3)
+    classic = Aspects("none", adhesion="jkr")
+    assert collision.equilibrium_overlap(r1, r2, classic, MAT) == pytest.approx(
+        (alpha ** 2 - np.sqrt(alpha)) * a0 ** 2 / r, rel=1e-9)
+    assert collision.pulloff_force(r1, r2, classic, MAT) == pytest.approx(3 * np.pi * GAMMA * r, rel=1e-6)
+    unheld = Aspects("none", adhesion="jkr", jkr_hysteresis="off")
+    assert collision.pulloff_force(r1, r2, unheld, MAT) == pytest.approx(8 / 3 * np.pi * GAMMA * r, rel=1e-6)
+    spelt = Aspects("none", adhesion="jkr-paper", noncontact="hamaker")
+    for f in (collision.equilibrium_overlap, collision.pulloff_force, collision.snap_in_energy):
+        assert f(r1, r2, spelt, MAT) == f(r1, r2, "jkr+vdw", MAT)
+    assert collision.snap_in_energy(r1, r2, Aspects("jkr+vdw", adhesion="none", noncontact="none"),
+                                    MAT) == 0.0
