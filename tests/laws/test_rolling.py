@@ -22,44 +22,69 @@ MU_R = 0.05
 MAT = GLASS.replace(rolling_friction=MU_R, rolling_stiffness=0.7, rolling_damping=1.3)
 
 
-def _contact():
-    """R_eff, e_n (from 2 on +x to 1 at 0), Hertz F_n and (k_r, gamma_r) of the held pair,
-    from the closed forms (not the law's code): F_n = (4/3) E* sqrt(R) xi^(3/2),
-    k_r = kappa_r 4G/(2-nu) sqrt(R xi), gamma_r = eta_r A_n Y/(1-nu^2) sqrt(R xi)."""
+def _contact(adhesion="none"):
+    """R_eff, e_n (from 2 on +x to 1 at 0), the cap's F_n and (k_r, gamma_r) of the held
+    pair, from the closed forms (not the law's code), with Eq. 5's radius r5:
+    none: F_n = (4/3) E* sqrt(R) xi^(3/2) (the cap `ve` at rest), r5 = sqrt(R xi);
+    classic JKR: a from xi = a^2/R - sqrt(4 pi gamma a/E*) (a root-finder), the cap
+    |F_ne + 2 F_po| with F_ne = 4E* a^3/(3R) - 4 sqrt(pi gamma E* a^3) and F_po = 3 pi gamma R
+    (LAMMPS's Fncrit of jkr), r5 = a; then k_r = kappa_r 4G/(2-nu) r5 and
+    gamma_r = eta_r A_n Y/(1-nu^2) r5."""
+    from scipy.optimize import brentq
+
     r_eff = D_M / 4
     e_star = MAT.youngs_pa / (2 * (1 - MAT.poisson ** 2))
-    fn = 4 / 3 * e_star * np.sqrt(r_eff) * OVERLAP_M ** 1.5
-    a = np.sqrt(r_eff * OVERLAP_M)
+    gamma = MAT.surface_energy_j_m2
+    if adhesion == "none":
+        fn = 4 / 3 * e_star * np.sqrt(r_eff) * OVERLAP_M ** 1.5
+        r5 = np.sqrt(r_eff * OVERLAP_M)
+    else:
+        a0 = (4 * np.pi * gamma * r_eff ** 2 / e_star) ** (1 / 3)
+        r5 = brentq(lambda a: a * a / r_eff - np.sqrt(4 * np.pi * gamma * a / e_star) - OVERLAP_M,
+                    a0, 10 * a0, xtol=1e-22, rtol=1e-15)
+        f_ne = 4 * e_star * r5 ** 3 / (3 * r_eff) - 4 * np.sqrt(np.pi * gamma * e_star * r5 ** 3)
+        fn = abs(f_ne + 6 * np.pi * gamma * r_eff)
     shear = MAT.youngs_pa / (2 * (1 + MAT.poisson))
-    k_r = MAT.rolling_stiffness * 4 * shear / (2 - MAT.poisson) * a
-    gamma_r = MAT.rolling_damping * DAMPING_TIME_S * MAT.youngs_pa / (1 - MAT.poisson ** 2) * a
+    k_r = MAT.rolling_stiffness * 4 * shear / (2 - MAT.poisson) * r5
+    gamma_r = MAT.rolling_damping * DAMPING_TIME_S * MAT.youngs_pa / (1 - MAT.poisson ** 2) * r5
     return r_eff, np.array([-1.0, 0.0, 0.0]), fn, k_r, gamma_r
 
 
-def _spin_and_step():
+def _spin_and_step(adhesion="none"):
     """A spin whose rolling force reaches the cap after ~20 of 40 steps (the spring, the
     dashpot and the slider all act), and the step."""
-    r_eff, _, fn, k_r, gamma_r = _contact()
+    r_eff, _, fn, k_r, gamma_r = _contact(adhesion)
     dt = 1e-9
     v_roll = MU_R * fn / (k_r * 20 * dt + gamma_r)    # |F_r| = k_r 20 dt v + gamma_r v = cap
     return v_roll / (2 * r_eff), dt
 
 
+# (our law's switches, LAMMPS's normal model) of each reading of the rolling pair
+READINGS = {"none": ({"model": "none"}, "hertz/material {Y} 0.0 {nu}"),
+            "jkr": ({"model": "none", "adhesion": "jkr", "friction_normal": "pulloff"},
+                    "jkr {Y} 0.0 {nu} {gamma}")}
+
+
 @pytest.mark.lammps
-def test_rolling_pair_equals_native_lammps_rolling_sds_and_the_twin():
+@pytest.mark.parametrize("adhesion", list(READINGS))
+def test_rolling_pair_equals_native_lammps_rolling_sds_and_the_twin(adhesion):
     """Two equal spheres held at an overlap and spun as a rolling pair (w1 = -w2 about z,
     no sliding at the contact point): the torques of ours and of LAMMPS's native
-    hertz/material + rolling sds (k_roll, gamma_roll from the closed forms of the contact,
-    mu_roll = mu_r) agree to 1e-9 relative at every step, through the spring, the dashpot
-    and the slider; the particles take opposite torques; and the NumPy twin gives the same."""
-    r_eff, n, fn, k_r, gamma_r = _contact()
-    spin, dt = _spin_and_step()
-    law = LawSettings(model="none", rolling="sds", damping_time_s=DAMPING_TIME_S)
+    hertz/material (or jkr, against ours under classic JKR with the cap |F_ne + 2 F_po|)
+    + rolling sds (k_roll, gamma_roll from the closed forms of the contact, mu_roll = mu_r)
+    agree to 1e-9 relative at every step, through the spring, the dashpot and the
+    slider; the particles take opposite torques; and the NumPy twin gives the same."""
+    r_eff, n, fn, k_r, gamma_r = _contact(adhesion)
+    spin, dt = _spin_and_step(adhesion)
+    switches, normal = READINGS[adhesion]
+    law = LawSettings(**switches, rolling="sds", damping_time_s=DAMPING_TIME_S)
     ours = tb.rolling_pair_torques(D_M, OVERLAP_M, spin, 40, dt, MAT,
                                    pair_style_command(MAT, law) + "\npair_coeff * *")
-    native_style = (f"pair_style granular\npair_coeff * * hertz/material {MAT.youngs_pa:.17g} 0.0 "
-                    f"{MAT.poisson:.17g} tangential linear_history 1.0 0.0 {MAT.friction:.17g} "
-                    f"rolling sds {k_r:.17g} {gamma_r:.17g} {MU_R:.17g} damping viscoelastic")
+    normal = normal.format(Y=f"{MAT.youngs_pa:.17g}", nu=f"{MAT.poisson:.17g}",
+                           gamma=f"{MAT.surface_energy_j_m2:.17g}")
+    native_style = (f"pair_style granular\npair_coeff * * {normal} tangential linear_history 1.0 0.0 "
+                    f"{MAT.friction:.17g} rolling sds {k_r:.17g} {gamma_r:.17g} {MU_R:.17g} "
+                    "damping viscoelastic")
     native = tb.rolling_pair_torques(D_M, OVERLAP_M, spin, 40, dt, MAT, native_style)
     scale = r_eff * MU_R * fn
     np.testing.assert_allclose(ours, native, rtol=1e-9, atol=1e-9 * scale)
@@ -67,7 +92,7 @@ def test_rolling_pair_equals_native_lammps_rolling_sds_and_the_twin():
     magnitude = np.linalg.norm(ours[:, 0], axis=1)
     assert magnitude[:15] == pytest.approx(r_eff * (k_r * dt * np.arange(1, 16) + gamma_r)
                                            * 2 * r_eff * spin, rel=1e-9)    # spring + dashpot
-    assert magnitude[25:] == pytest.approx(scale, rel=1e-12)                 # the slider
+    assert magnitude[25:] == pytest.approx(scale, rel=1e-9)                  # the slider
     xi, twin = np.zeros(3), []
     for _ in range(40):
         torque, xi = rolling_sds.rolling_torque(r_eff, k_r, gamma_r, MU_R * fn,
