@@ -5,8 +5,8 @@ kinetic energy a particle brings to it (Liu, Li, Baule, Makse, Soft Matter 11 (2
     Ad = w / (2 rho_p U^2 R),
 
 w the work of adhesion per area of two surfaces (J/m^2), rho_p the particle density, U
-the impact speed and R the particle radius. Above Ad ~ 20 the packing fraction no longer
-depends on Ad (Liu et al.'s saturated regime); towards Ad ~ 1 and below it approaches the packings without adhesion.
+the impact speed and R the particle radius. Above Ad ~ 20 the packing fraction does not
+depend on Ad (Liu et al.'s saturated regime); towards Ad ~ 1 and below it approaches the packings without adhesion.
 
 w of each model of the law (docs/model.md):
 - ``none``: 0;
