@@ -1,7 +1,7 @@
-# powderpack: `make study` (the method end to end, about half an hour on 2 cores) and
+# powderpack: `make study` (the method end to end, about 50 minutes on 2 cores) and
 # `make test` set everything up on a fresh machine: a venv with pinned dependencies
 # (pyproject.toml) and the LAMMPS plugin. `make study STUDY=studies/quick.csv` is the
-# full reproduction (about 79 core-hours).
+# full reproduction (69 runs, 112.5 core-hours expected).
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python

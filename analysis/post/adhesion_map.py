@@ -133,15 +133,14 @@ def figure(summary: pd.DataFrame, path, ad_label: str = "Ad"):
 
 def write_markdown(path, table: str, markers=MARKERS):
     """Put the table into the file between the markers, or append it with them."""
+    from analysis.post.report import splice_generated
+
     path = Path(path)
     old = path.read_text(encoding="utf-8") if path.is_file() else ""
     begin, end = markers
-    if begin in old and end in old.split(begin, 1)[1]:
-        before, rest = old.split(begin, 1)
-        new = f"{before}{begin}\n{table}{end}{rest.split(end, 1)[1]}"
-    else:
-        new = f"{old.rstrip()}\n\n{begin}\n{table}{end}\n" if old else f"{begin}\n{table}{end}\n"
-    path.write_text(new, encoding="utf-8")
+    block = splice_generated(old if begin in old else "", table, begin, end)
+    path.write_text(block if begin in old else (f"{old.rstrip()}\n\n{block}" if old else block),
+                    encoding="utf-8")
 
 
 def main(argv=None) -> int:
