@@ -174,6 +174,15 @@ convergence: $(PLUGIN)
 .PHONY: adhesion-number pouring release-small-box
 POUR_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/$(1))
 
+# classic JKR (adhesion jkr, with hysteresis) on all nine samples, sets II and III: a named
+# variant beside the quick table (docs/model.md, "Classic JKR"); into runs/quick_cjkr unless
+# OUT= is given (OUT=results/quick_cjkr continues the committed one)
+.PHONY: quick-cjkr
+quick-cjkr: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/quick_cjkr.csv $(BATCH_OPTS) --out $(call POUR_OUT,quick_cjkr); \
+	  status=$$?; $(VENV)/bin/powderpack table $(call POUR_OUT,quick_cjkr)/results.csv; exit $$status
+
+
 # the adhesion-number map: beds of one size, d = 5-50 um, U0 = 0-3 m/s, sets II and III;
 # Phi against Ad (fig_adhesion_number_ad.png), Phi and Z against Ad with the cells of equal
 # Ad paired (fig_adhesion_number.png), into <out>/figures; `make figures report` draws the

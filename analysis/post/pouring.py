@@ -106,14 +106,20 @@ def read_pouring(results) -> pd.DataFrame:
 
 def summary(runs) -> pd.DataFrame:
     """One row per bed, model and rule: ``n_seeds``, ``phi`` and ``phi_sem`` (seed mean of
-    ``phi_mean`` and its standard error), ``mean_d_um``, ``ad`` and ``impact_speed_m_s``
-    (means over the seeds), models in the order of ``analysis.post.fit.MODELS``, rules,
+    ``phi_mean`` and its standard error), ``mean_d_um``, ``ad``, ``impact_speed_m_s`` and
+    ``core_min`` (the measured cost of a run, wall time x MPI ranks in core-minutes; means
+    over the seeds), models in the order of ``analysis.post.fit.MODELS``, rules,
     sizes."""
     runs = read_pouring(runs) if not {"rule", "u0_m_s"} <= set(getattr(runs, "columns", ())) else runs
     cells = seed_means(runs, keys=("rule",))
     extra = {"ad": (AD_COLUMN, "mean"), "u0_m_s": ("u0_m_s", "first")}
     if "impact_speed_m_s" in runs.columns:
         extra["impact_speed_m_s"] = ("impact_speed_m_s", "mean")
+    if "wall_s" in runs.columns:
+        ranks = (pd.to_numeric(runs["mpi_ranks"], errors="coerce").fillna(1)
+                 if "mpi_ranks" in runs.columns else 1.0)
+        runs = runs.assign(core_min=pd.to_numeric(runs["wall_s"], errors="coerce") * ranks / 60.0)
+        extra["core_min"] = ("core_min", "mean")
     numeric = runs.assign(**{c: pd.to_numeric(runs[c], errors="coerce")
                              for c, _ in extra.values()})
     per_cell = numeric.groupby(["model", "sample", "rule"], sort=False).agg(**extra).reset_index()

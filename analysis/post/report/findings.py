@@ -46,14 +46,14 @@ def _set_lines(set_cells, samples, src):
     return lines
 
 
-def _size_trend(fit, label, src):
+def _size_trend(fit, label, model, src):
     """One line on the size dependence a set's Eq. 12 fit (Phi_inf free) finds."""
     if fit is None or isinstance(fit, ParameterError):
         return None
     if not fit.determined and not fit.step:
         return (f"{label} shows no size trend: its Eq. 12 fit with Φ∞ free runs to α → 0, "
                 f"a constant Φ = {fit.phi_const:.3f} ± {fit.phi_const_err:.3f} "
-                f"(`powderpack fit {src}`).")
+                f"(`powderpack fit {src} --model {model} --free-phi-inf`).")
     return None
 
 
@@ -64,7 +64,7 @@ def _exponent(fits, src):
         return None
     return (f"Eq. 12 with Φ∞ = {own.phi_inf:g}: set III α = {own.alpha:.2f} ± "
             f"{own.alpha_err:.2f}, the experiment α = {exp.alpha:.2f} ± {exp.alpha_err:.2f} "
-            f"(`powderpack fit {src}`, `powderpack fit --experiment`).")
+            f"(`powderpack fit {src} --model jkr+vdw`, `powderpack fit --experiment`).")
 
 
 def _adhesion(cells):
@@ -88,7 +88,7 @@ def findings_section(res, samples, cells, src, phi_inf):
     lines.append("RMS distance to the experiment over the published samples: " + ", ".join(
         f"set {SET_NAME.get(m, m)} {rms.loc[m, 'rms']:.3f} ({int(rms.loc[m, 'n_samples'])} samples)"
         for m in rms.index if np.isfinite(rms.loc[m, "rms"])) + ".")
-    lines += [line for line in (_size_trend(fits.get(("jkr", True)), "Set II (jkr)", src),
+    lines += [line for line in (_size_trend(fits.get(("jkr", True)), "Set II (jkr)", "jkr", src),
                                 _exponent(fits, src), _adhesion(cells)) if line]
     text = "\n".join(f"{k}. {line}" for k, line in enumerate(lines, 1))
     return [heading(2, "Findings"),

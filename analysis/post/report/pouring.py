@@ -24,7 +24,9 @@ def _cell_rows(cells) -> pd.DataFrame:
                        for p, e, n in zip(cells["phi"], cells["phi_sem"], cells["n_seeds"])],
         "impact U (m/s)": [fmt(v, ".3g") for v in cells.get("impact_speed_m_s", pd.Series(
             [float("nan")] * len(cells)))],
-        "Ad": [fmt(v, ".3g") for v in cells["ad"]]})
+        "Ad": [fmt(v, ".3g") for v in cells["ad"]],
+        "core-min per run": [fmt(v, ".0f") for v in cells.get("core_min", pd.Series(
+            [float("nan")] * len(cells)))]})
 
 
 def _fit_rows(fits) -> pd.DataFrame:
@@ -74,7 +76,9 @@ def pouring_section(pouring, samples, figures_dir="figures", report_dir="reports
                         "seeds ± its standard error; impact U: the speed at the bed that enters "
                         "Ad = w / (2 ρ_p U² R), w = 2γ with the material's γ "
                         "(`adhesion_number_material`, the number that the `similar` softening "
-                        "reproduces), mean over the seeds. Liu et al. (Soft Matter 11 (2015) "
+                        "reproduces), mean over the seeds; the cost: wall time × MPI ranks of one run, "
+                        "mean over the seeds, on a 2-core machine that ran two jobs at once or "
+                        "more (a run alone on its core is up to twice as fast). Liu et al. (Soft Matter 11 (2015) "
                         f"6492) find Φ independent of adhesion below Ad ≈ {LIU_BOUNDARIES[0]:g} "
                         f"and saturated above Ad ≈ {LIU_BOUNDARIES[1]:g}."),
               table(_cell_rows(cells))]

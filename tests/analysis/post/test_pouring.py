@@ -78,6 +78,23 @@ def test_summary_cells():
         pouring.summary(_sweep().drop(columns="adhesion_number_material"))
 
 
+def test_summary_cost():
+    """The cost of a run is wall time x MPI ranks: the 5 um bed's two seeds at 120 s on 2
+    ranks and 300 s on 1 rank cost 4 and 5 core-minutes, 4.5 on average; without
+    ``mpi_ranks`` every run counts one rank (2 and 5: 3.5; c at U0 = 1 m/s, 60 s: 1)."""
+    runs = _sweep()
+    runs["wall_s"], runs["mpi_ranks"] = 60.0, 1
+    bed = (runs["diameter_um"] == 5) & (runs["seed"] == 1)
+    runs.loc[bed, ["wall_s", "mpi_ranks"]] = 120.0, 2
+    runs.loc[(runs["diameter_um"] == 5) & (runs["seed"] == 2), "wall_s"] = 300.0
+    cells = pouring.summary(runs)
+    assert cells.loc[cells["sample"] == "5 µm", "core_min"].iloc[0] == pytest.approx(4.5)
+    alone = pouring.summary(runs.drop(columns="mpi_ranks"))
+    assert alone.loc[alone["sample"] == "5 µm", "core_min"].iloc[0] == pytest.approx(3.5)
+    assert alone.loc[(alone["sample"] == "c") & (alone["rule"] == "U0 = 1 m/s"),
+                     "core_min"].iloc[0] == pytest.approx(1.0)
+
+
 def test_curve_fits_and_distance():
     """U0 = 1 m/s: Eq. 12 (Phi_inf fixed) recovers C = 1.5 and alpha = 0.8 (to 1e-6) from
     seed means on the curve, weighted by the pooled seed SD (0.01 sqrt 2) over sqrt 2, so
