@@ -1,7 +1,7 @@
 # powderpack: `make study` (the method end to end, about 50 minutes on 2 cores) and
 # `make test` set everything up on a fresh machine: a venv with pinned dependencies
 # (pyproject.toml) and the LAMMPS plugin. `make study STUDY=studies/quick.csv` is the
-# full reproduction (69 runs, 112.5 core-hours expected).
+# full reproduction (69 runs, 110.9 core-hours expected).
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -181,7 +181,6 @@ POUR_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/$(1
 quick-cjkr: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/quick_cjkr.csv $(BATCH_OPTS) --out $(call POUR_OUT,quick_cjkr); \
 	  status=$$?; $(VENV)/bin/powderpack table $(call POUR_OUT,quick_cjkr)/results.csv; exit $$status
-
 
 # the adhesion-number map: beds of one size, d = 5-50 um, U0 = 0-3 m/s, sets II and III;
 # Phi against Ad (fig_adhesion_number_ad.png), Phi and Z against Ad with the cells of equal

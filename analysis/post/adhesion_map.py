@@ -138,9 +138,9 @@ def write_markdown(path, table: str, markers=MARKERS):
     path = Path(path)
     old = path.read_text(encoding="utf-8") if path.is_file() else ""
     begin, end = markers
-    block = splice_generated(old if begin in old else "", table, begin, end)
-    path.write_text(block if begin in old else (f"{old.rstrip()}\n\n{block}" if old else block),
-                    encoding="utf-8")
+    if old and begin not in old:    # the file's own text stays, the markers go after it
+        old = f"{old.rstrip()}\n\n{begin}\n{end}\n"
+    path.write_text(splice_generated(old, table, begin, end), encoding="utf-8")
 
 
 def main(argv=None) -> int:

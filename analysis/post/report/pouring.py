@@ -77,8 +77,8 @@ def pouring_section(pouring, samples, figures_dir="figures", report_dir="reports
                         "Ad = w / (2 ρ_p U² R), w = 2γ with the material's γ "
                         "(`adhesion_number_material`, the number that the `similar` softening "
                         "reproduces), mean over the seeds; the cost: wall time × MPI ranks of one run, "
-                        "mean over the seeds, on a 2-core machine that ran two jobs at once or "
-                        "more (a run alone on its core is up to twice as fast). Liu et al. (Soft Matter 11 (2015) "
+                        "mean over the seeds, measured on a shared 2-core machine (a run alone "
+                        "on its core takes less). Liu et al. (Soft Matter 11 (2015) "
                         f"6492) find Φ independent of adhesion below Ad ≈ {LIU_BOUNDARIES[0]:g} "
                         f"and saturated above Ad ≈ {LIU_BOUNDARIES[1]:g}."),
               table(_cell_rows(cells))]
