@@ -174,14 +174,6 @@ convergence: $(PLUGIN)
 .PHONY: adhesion-number pouring release-small-box
 POUR_OUT = $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/$(1))
 
-# classic JKR (adhesion jkr, with hysteresis) on all nine samples, sets II and III: a named
-# variant beside the quick table (docs/model.md, "Classic JKR"); into runs/quick_cjkr unless
-# OUT= is given (OUT=results/quick_cjkr continues the committed one)
-.PHONY: quick-cjkr
-quick-cjkr: $(PLUGIN)
-	$(VENV)/bin/powderpack batch studies/quick_cjkr.csv $(BATCH_OPTS) --out $(call POUR_OUT,quick_cjkr); \
-	  status=$$?; $(VENV)/bin/powderpack table $(call POUR_OUT,quick_cjkr)/results.csv; exit $$status
-
 # the adhesion-number map: beds of one size, d = 5-50 um, U0 = 0-3 m/s, sets II and III;
 # Phi against Ad (fig_adhesion_number_ad.png), Phi and Z against Ad with the cells of equal
 # Ad paired (fig_adhesion_number.png), into <out>/figures; `make figures report` draws the
@@ -193,7 +185,8 @@ adhesion-number: $(PLUGIN)
 	  --ad adhesion_number_material --figure $(call POUR_OUT,adhesion_number)/figures/fig_adhesion_number.png; exit $$status
 
 # the release speed in the small box: samples i and d, set III, U0 = 0, 0.3, 1, 3 m/s, seeds
-# 1-3 (the particles of the stiffness validation); Phi against Ad and <d>
+# 1-3 (the particles of the stiffness validation), and i, e, d at terminal speed with drag;
+# Phi against Ad and <d>
 release-small-box: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/release_small_box.csv $(BATCH_OPTS) --out $(call POUR_OUT,release_small_box); \
 	  status=$$?; $(PY) -m analysis.post.pouring --results $(call POUR_OUT,release_small_box)/results.csv --out $(call POUR_OUT,release_small_box)/figures; \
@@ -206,3 +199,11 @@ pouring: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/pouring.csv $(BATCH_OPTS) --out $(call POUR_OUT,pouring); \
 	  status=$$?; $(PY) -m analysis.post.pouring --results $(call POUR_OUT,pouring)/results.csv --out $(call POUR_OUT,pouring)/figures; \
 	  exit $$status
+
+# classic JKR (adhesion jkr, with hysteresis) on all nine samples, sets II and III: a named
+# variant beside the quick table (docs/model.md, "Classic JKR"); into runs/quick_cjkr unless
+# OUT= is given (OUT=results/quick_cjkr continues the committed one)
+.PHONY: quick-cjkr
+quick-cjkr: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/quick_cjkr.csv $(BATCH_OPTS) --out $(call POUR_OUT,quick_cjkr); \
+	  status=$$?; $(VENV)/bin/powderpack table $(call POUR_OUT,quick_cjkr)/results.csv; exit $$status

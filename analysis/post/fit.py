@@ -438,6 +438,16 @@ def fit_experiment(samples=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
                     phi_inf=phi_inf, free_phi_inf=free_phi_inf, label="experiment")
 
 
+def core_hours(res) -> pd.Series:
+    """Measured core-hours of each run of a results table (``res`` has ``wall_s``): wall
+    time (s, summed over resumed checkpoints) x MPI ranks (1 where not recorded) / 3600;
+    NaN where a run has no wall time."""
+    wall = pd.to_numeric(res["wall_s"], errors="coerce")
+    ranks = pd.to_numeric(res.get("mpi_ranks", pd.Series(1, index=res.index)),
+                          errors="coerce").fillna(1)
+    return wall * ranks / 3600.0
+
+
 def read_results(results) -> pd.DataFrame:
     """A results table (``results.csv`` of a batch) as a DataFrame.
 

@@ -43,7 +43,7 @@ from matplotlib.figure import Figure
 from analysis.errors import ParameterError
 from analysis.post.canvas import save_figure
 from analysis.post.figures import sample_letters
-from analysis.post.fit import (PHI_INF_DEFAULT, SET_NAME, fit_cells, read_results,
+from analysis.post.fit import (PHI_INF_DEFAULT, SET_NAME, core_hours, fit_cells, read_results,
                                rms_to_experiment, seed_means)
 
 __all__ = ["LIU_BOUNDARIES", "AD_COLUMN", "read_pouring", "rule_label", "summary",
@@ -116,9 +116,7 @@ def summary(runs) -> pd.DataFrame:
     if "impact_speed_m_s" in runs.columns:
         extra["impact_speed_m_s"] = ("impact_speed_m_s", "mean")
     if "wall_s" in runs.columns:
-        ranks = (pd.to_numeric(runs["mpi_ranks"], errors="coerce").fillna(1)
-                 if "mpi_ranks" in runs.columns else 1.0)
-        runs = runs.assign(core_min=pd.to_numeric(runs["wall_s"], errors="coerce") * ranks / 60.0)
+        runs = runs.assign(core_min=core_hours(runs) * 60.0)
         extra["core_min"] = ("core_min", "mean")
     numeric = runs.assign(**{c: pd.to_numeric(runs[c], errors="coerce")
                              for c, _ in extra.values()})

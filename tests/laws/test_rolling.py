@@ -92,7 +92,7 @@ def test_rolling_pair_equals_native_lammps_rolling_sds_and_the_twin(adhesion):
     magnitude = np.linalg.norm(ours[:, 0], axis=1)
     assert magnitude[:15] == pytest.approx(r_eff * (k_r * dt * np.arange(1, 16) + gamma_r)
                                            * 2 * r_eff * spin, rel=1e-9)    # spring + dashpot
-    assert magnitude[25:] == pytest.approx(scale, rel=1e-9)                  # the slider
+    assert magnitude[25:] == pytest.approx(scale, rel=1e-12)                 # the slider
     xi, twin = np.zeros(3), []
     for _ in range(40):
         torque, xi = rolling_sds.rolling_torque(r_eff, k_r, gamma_r, MU_R * fn,

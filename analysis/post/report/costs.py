@@ -7,17 +7,9 @@ from pathlib import Path
 
 import pandas as pd
 
+from analysis.post.fit import core_hours
 from analysis.post.report.document import heading, paragraph, table
 from analysis.post.report.text import distinct_values, model_label, models_present
-
-
-def _core_hours(res):
-    """Measured core-hours of each run (``res`` has ``wall_s``): wall time (s, summed over
-    resumed checkpoints) x MPI ranks / 3600; NaN where a run has no wall time."""
-    wall = pd.to_numeric(res["wall_s"], errors="coerce")
-    ranks = pd.to_numeric(res.get("mpi_ranks", pd.Series(1, index=res.index)),
-                          errors="coerce").fillna(1)
-    return wall * ranks / 3600.0
 
 
 def _hours_cell(h):
@@ -35,7 +27,7 @@ def measured_cost_section(res):
     runs takes on 2 cores and on a node with a core per run."""
     if res is None or "wall_s" not in res.columns or "sample" not in res.columns:
         return []
-    res = res.assign(core_h=_core_hours(res))
+    res = res.assign(core_h=core_hours(res))
     if not res["core_h"].notna().any():
         return []
     models = models_present(res)
