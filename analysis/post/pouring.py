@@ -45,6 +45,7 @@ from analysis.post.canvas import save_figure
 from analysis.post.figures import sample_letters
 from analysis.post.fit import (PHI_INF_DEFAULT, SET_NAME, core_hours, fit_cells, read_results,
                                rms_to_experiment, seed_means)
+from analysis.sample.rebound import run_rebound_share
 
 __all__ = ["LIU_BOUNDARIES", "AD_COLUMN", "read_pouring", "rule_label", "summary",
            "curve_fits", "ad_figure", "size_figure", "figure_ad", "figure_size", "default_stem",
@@ -87,8 +88,10 @@ def _bed_label(row) -> str:
 
 def read_pouring(results) -> pd.DataFrame:
     """A results table of released runs, one row per run, with the columns ``bed`` (sample
-    letter or ``"<d> µm"``), ``rule`` (:func:`rule_label`) and ``u0_m_s`` (NaN when
-    released at the terminal speed); ParameterError naming the file and a missing column."""
+    letter or ``"<d> µm"``), ``rule`` (:func:`rule_label`), ``u0_m_s`` (NaN when
+    released at the terminal speed) and, when ``results`` is a file whose run folders lie
+    beside it, ``rebound_share`` (analysis.sample.rebound.run_rebound_share: NaN for a run
+    without snapshots); ParameterError naming the file and a missing column."""
     df = read_results(results)
     missing = [c for c in REQUIRED if c not in df.columns]
     if missing:
@@ -101,13 +104,16 @@ def read_pouring(results) -> pd.DataFrame:
     u0 = pd.to_numeric(df["release_velocity_m_s"], errors="coerce").fillna(0.0)
     terminal = np.array([_is_true(r.get("release_terminal", False)) for r in rows], bool)
     df["u0_m_s"] = u0.where(~terminal, np.nan)
+    if isinstance(results, (str, Path)) and "name" in df.columns:    # run folders beside the table
+        folder = Path(results).parent
+        df["rebound_share"] = [run_rebound_share(folder / str(r["name"]), r.to_dict()) for r in rows]
     return df
 
 
 def summary(runs) -> pd.DataFrame:
     """One row per bed, model and rule: ``n_seeds``, ``phi`` and ``phi_sem`` (seed mean of
-    ``phi_mean`` and its standard error), ``mean_d_um``, ``ad``, ``impact_speed_m_s`` and
-    ``core_min`` (the measured cost of a run, wall time x MPI ranks in core-minutes; means
+    ``phi_mean`` and its standard error), ``mean_d_um``, ``ad``, ``impact_speed_m_s``,
+    ``rebound_share`` (when the runs carry it) and ``core_min`` (the measured cost of a run, wall time x MPI ranks in core-minutes; means
     over the seeds), models in the order of ``analysis.post.fit.MODELS``, rules,
     sizes."""
     runs = read_pouring(runs) if not {"rule", "u0_m_s"} <= set(getattr(runs, "columns", ())) else runs
@@ -115,6 +121,8 @@ def summary(runs) -> pd.DataFrame:
     extra = {"ad": (AD_COLUMN, "mean"), "u0_m_s": ("u0_m_s", "first")}
     if "impact_speed_m_s" in runs.columns:
         extra["impact_speed_m_s"] = ("impact_speed_m_s", "mean")
+    if "rebound_share" in runs.columns:
+        extra["rebound_share"] = ("rebound_share", "mean")
     if "wall_s" in runs.columns:
         runs = runs.assign(core_min=core_hours(runs) * 60.0)
         extra["core_min"] = ("core_min", "mean")

@@ -25,6 +25,8 @@ def _cell_rows(cells) -> pd.DataFrame:
         "impact U (m/s)": [fmt(v, ".3g") for v in cells.get("impact_speed_m_s", pd.Series(
             [float("nan")] * len(cells)))],
         "Ad": [fmt(v, ".3g") for v in cells["ad"]],
+        "thrown up": [fmt(v, ".2f") for v in cells.get("rebound_share", pd.Series(
+            [float("nan")] * len(cells)))],
         "core-min per run": [fmt(v, ".0f") for v in cells.get("core_min", pd.Series(
             [float("nan")] * len(cells)))]})
 
@@ -74,9 +76,13 @@ def pouring_section(pouring, samples, figures_dir="figures", report_dir="reports
                         "speed with air drag). One row per bed (a sample, or a bed of one size), "
                         "set and release rule: Φ is the mean of Eq. 11's `phi_mean` over the "
                         "seeds ± its standard error; impact U: the speed at the bed that enters "
-                        "Ad = w / (2 ρ_p U² R), w = 2γ with the material's γ "
-                        "(`adhesion_number_material`, the number that the `similar` softening "
-                        "reproduces), mean over the seeds; the cost: wall time × MPI ranks of one run, "
+                        "Ad = w / (2 ρ_p U² R), w the work of adhesion of the material's γ "
+                        "(2γ for set II; set III adds the Hamaker work of two flat surfaces at "
+                        "D_min, docs/protocol.md; `adhesion_number_material`, the number that "
+                        "the `similar` softening reproduces), mean over the seeds; thrown up: the largest share of the particles "
+                        "whose centre lies more than one ⟨d⟩ above the final bed at a snapshot "
+                        "after the column has landed (they return at their own fall speed, not "
+                        "at U0; `analysis.sample.rebound`), mean over the seeds; the cost: wall time × MPI ranks of one run, "
                         "mean over the seeds, measured on a shared 2-core machine (a run alone "
                         "on its core takes less). Liu et al. (Soft Matter 11 (2015) "
                         f"6492) find Φ independent of adhesion below Ad ≈ {LIU_BOUNDARIES[0]:g} "
