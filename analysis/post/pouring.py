@@ -106,7 +106,7 @@ def read_pouring(results) -> pd.DataFrame:
     df["u0_m_s"] = u0.where(~terminal, np.nan)
     if isinstance(results, (str, Path)) and "name" in df.columns:    # run folders beside the table
         folder = Path(results).parent
-        df["rebound_share"] = [run_rebound_share(folder / str(r["name"]), r.to_dict()) for r in rows]
+        df["rebound_share"] = [run_rebound_share(folder / str(name)) for name in df["name"]]
     return df
 
 

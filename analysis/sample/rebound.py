@@ -15,6 +15,7 @@ NumPy only.
 """
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -43,23 +44,25 @@ def rebound_share(frames, bed_top_m: float, mean_diameter_m: float, landed_s: fl
 
 
 def landing_time_s(record: dict) -> float:
-    """When the column top lands (s): its free fall from the fill height at the release
-    speed (analysis.model.fall.fall_time_s; from rest for U0 = 0); a terminal-speed release
-    falls at the drag-limited speed, whose clock the run records as ``fall_time_s``."""
-    if str(record.get("release_terminal", False)).strip().lower() in ("true", "1"):
+    """When the column top lands (s), from a run's result.json: its free fall from the
+    fill height at the release speed (analysis.model.fall.fall_time_s; from rest when the
+    record has no speed); a terminal-speed release falls at the drag-limited speed, whose
+    clock the run records as ``fall_time_s``."""
+    if record.get("release_terminal"):
         return float(record["fall_time_s"])
     u0 = float(record.get("release_velocity_m_s") or 0.0)
-    u0 = 0.0 if math.isnan(u0) else u0
     return fall_time_s(float(record["fill_height_m"]), float(record["gravity_m_s2"]), u0)
 
 
-def run_rebound_share(run_dir, record: dict) -> float:
+def run_rebound_share(run_dir) -> float:
     """:func:`rebound_share` of a finished run: its folder's ``snapshots/*.dump`` (times:
-    step x ``dt_s``), ``z_top_all_m`` and ``mean_d_um`` of its record (result.json); NaN
-    when the folder holds no snapshot."""
-    paths = sorted(Path(run_dir).glob("snapshots/*.dump"))
-    if not paths:
+    step x ``dt_s``) against ``z_top_all_m`` and ``mean_d_um`` of its ``result.json``;
+    NaN when the folder holds no result or no snapshot."""
+    run_dir = Path(run_dir)
+    paths = sorted(run_dir.glob("snapshots/*.dump"))
+    if not paths or not (run_dir / "result.json").is_file():
         return math.nan
+    record = json.loads((run_dir / "result.json").read_text())
     dt_s = float(record["dt_s"])
     frames = []
     for p in paths:

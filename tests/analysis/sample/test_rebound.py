@@ -3,6 +3,7 @@ known answer: particles counted above the final bed plus one diameter, frames be
 column has landed ignored, the landing time the root of H = U0 t + g t^2 / 2."""
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -39,7 +40,7 @@ def test_landing_time_solves_the_free_fall(u0):
 
 def test_a_terminal_release_takes_the_recorded_drag_clock():
     record = {"release_terminal": True, "fall_time_s": 0.0308, "fill_height_m": 1e-3,
-              "gravity_m_s2": G, "release_velocity_m_s": math.nan}
+              "gravity_m_s2": G, "release_velocity_m_s": None}
     assert landing_time_s(record) == 0.0308
 
 
@@ -51,6 +52,7 @@ def test_run_share_from_snapshot_files(tmp_path):
     record = {"fill_height_m": 1e-3, "gravity_m_s2": G, "release_velocity_m_s": 3.0,
               "dt_s": dt, "z_top_all_m": 1e-4, "mean_d_um": 10.0}
     landed = landing_time_s(record)
+    (tmp_path / "result.json").write_text(json.dumps(record))
     snaps = tmp_path / "snapshots"
     snaps.mkdir()
 
@@ -64,5 +66,5 @@ def test_run_share_from_snapshot_files(tmp_path):
                                 (landed + 2e-3, heights(2))]):
         pos = np.column_stack([np.full(n, 5e-5), np.full(n, 5e-5), z])
         write_dump(snaps / f"snap_{k:03d}.dump", pos, np.full(n, r), round(t / dt), BOX)
-    assert run_rebound_share(tmp_path, record) == pytest.approx(4 / n, abs=1e-15)
-    assert math.isnan(run_rebound_share(tmp_path / "none", record))
+    assert run_rebound_share(tmp_path) == pytest.approx(4 / n, abs=1e-15)
+    assert math.isnan(run_rebound_share(tmp_path / "none"))
