@@ -113,9 +113,9 @@ def read_pouring(results) -> pd.DataFrame:
 def summary(runs) -> pd.DataFrame:
     """One row per bed, model and rule: ``n_seeds``, ``phi`` and ``phi_sem`` (seed mean of
     ``phi_mean`` and its standard error), ``mean_d_um``, ``ad``, ``impact_speed_m_s``,
-    ``rebound_share`` (when the runs carry it) and ``core_min`` (the measured cost of a run, wall time x MPI ranks in core-minutes; means
-    over the seeds), models in the order of ``analysis.post.fit.MODELS``, rules,
-    sizes."""
+    ``rebound_share`` (when the runs carry it) and ``core_min`` (the measured cost of a
+    run, wall time x MPI ranks in core-minutes; means over the seeds), models in the order
+    of ``analysis.post.fit.MODELS``, rules, sizes."""
     runs = read_pouring(runs) if not {"rule", "u0_m_s"} <= set(getattr(runs, "columns", ())) else runs
     cells = seed_means(runs, keys=("rule",))
     extra = {"ad": (AD_COLUMN, "mean"), "u0_m_s": ("u0_m_s", "first")}
