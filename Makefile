@@ -25,7 +25,7 @@ RESULTS ?= results/quick/results.csv
 PREVIOUS ?= results/quick_v1/results.csv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all venv plugin test test-fast study structure figures report bench clean capture-check convergence paper-cost quick-cost cost-check psd-shape tangential-form yade sensitivity validate-stiffness fine-box
+.PHONY: all venv plugin test test-fast study structure figures report bench clean capture-check convergence paper-cost quick-cost cost-check psd-shape tangential-form yade sensitivity validate-stiffness validate-stiffness-at-speed fine-box
 
 all: test
 
@@ -78,6 +78,9 @@ structure: $(VENV)/.installed
 # make pouring): their figures
 # (python -m analysis.post.pouring, fig_<folder>_ad and _size) and a report section each
 POURING_TABLES ?= $(wildcard results/release_small_box/results.csv results/adhesion_number/results.csv results/pouring/results.csv)
+# the classic-JKR variant of the quick table, beside it (analysis.post.variant)
+CJKR ?= results/quick_cjkr/results.csv
+CJKR_OPTS = --variant $(CJKR) --label "classic JKR" --reference $(RESULTS) --reference-label "paper's JKR"
 
 figures: $(VENV)/.installed structure
 	$(PY) -m analysis.post.figures --results $(RESULTS) --out figures \
@@ -86,12 +89,15 @@ figures: $(VENV)/.installed structure
 	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS))
 	$(PY) -m analysis.post.figures_structure --out figures
 	$(foreach t,$(POURING_TABLES),$(PY) -m analysis.post.pouring --results $(t) --out figures &&) true
+	$(if $(wildcard $(CJKR)),$(PY) -m analysis.post.variant $(CJKR_OPTS) --figure figures/fig_quick_cjkr.png > /dev/null)
 
 report: figures
 	$(PY) -m analysis.post.report --results $(RESULTS) --out docs/results.md --figures figures \
 	  --convergence $(CONVERGENCE) --quick-scales '$(QUICK_SCALES)' \
 	  $(if $(wildcard $(CONVERGENCE_QUICK)),--convergence-quick $(CONVERGENCE_QUICK)) \
 	  $(if $(wildcard $(PREVIOUS)),--previous $(PREVIOUS)) $(foreach t,$(POURING_TABLES),--pouring $(t))
+	$(if $(wildcard $(CJKR)),$(PY) -m analysis.post.variant $(CJKR_OPTS) --out results/quick_cjkr/summary.csv \
+	  --markdown docs/results.md --target quick-cjkr > /dev/null)
 
 # the time-step capture check of docs/study.md for two pairs (equal fines; fine on coarse)
 capture-check: $(PLUGIN)
@@ -157,6 +163,16 @@ validate-stiffness: $(PLUGIN)
 	  --out results/stiffness_validation/summary.csv --figure figures/fig_stiffness_validation.png \
 	  --markdown docs/results.md --target validate-stiffness
 
+# the same at speed: the real Y released at U0 = 1 m/s against the quick rule's u1 rows of
+# the small-box release table (the same particles per seed; resumable)
+validate-stiffness-at-speed: $(PLUGIN)
+	$(VENV)/bin/powderpack batch studies/stiffness_validation.csv $(BATCH_OPTS) --out results/stiffness_validation --rows '*_realY-u1_*'
+	$(VENV)/bin/powderpack batch studies/release_small_box.csv $(BATCH_OPTS) --out results/release_small_box --rows 'i_u1_s[12],d_u1_s[12]'
+	$(PY) -m analysis.post.sensitivity --reference realY-u1 --choices realY-u1,u1 \
+	  --results results/stiffness_validation/results.csv --results results/release_small_box/results.csv \
+	  --out results/stiffness_validation/summary_at_speed.csv --figure figures/fig_stiffness_at_speed.png \
+	  --markdown docs/results.md --target validate-stiffness-at-speed
+
 # can the fine samples use a smaller bed (box 4.5 or 6 <d>, bed 6 or 10 <d>)? sample c, 3 seeds each (resumable)
 fine-box: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/fine_box.csv $(BATCH_OPTS) --out results/fine_box
@@ -201,9 +217,13 @@ pouring: $(PLUGIN)
 	  exit $$status
 
 # classic JKR (adhesion jkr, with hysteresis) on all nine samples, sets II and III: a named
-# variant beside the quick table (docs/model.md, "Classic JKR"); into runs/quick_cjkr unless
-# OUT= is given (OUT=results/quick_cjkr continues the committed one)
+# variant beside the quick table (docs/model.md, "Classic JKR"), paired by seed with it and
+# fitted on the same samples (summary.csv, figures/fig_quick_cjkr.png); into runs/quick_cjkr
+# unless OUT= is given (OUT=results/quick_cjkr continues the committed one)
 .PHONY: quick-cjkr
 quick-cjkr: $(PLUGIN)
 	$(VENV)/bin/powderpack batch studies/quick_cjkr.csv $(BATCH_OPTS) --out $(call POUR_OUT,quick_cjkr); \
-	  status=$$?; $(VENV)/bin/powderpack table $(call POUR_OUT,quick_cjkr)/results.csv; exit $$status
+	  status=$$?; $(VENV)/bin/powderpack table $(call POUR_OUT,quick_cjkr)/results.csv; \
+	  $(PY) -m analysis.post.variant $(CJKR_OPTS:$(CJKR)=$(call POUR_OUT,quick_cjkr)/results.csv) \
+	    --out $(call POUR_OUT,quick_cjkr)/summary.csv --figure $(call POUR_OUT,quick_cjkr)/figures/fig_quick_cjkr.png; \
+	  exit $$status

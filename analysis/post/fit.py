@@ -214,10 +214,27 @@ counts as determined: about ``1/sqrt(eps)``; beyond it the inverse that gave the
 covariance has no significant digits."""
 
 
+def _unscaled_covariance(d, s, C, alpha, free_phi_inf) -> np.ndarray:
+    """(J^T W J)^-1 of Eq. 12 at (C, alpha): the parameters' covariance before the scaling
+    by the reduced chi-square, which is zero for data exactly on the curve. Columns of J:
+    dPhi/dPhi_inf = 1 (when free), dPhi/dC = -d^-alpha, dPhi/dalpha = C d^-alpha ln d;
+    rows weighted by 1/s. Inf where J^T W J is singular."""
+    p = d ** -alpha
+    cols = [-p, C * p * np.log(d)]
+    jac = np.column_stack(([np.ones_like(d)] if free_phi_inf else []) + cols)
+    if s is not None:
+        jac = jac / s[:, None]
+    try:
+        return np.linalg.inv(jac.T @ jac)
+    except np.linalg.LinAlgError:
+        return np.full((jac.shape[1],) * 2, np.inf)
+
+
 def _parameters_determined(pcov) -> bool:
-    """Whether a curve_fit covariance ``pcov`` (shape (p, p)) is finite and regular."""
+    """Whether a covariance ``pcov`` (shape (p, p)) is finite and regular."""
     pcov = np.asarray(pcov, dtype=float)
-    sd = np.sqrt(np.diag(pcov))
+    with np.errstate(invalid="ignore"):    # a negative variance: an inverse without digits
+        sd = np.sqrt(np.diag(pcov))
     if not (np.all(np.isfinite(pcov)) and np.all(sd > 0)):
         return False
     return bool(np.linalg.cond(pcov / np.outer(sd, sd)) < _DETERMINED_MAX_COND)
@@ -328,7 +345,7 @@ def fit_eq12(mean_d_um, phi, sigma=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=F
     w = 1.0 if s is None else 1.0 / s
     chi2_red = float(np.sum((res * w) ** 2) / (d.size - n_par))
     r = float(np.corrcoef(y, fitted)[0, 1]) if np.ptp(fitted) > 0 and np.ptp(y) > 0 else math.nan
-    determined = _parameters_determined(pcov)
+    determined = _parameters_determined(_unscaled_covariance(d, s, C, alpha, free_phi_inf))
     step = bool(not determined and alpha > 1.0)
     above = not free_phi_inf and (step or C < 0)   # Eq. 12 with C > 0 cannot reach the data
     keep = d > d.min() if step or above else np.ones(d.size, bool)   # the plateau of a step

@@ -195,10 +195,11 @@ def _fit_cells_text(row) -> list:
             f"{f.r:.3f}", f"{row['rms']:.3f}"]
 
 
-def size_figure(cells, samples, phi_inf=PHI_INF_DEFAULT) -> Figure:
+def size_figure(cells, samples, phi_inf=PHI_INF_DEFAULT, curves="release rule") -> Figure:
     """Phi against <d> like Fig. 3: the experiment as open circles, one curve per model
     and rule (seed means, standard errors) with its Eq. 12 fit (Phi_inf fixed), the fit
-    parameters and the RMS to the experiment in a table under the plot."""
+    parameters and the RMS to the experiment in a table under the plot; ``curves`` names
+    what a rule is in the title."""
     fig = Figure(figsize=(10.5, 7.6), layout="constrained")
     ax, ax_tab = fig.subplots(2, 1, height_ratios=(4.4, 1.6))
     ax.scatter(samples["mean_d_um"], samples["phi_exp"], s=55, facecolors="none",
@@ -219,7 +220,7 @@ def size_figure(cells, samples, phi_inf=PHI_INF_DEFAULT) -> Figure:
     ax.axhline(phi_inf, color="0.5", lw=0.8, ls=":")
     ax.set_xlabel(r"volume-weighted mean particle diameter $\langle d\rangle$ (µm)")
     ax.set_ylabel("packing fraction Φ (Eq. 11; mean over seeds)")
-    ax.set_title(f"Φ against ⟨d⟩ per release rule; lines: Eq. 12, Φ∞ = {phi_inf:g} fixed, "
+    ax.set_title(f"Φ against ⟨d⟩ per {curves}; lines: Eq. 12, Φ∞ = {phi_inf:g} fixed, "
                  "weighted by the seed scatter", fontsize=10)
     ax.grid(True, lw=0.3, alpha=0.5)
     ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)

@@ -40,10 +40,12 @@ from analysis.post.report.settings import provenance_section, settings_section
 from analysis.post.report.structure import STRUCTURE_CAPTIONS, structure_section
 from analysis.post.report.text import distinct_values
 from analysis.post.report.writer import (DEFAULT_CONVERGENCE, DEFAULT_OUT, DEFAULT_PAPER_COST,
-                                         GENERATED_BEGIN, GENERATED_END, build_report,
-                                         splice_generated, write_report)
+                                         GENERATED_BEGIN, GENERATED_END, GENERATED_MARKERS,
+                                         build_report, splice_generated, write_generated,
+                                         write_report)
 
-__all__ = ["build_report", "write_report", "main", "splice_generated", "render_markdown",
+__all__ = ["build_report", "write_report", "main", "splice_generated", "write_generated",
+           "GENERATED_MARKERS", "render_markdown",
            "render_html", "findings_section", "sample_section", "fit_section", "figure_section",
            "structure_section", "settings_section", "provenance_section",
            "measured_cost_section", "paper_cost_section", "convergence_section", "pouring_section",

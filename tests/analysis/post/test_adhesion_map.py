@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 from analysis.post import adhesion_map
+from analysis.post.report import GENERATED_MARKERS
 
 # two seeds per cell; Ad of d = 10 at U0 = 0.1 equals 1.2 times that of d = 20 at 0.1
 ROWS = [
@@ -52,7 +53,7 @@ def test_command_line(results, tmp_path):
     assert adhesion_map.main(argv) == 0
     assert adhesion_map.main(argv) == 0
     text = doc.read_text()
-    assert text.startswith("# Results\n\nkept\n") and text.count(adhesion_map.MARKERS[0]) == 1
+    assert text.startswith("# Results\n\nkept\n") and text.count(GENERATED_MARKERS[0].format("adhesion-number")) == 1
     assert "| jkr | 10 | 0.1 | 2 | 12 | 0.410 ± 0.010 | 2.50 ± 0.10 |" in text
     assert (tmp_path / "fig.png").exists() and (tmp_path / "fig.pdf").exists()
     assert (tmp_path / "summary.csv").exists()

@@ -5,6 +5,7 @@ import pandas as pd
 import pytest
 
 from analysis.post import sensitivity
+from analysis.post.report import GENERATED_MARKERS
 
 
 def _results(tmp_path, rows):
@@ -68,8 +69,8 @@ def test_the_table_is_spliced_into_the_docs_between_its_markers(tmp_path):
     text before and after survives, and a second target's block is left alone."""
     rows = [("i_default_s1", 0.45, 0.46, True), ("i_mu0.2_s1", 0.47, 0.49, True)]
     page = tmp_path / "results.md"
-    begin, end = (m.format("sensitivity") for m in sensitivity.MARKERS)
-    other = "\n".join(m.format("validate-stiffness") for m in sensitivity.MARKERS)
+    begin, end = (m.format("sensitivity") for m in GENERATED_MARKERS)
+    other = "\n".join(m.format("validate-stiffness") for m in GENERATED_MARKERS)
     page.write_text(f"intro\n{begin}\nold table\n{end}\nmiddle\n{other}\noutro\n")
     args = ["--results", str(_results(tmp_path, rows)), "--out", str(tmp_path / "s.csv"),
             "--figure", str(tmp_path / "f.png"), "--markdown", str(page)]
@@ -78,6 +79,20 @@ def test_the_table_is_spliced_into_the_docs_between_its_markers(tmp_path):
     assert "old table" not in text and "+0.030 (one seed)" in text
     assert text.startswith("intro\n") and "middle\n" in text and text.endswith("outro\n")
     assert other in text
+
+
+def test_a_page_without_the_markers_keeps_its_text(tmp_path):
+    """--markdown into a page that has no block of the target yet appends the block after
+    the page's own text instead of replacing the page."""
+    rows = [("i_default_s1", 0.45, 0.46, True), ("i_mu0.2_s1", 0.47, 0.49, True)]
+    page = tmp_path / "results.md"
+    page.write_text("# Results\n\nthe page's own text\n")
+    args = ["--results", str(_results(tmp_path, rows)), "--out", str(tmp_path / "s.csv"),
+            "--figure", str(tmp_path / "f.png"), "--markdown", str(page)]
+    assert sensitivity.main(args) == 0 and sensitivity.main(args) == 0
+    text = page.read_text()
+    assert text.startswith("# Results\n\nthe page's own text\n\n")
+    assert text.count(GENERATED_MARKERS[0].format("sensitivity")) == 1 and "+0.030" in text
 
 
 def test_the_table_says_how_many_runs_of_a_cell_relaxed(tmp_path):
