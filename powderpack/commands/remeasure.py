@@ -9,6 +9,11 @@ order).  Nothing is lost: a value that changes is kept under ``measured_before``
 remeasures), with the code version that measured it, and the new values carry
 ``remeasured_by`` (code version and date).  Used when a measure changes: for instance,
 particles in flight above the bed do not set z_max.
+
+With ``--table TABLE`` the records of a results folder that carry no adhesion number
+(written before it was recorded) get it from their row of TABLE: the row's set-up is built
+again (no deposition; ``powderpack.deposit.record``'s own function gives the keys) and must
+reproduce the record's particle count and column height, else the row is refused by name.
 """
 from __future__ import annotations
 
@@ -31,6 +36,9 @@ def add_parser(sub):
                        description=__doc__.split("\n\n")[0])
     p.add_argument("dirs", nargs="+", metavar="DIR", help="run folder or results folder")
     p.add_argument("--dry-run", action="store_true", help="print the changes, write nothing")
+    p.add_argument("--table", default=None, metavar="TABLE",
+                   help="fill in the adhesion numbers of records without them from their rows "
+                        "of this batch table (the table the results folder was run from)")
     p.set_defaults(func=run)
     return p
 
@@ -62,6 +70,37 @@ def remeasure_run(run_dir: Path, version: str, dry_run: bool = False) -> dict:
     return out
 
 
+ADHESION_KEYS = ("adhesion_number", "adhesion_number_material", "impact_speed_m_s")
+
+
+def fill_adhesion_numbers(run_dir: Path, row: dict, version: str, dry_run: bool = False) -> dict | None:
+    """The adhesion keys of a record that lacks them, from the set-up of its table row
+    (None: the record has them); ParameterError when the set-up does not reproduce the
+    record's particle count and column height."""
+    from powderpack.batch.plan import row_config
+    from powderpack.deposit import prepare
+    from powderpack.deposit.record import adhesion_keys
+
+    res_file = run_dir / "result.json"
+    result = json.loads(res_file.read_text())
+    if result.get("adhesion_number_material") is not None:
+        return None
+    s = prepare(row_config(row), log=lambda *a: None)
+    n = len(s.diameters_m)
+    same = (n == result.get("n_particles")
+            and abs(s.fill_height_m - float(result.get("fill_height_m", "nan"))) <= 1e-12 * s.fill_height_m)
+    if not same:
+        raise ParameterError(f"{run_dir}: row {row['name']} of the table sets up {n} particles "
+                             f"in a column of {s.fill_height_m:.6g} m, the record holds "
+                             f"{result.get('n_particles')} in {result.get('fill_height_m')}: "
+                             "not the run of this row")
+    keys = {k: float(v) for k, v in adhesion_keys(s).items()}
+    if not dry_run:
+        result.update(keys, remeasured_by=f"{version} {time.strftime('%Y-%m-%d')}")
+        write_json_atomic(res_file, result)
+    return keys
+
+
 def rebuild_results_csv(results_dir: Path):
     """Rewrite results_dir/results.csv from the run folders' result.json files, keeping the
     rows and their order: a batch table by its ``name`` column (``batch.collect``), a
@@ -88,6 +127,24 @@ def rebuild_results_csv(results_dir: Path):
         write_csv_atomic(table, records)
 
 
+def read_rows(table: Path) -> dict:
+    """{row name: row} of a batch table."""
+    from powderpack.batch.table import read_table
+
+    return {r["name"]: r for r in read_table(table, ())}
+
+
+def _fill_from_table(runs: list[Path], table: Path, version: str, dry_run: bool):
+    """fill_adhesion_numbers for each run named by a row of ``table``, printing each fill."""
+    rows = read_rows(table)
+    for r in runs:
+        if r.name in rows:
+            keys = fill_adhesion_numbers(r, rows[r.name], version, dry_run)
+            if keys is not None:
+                print(f"{r}: Ad = {keys['adhesion_number_material']:.4g} (material), "
+                      f"{keys['adhesion_number']:.4g} (as used), U = {keys['impact_speed_m_s']:.4g} m/s")
+
+
 def run(args) -> int:
     from powderpack.deposit import code_version
 
@@ -107,6 +164,8 @@ def run(args) -> int:
                 print(f"{r}: {tag}; {ch['n_airborne']} in flight; Eq. 11 "
                       f"{(o['phi_mean'] or float('nan')):.4f} -> {n['phi_mean']:.4f}, exact "
                       f"{(o['phi_exact_mean'] or float('nan')):.4f} -> {n['phi_exact_mean']:.4f}")
+            if args.table:
+                _fill_from_table(runs, Path(args.table), version, args.dry_run)
             if not single and not args.dry_run:
                 rebuild_results_csv(d)
     except ParameterError as exc:

@@ -152,7 +152,7 @@ def _material_keys(s) -> dict:
             "lost_mass_fraction": summary.get("lost_mass_fraction")}
 
 
-def _adhesion_keys(s) -> dict:
+def adhesion_keys(s) -> dict:
     """The adhesion numbers of the run and the impact speed they take
     (analysis.model.adhesion_number.run_adhesion_numbers; R the radius of <d>)."""
     cfg = s.config
@@ -180,7 +180,7 @@ def result_record(s, state: dict, bed: dict, end: RunEnd) -> dict:
     n = len(s.diameters_m)
     return {**_run_keys(s, n), **_packing_keys(bed), **_course_keys(end, state, s.preset, bed),
             **_energy_keys(end, state), **_step_keys(end, s), **_material_keys(s),
-            **_adhesion_keys(s), **_air_keys(s), **_provenance_keys(end, state)}
+            **adhesion_keys(s), **_air_keys(s), **_provenance_keys(end, state)}
 
 
 FULL_DISK_WAIT_S, FULL_DISK_RETRY_S = 1800.0, 30.0    # how long a finished result waits for space
