@@ -8,6 +8,7 @@ from pathlib import Path
 import pandas as pd
 
 from analysis.errors import ParameterError
+from analysis.post.arrival import OUTLET_HEIGHT_M, needed_arrival
 from analysis.post.fit import PHI_INF_DEFAULT
 from analysis.post.pouring import LIU_BOUNDARIES, curve_fits, default_stem, summary
 from analysis.post.report.document import heading, image, paragraph, table
@@ -45,6 +46,33 @@ def _fit_rows(fits) -> pd.DataFrame:
                      "note": "" if ok else (str(f) if isinstance(f, ParameterError)
                                             else "not determined")})
     return pd.DataFrame(rows)
+
+
+def _arrival_blocks(cells, samples) -> list:
+    """The arrival the experiment needs (analysis.post.arrival), for a table whose set III
+    cells hold published samples and at least three values of Ad."""
+    own = cells[(cells["model"] == "jkr+vdw") & pd.notna(cells["ad"])]
+    if own["ad"].nunique() < 3 or not own["sample"].astype(str).isin(samples.index.astype(str)).any():
+        return []
+    need = needed_arrival(cells, samples)
+    rows = pd.DataFrame({
+        "sample": need["sample"], "⟨d⟩ (µm)": [f"{v:.1f}" for v in need["mean_d_um"]],
+        "Φ exp": [f"{v:.2f}" for v in need["phi_exp"]],
+        "Ad needed": [fmt(v, ".3g") for v in need["ad_needed"]],
+        "U needed (m/s)": [fmt(v, ".3g") for v in need["u_needed_m_s"]],
+        "from rest": [fmt(v, ".3g") for v in need["u_rest_m_s"]],
+        "terminal": [fmt(v, ".3g") for v in need["u_terminal_m_s"]],
+        "free fall": [fmt(v, ".3g") for v in need["u_free_fall_m_s"]]})
+    return [paragraph("The arrival the experiment needs (`analysis.post.arrival`): set III's Φ "
+                      "against Ad over all cells above, made non-increasing by an isotonic "
+                      "least-squares fit (weighted by the seeds) and read at each sample's "
+                      "measured Φ, gives the Ad, and with the sample's ⟨d⟩ the impact speed "
+                      "U = √(w / (2 ρ_p R Ad)), at which the model packs the sample as the "
+                      "experiment did (–: the measured Φ lies outside the curve). Beside it, "
+                      "the speeds of the rules (m/s): the table's release from rest, a sphere "
+                      "of ⟨d⟩ at its terminal speed in still air (Schiller–Naumann) and free "
+                      f"fall from the funnel's outlet, {OUTLET_HEIGHT_M * 100:g} cm. A "
+                      "diagnostic of the rules, not a rule."), table(rows)]
 
 
 def _figures(stem, figures_dir, report_dir):
@@ -95,4 +123,5 @@ def pouring_section(pouring, samples, figures_dir="figures", report_dir="reports
                              "scatter of its curve as in the fits above; RMS: over the "
                              "published samples of the curve, its seed means minus the "
                              "measured Φ."), table(_fit_rows(fits))]
+    blocks += _arrival_blocks(cells, samples)
     return blocks + _figures(default_stem(pouring), figures_dir, report_dir)
