@@ -218,6 +218,7 @@ def size_figure(cells, samples, phi_inf=PHI_INF_DEFAULT, curves="release rule") 
         if not isinstance(row["fit"], ParameterError) and row["fit"].determined:
             ax.plot(grid, row["fit"](grid), color=c, lw=1.2, zorder=3)
     ax.axhline(phi_inf, color="0.5", lw=0.8, ls=":")
+    ax.set_ylim(0.0, max(0.7, ax.get_ylim()[1]))    # a fit extrapolated below Phi = 0 is cut off
     ax.set_xlabel(r"volume-weighted mean particle diameter $\langle d\rangle$ (µm)")
     ax.set_ylabel("packing fraction Φ (Eq. 11; mean over seeds)")
     ax.set_title(f"Φ against ⟨d⟩ per {curves}; lines: Eq. 12, Φ∞ = {phi_inf:g} fixed, "
