@@ -191,7 +191,7 @@ def test_result_records_the_adhesion_number():
     from powderpack.deposit import record
 
     s = _prepared(model="jkr", release_velocity_m_s=0.3)
-    keys = record._adhesion_keys(s)
+    keys = record.adhesion_keys(s)
     u = math.sqrt(0.09 + 2 * G * s.fill_height_m)
     assert keys["impact_speed_m_s"] == pytest.approx(u, rel=1e-14)
     gamma = s.material.surface_energy_j_m2
