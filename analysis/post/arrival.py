@@ -26,6 +26,8 @@ import pandas as pd
 from scipy import optimize
 
 from analysis.model import drag
+from analysis.model.adhesion_number import work_of_adhesion_j_m2
+from analysis.model.fall import arrival_speed_m_s
 from analysis.model.material import load_material
 
 __all__ = ["OUTLET_HEIGHT_M", "descending_curve", "needed_ad", "needed_arrival"]
@@ -58,25 +60,20 @@ def needed_ad(phi, log_ad: np.ndarray, phi_curve: np.ndarray) -> float:
     return float(10.0 ** (log_ad[k - 1] + frac * (log_ad[k] - log_ad[k - 1])))
 
 
-def _ad_u2_r(cells) -> float:
-    """w / (2 rho_p) in m^3/s^2 (Ad U^2 R of any cell: one material), median over cells."""
-    ok = cells[np.isfinite(cells["ad"]) & np.isfinite(cells["impact_speed_m_s"])]
-    return float(np.median(ok["ad"] * ok["impact_speed_m_s"] ** 2 * ok["mean_d_um"] * 0.5e-6))
-
-
 def needed_arrival(cells, samples, model: str = "jkr+vdw", air=None, material=None) -> pd.DataFrame:
     """One row per sample of ``cells`` (of ``model``) with a measured Phi: ``mean_d_um``,
     ``phi_exp``, ``ad_needed`` and ``u_needed_m_s`` (from :func:`descending_curve`; NaN
     where ``phi_exp`` lies outside it), ``u_rest_m_s`` (the impact speed of the cell
     released from rest; NaN without one), ``u_terminal_m_s`` (a sphere of <d> in still air,
     Schiller-Naumann, :func:`analysis.model.drag.terminal_speed`) and ``u_free_fall_m_s``
-    (sqrt(2 g h), h the outlet's height :data:`OUTLET_HEIGHT_M`); rho_p and g of
-    ``material`` (default data/glass.csv), the air of data/air.csv by default."""
+    (sqrt(2 g h), h the outlet's height :data:`OUTLET_HEIGHT_M`); w, rho_p and g of the
+    unscaled ``material`` the cells' Ad takes (default data/glass.csv), the air of
+    data/air.csv by default."""
     air = drag.load_air() if air is None else air
     mat = load_material() if material is None else material
     own = cells[cells["model"] == model]
     log_ad, phi_curve = descending_curve(own, model)
-    w_over_2rho = _ad_u2_r(own)
+    w_over_2rho = work_of_adhesion_j_m2(mat, model) / (2.0 * mat.density_kg_m3)
     rows = []
     for letter in dict.fromkeys(own["sample"].astype(str)):
         if letter not in samples.index.astype(str):
@@ -90,5 +87,5 @@ def needed_arrival(cells, samples, model: str = "jkr+vdw", air=None, material=No
                      "u_rest_m_s": float(rest["impact_speed_m_s"].mean()) if len(rest) else math.nan,
                      "u_terminal_m_s": drag.terminal_speed(d_m, mat.density_kg_m3, mat.gravity_m_s2,
                                                            air, "schiller-naumann"),
-                     "u_free_fall_m_s": math.sqrt(2.0 * mat.gravity_m_s2 * OUTLET_HEIGHT_M)})
+                     "u_free_fall_m_s": arrival_speed_m_s(0.0, OUTLET_HEIGHT_M, mat.gravity_m_s2)})
     return pd.DataFrame(rows).sort_values("mean_d_um").reset_index(drop=True)

@@ -15,7 +15,9 @@ from analysis.post import arrival
 from analysis.sample.psd import load_samples
 
 SAMPLES = load_samples()
-W_OVER_2RHO = 0.2 / (2 * 2500.0)    # w = 0.2 J/m^2, rho_p = 2500 kg/m^3 (m^3/s^2)
+# w of set III for the glass of docs/study.md: 2 gamma + A_H / (12 pi D_min^2) (gamma 0.05
+# J/m^2, A_H 1e-19 J, D_min 1.65e-10 m), over 2 rho_p (2500 kg/m^3), in m^3/s^2
+W_OVER_2RHO = (2 * 0.05 + 1e-19 / (12 * math.pi * 1.65e-10 ** 2)) / (2 * 2500.0)
 
 
 def _phi(ad):
