@@ -155,11 +155,9 @@ def main(argv=None) -> int:
     summary.to_csv(out, index=False, float_format="%.6g")
     figure(summary, args.figure, "Ad" if args.ad == "adhesion_number" else "Ad (unscaled material)")
     table = markdown(summary, pairs)
-    if args.markdown:
-        from analysis.post.report import write_generated
+    from analysis.post.report import publish_generated
 
-        write_generated(args.markdown, table, TARGET)
-    print(table, end="")
+    publish_generated(table, args.markdown, TARGET)
     return 0
 
 

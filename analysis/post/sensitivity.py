@@ -367,11 +367,9 @@ def main(argv=None) -> int:
         combos = additive_combinations(summary)
         if len(combos):
             table += "\n" + combinations_markdown(combos)
-    if args.markdown:
-        from analysis.post.report import write_generated
+    from analysis.post.report import publish_generated
 
-        write_generated(args.markdown, table, args.target)
-    print(table, end="")
+    publish_generated(table, args.markdown, args.target)
     return 0
 
 

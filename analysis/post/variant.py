@@ -160,11 +160,9 @@ def main(argv=None) -> int:
         path = Path(args.figure)
         path.parent.mkdir(parents=True, exist_ok=True)
         save_figure(size_figure(both, samples, curves="table"), path.with_suffix(""))
-    if args.markdown:
-        from analysis.post.report import write_generated
+    from analysis.post.report import publish_generated
 
-        write_generated(args.markdown, table, args.target)
-    print(table, end="")
+    publish_generated(table, args.markdown, args.target)
     return 0
 
 

@@ -41,10 +41,11 @@ from analysis.post.report.structure import STRUCTURE_CAPTIONS, structure_section
 from analysis.post.report.text import distinct_values
 from analysis.post.report.writer import (DEFAULT_CONVERGENCE, DEFAULT_OUT, DEFAULT_PAPER_COST,
                                          GENERATED_BEGIN, GENERATED_END, GENERATED_MARKERS,
-                                         build_report, splice_generated, write_generated,
-                                         write_report)
+                                         build_report, publish_generated, splice_generated,
+                                         write_generated, write_report)
 
 __all__ = ["build_report", "write_report", "main", "splice_generated", "write_generated",
+           "publish_generated",
            "GENERATED_MARKERS", "render_markdown",
            "render_html", "findings_section", "sample_section", "fit_section", "figure_section",
            "structure_section", "settings_section", "provenance_section",

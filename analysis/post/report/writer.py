@@ -125,6 +125,15 @@ def write_generated(path, generated: str, target: str) -> Path:
     return write_text_atomic(path, splice_generated(old, generated, begin, end))
 
 
+def publish_generated(generated: str, path, target: str) -> None:
+    """Print ``generated`` and, when ``path`` is given, put it into that Markdown file
+    between the markers of ``target`` (:func:`write_generated`): the tail of every
+    analysis command that owns a section of docs/results.md."""
+    if path:
+        write_generated(path, generated, target)
+    print(generated, end="")
+
+
 def write_report(results, out_md, figures_dir="figures", paper_cost=DEFAULT_PAPER_COST,
                  samples=None, phi_inf=PHI_INF_DEFAULT, convergence=DEFAULT_CONVERGENCE,
                  quick_scales=None, previous=None, convergence_quick=None, pouring=None):
