@@ -1,7 +1,7 @@
 # powderpack: `make study` (the method end to end, about 50 minutes on 2 cores) and
 # `make test` set everything up on a fresh machine: a venv with pinned dependencies
 # (pyproject.toml) and the LAMMPS plugin. `make study STUDY=studies/quick.csv` is the
-# full reproduction (69 runs, 110.9 core-hours expected).
+# full reproduction (69 runs, 105.8 core-hours expected).
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -133,7 +133,7 @@ quick-cost: $(PLUGIN)
 
 # how well the dry-run prices a row: each finished quick row priced from every other run
 cost-check:
-	$(PY) benchmarks/cost_check.py --results results/quick
+	$(PY) benchmarks/cost_check.py --results results/quick --markdown docs/results.md
 
 # does the U-shaped exact PSD fit raise Phi? samples e and i with the single-peaked fit (resumable)
 psd-shape: $(PLUGIN)

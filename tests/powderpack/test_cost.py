@@ -108,3 +108,24 @@ def test_a_checkpoint_prices_its_sample():
     assert cost.checkpointed_run(dict(ck, state={"steps": 0, "phi_history": rows})) is None
     assert cost.checkpointed_run(dict(ck, state=dict(ck["state"], phi_history=rows[:3]))) is None
     assert cost.Rates((run,)).with_runs([run, cost.MeasuredRun("b", "none", (6.0, 10.0), 1e-7)]).n_runs == 2
+
+
+def test_cost_check_summary_of_priced_runs():
+    """Three runs at 1, 2 and 1/2 times their estimate of 1 core-hour: ratios 0.50-2.00,
+    median 1.00, SD of the log ratio ln 2 * sqrt(2/3) = 0.566, sums 3.5 / 3 = 1.17; the
+    2-times run is named (outside 0.6-1.6) and so is the half, the one at 1 is not."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "cost_check.py"
+    spec = importlib.util.spec_from_file_location("cost_check", path)
+    cost_check = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cost_check)
+    rows = [("even", 1.0, 1.0), ("slow", 1.0, 2.0), ("fast", 1.0, 0.5)]
+    assert math.isclose(math.log(2) * math.sqrt(2 / 3), 0.566, abs_tol=5e-4)
+    assert cost_check.summary(rows) == (
+        "the 3 runs took 0.50–2.00 times their estimate, median 1.00, standard deviation "
+        "of the log ratio 0.57, 1.17 times in sum")
+    text = cost_check.markdown(rows, "results/x")
+    assert "`slow` 2.00 (2.00 against 1.00), `fast` 0.50 (0.50 against 1.00)" in text
+    assert "`even`" not in text
