@@ -8,6 +8,7 @@ import numpy as np
 
 from analysis.errors import ParameterError
 from analysis.post.fit import SET_NAME, fit_sets, rms_to_experiment
+from analysis.post.pouring import curve_fits
 from analysis.post.report.document import heading, paragraph
 
 AGREEMENT = 0.03   # |Phi - Phi exp| of a sample that counts as a match (docs/study.md)
@@ -77,8 +78,30 @@ def _adhesion(cells):
             f"{len(drops)} samples run with both sets.")
 
 
-def findings_section(res, samples, cells, src, phi_inf):
-    """The numbered findings of a results table; empty without runs of set III."""
+def _release_line(path, released, samples, phi_inf, least=3):
+    """Set III under each release rule of a table of released runs (``released``: its
+    cells, analysis.post.pouring.summary) with at least ``least`` published samples: the
+    range of Phi, the RMS distance to the experiment and the rule nearest to it."""
+    curves = curve_fits(released[released["model"] == "jkr+vdw"], samples, phi_inf)
+    curves = curves[curves["n_samples"] >= least]
+    if curves.empty:
+        return None
+    pub = released[(released["model"] == "jkr+vdw")
+                   & released["sample"].astype(str).isin(samples.index.astype(str))]
+    parts = []
+    for c in curves.itertuples():
+        phi = pub.loc[pub["rule"] == c.rule, "phi"]
+        parts.append(f"{c.rule} Φ = {phi.min():.3f}–{phi.max():.3f} on {c.n_samples} samples "
+                     f"(RMS {c.rms:.3f})")
+    best = curves.loc[curves["rms"].idxmin()]
+    return (f"Set III by release rule (`{path}`, seed means; RMS to the experiment): "
+            + "; ".join(parts) + f". Nearest the experiment: {best['rule']} "
+            f"(`python -m analysis.post.pouring --results {path}`).")
+
+
+def findings_section(res, samples, cells, src, phi_inf, released=None):
+    """The numbered findings of a results table, then one per table of released runs
+    (``released``: {path: cells}, :func:`_release_line`); empty without runs of set III."""
     if cells is None or not (cells["model"] == "jkr+vdw").any():
         return []
     set3 = [c for c in cells.itertuples() if c.model == "jkr+vdw" and c.sample in samples.index]
@@ -90,6 +113,8 @@ def findings_section(res, samples, cells, src, phi_inf):
         for m in rms.index if np.isfinite(rms.loc[m, "rms"])) + ".")
     lines += [line for line in (_size_trend(fits.get(("jkr", True)), "Set II (jkr)", "jkr", src),
                                 _exponent(fits, src), _adhesion(cells)) if line]
+    lines += [line for path, rel in (released or {}).items()
+              if (line := _release_line(path, rel, samples, phi_inf))]
     text = "\n".join(f"{k}. {line}" for k, line in enumerate(lines, 1))
     return [heading(2, "Findings"),
             paragraph(text),

@@ -90,13 +90,14 @@ def _figures(stem, figures_dir, report_dir):
 
 
 def pouring_section(pouring, samples, figures_dir="figures", report_dir="reports",
-                    phi_inf=PHI_INF_DEFAULT):
-    """The section's blocks for one results table of released runs, with the figures
+                    phi_inf=PHI_INF_DEFAULT, cells=None):
+    """The section's blocks for one results table of released runs (``cells``: its
+    summary, read from ``pouring`` if not given), with the figures
     ``fig_<folder of the table>_ad.png`` and ``_size.png`` found in ``figures_dir``; none
     when ``pouring`` is None or the file does not exist."""
     if pouring is None or not Path(pouring).is_file():
         return []
-    cells = summary(pouring)
+    cells = summary(pouring) if cells is None else cells
     fits = curve_fits(cells, samples, phi_inf)
     blocks = [heading(2, f"Packing under a release speed ({Path(pouring).parent.name}): "
                          "Φ against Ad and ⟨d⟩"),

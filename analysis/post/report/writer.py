@@ -9,6 +9,7 @@ import pandas as pd
 
 from analysis.atomic_write import write_text_atomic
 from analysis.post.fit import PHI_INF_DEFAULT, read_results, seed_means
+from analysis.post.pouring import summary
 from analysis.post.report.convergence import convergence_section
 from analysis.post.report.costs import measured_cost_section, paper_cost_section
 from analysis.post.report.document import heading, paragraph, render_html, render_markdown
@@ -89,12 +90,14 @@ def build_report(results, figures_dir="figures", report_dir="reports", paper_cos
                         "docs/study.md.")]
     cells = None if res is None else seed_means(res)
     command_src = results if isinstance(results, (str, Path)) else "RESULTS.csv"
-    blocks += findings_section(res, table, cells, command_src, phi_inf)
+    released = {p: summary(p) for p in ([pouring] if isinstance(pouring, (str, Path)) else pouring or ())
+                if p is not None and Path(p).is_file()}
+    blocks += findings_section(res, table, cells, command_src, phi_inf, released)
     blocks += sample_section(res, table, cells)
     blocks += fit_section(res, table, phi_inf, cells, previous)
     blocks += figure_section(figures_dir, report_dir)
-    for released in ([pouring] if isinstance(pouring, (str, Path)) else pouring or ()):
-        blocks += pouring_section(released, table, figures_dir, report_dir, phi_inf)
+    for path, rel in released.items():
+        blocks += pouring_section(path, table, figures_dir, report_dir, phi_inf, cells=rel)
     blocks += structure_section(res, results, figures_dir, report_dir)
     blocks += settings_section(res)
     blocks += provenance_section(res)

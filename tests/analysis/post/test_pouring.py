@@ -184,3 +184,21 @@ def test_report_section(tmp_path):
     md = report.render_markdown(report.build_report(None, figures_dir=figs, report_dir=tmp_path,
                                                     pouring=tmp_path / "none.csv"))
     assert "release speed" not in md
+
+
+def test_release_finding():
+    """The report's finding on a table of released runs: from rest 0.05 above the
+    experiment on c-i (0.29 + 0.05 = 0.340 to 0.54 + 0.05 = 0.590, RMS 0.050), U0 = 1 m/s
+    on Eq. 12 (C 1.5, alpha 0.8) with its RMS from the closed form, the nearer of the two
+    named; the terminal rule (one sample) and the one-size bed are left out."""
+    from analysis.post.report.findings import _release_line
+
+    d = SIZES.to_numpy(float)
+    on_eq12 = eq12(d, 0.64, 1.5, 0.8)
+    rms_u1 = math.sqrt(np.mean((on_eq12 - SAMPLES.loc[list("cdegi"), "phi_exp"].to_numpy()) ** 2))
+    line = _release_line("t.csv", pouring.summary(_sweep()), SAMPLES, 0.64)
+    assert "U0 = 0 m/s Φ = 0.340–0.590 on 5 samples (RMS 0.050)" in line
+    assert (f"U0 = 1 m/s Φ = {on_eq12.min():.3f}–{on_eq12.max():.3f} on 5 samples "
+            f"(RMS {rms_u1:.3f})") in line
+    assert f"Nearest the experiment: {'U0 = 0 m/s' if 0.05 < rms_u1 else 'U0 = 1 m/s'}" in line
+    assert "terminal" not in line and "0.3 m/s" not in line
