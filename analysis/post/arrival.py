@@ -1,7 +1,7 @@
 """The arrival the experiment needs: a table's Phi(Ad) read backwards at the measured Phi.
 
 The released runs of a table give Phi against the adhesion number Ad = w / (2 rho_p U^2 R)
-(:mod:`analysis.post.pouring`). Where the cells of all its samples and release rules fall
+(:mod:`analysis.post.pouring`). Where the cells of all its samples and release speeds fall
 on one descending curve, the curve read at a sample's measured Phi gives the Ad, and so the
 impact speed U = sqrt(w / (2 rho_p R Ad)), at which the model would pack that sample as
 the experiment did. This is a diagnostic of the release rules, not a rule: it says how fast
@@ -9,7 +9,11 @@ each sample would have to arrive, to set beside the speeds the experiment's cond
 give (free fall from the funnel's outlet, a single particle's terminal speed in air).
 
 * :func:`descending_curve`: the curve, log10 Ad ascending, Phi the non-increasing least-
-  squares fit to the cells (``scipy.optimize.isotonic_regression``, weighted by the seeds);
+  squares fit to the cells released without air drag (``scipy.optimize.isotonic_regression``,
+  weighted by the seeds): Ad counts the arrival's energy against the adhesion, not the
+  air's dissipation in the bed, and a bed with drag leaves the curve (sample g at its
+  terminal speed, Ad 400, packs at 0.25 where the drag-free beds of Ad 60-1600 pack at
+  0.445-0.475);
 * :func:`needed_arrival`: per sample of the table with a measured Phi: the Ad and U
   needed (NaN where the measured Phi lies outside the curve), beside the speeds of the
   rules: from rest (the table's own cell), terminal (Schiller-Naumann, <d>) and free fall
@@ -38,9 +42,12 @@ OUTLET_HEIGHT_M = 0.12
 
 def descending_curve(cells, model: str = "jkr+vdw") -> tuple[np.ndarray, np.ndarray]:
     """(log10 Ad ascending, Phi non-increasing) of the cells of ``model`` with a finite
-    Ad > 0 (rows of :func:`analysis.post.pouring.summary`): the isotonic least-squares fit
-    of Phi to log Ad, each cell weighted by its seed count."""
-    sel = cells[(cells["model"] == model) & np.isfinite(cells["ad"]) & (cells["ad"] > 0)]
+    Ad > 0 and no air drag (rows of :func:`analysis.post.pouring.summary`; a table without
+    ``air_drag_on`` has none): the isotonic least-squares fit of Phi to log Ad, each cell
+    weighted by its seed count."""
+    drag_on = (cells["air_drag_on"].fillna(0).astype(bool) if "air_drag_on" in cells
+               else pd.Series(False, index=cells.index))
+    sel = cells[(cells["model"] == model) & np.isfinite(cells["ad"]) & (cells["ad"] > 0) & ~drag_on]
     sel = sel.sort_values("ad")
     fit = optimize.isotonic_regression(sel["phi"].to_numpy(float),
                                        weights=sel["n_seeds"].to_numpy(float), increasing=False)

@@ -68,11 +68,16 @@ def _is_true(v) -> bool:
     return str(v).strip().lower() in ("true", "1", "yes")
 
 
+def drag_law(row) -> str:
+    """The air drag law of a run, ``""`` when the drag is off."""
+    drag = str(row.get("air_drag", "off"))
+    return "" if drag.lower() in ("off", "nan", "none", "") else drag
+
+
 def rule_label(row) -> str:
     """The release rule of a run: ``"U0 = 1 m/s"`` (``", drag <law>"`` when air drag is on)
     or ``"terminal speed, drag <law>"`` (``release_terminal``)."""
-    drag = str(row.get("air_drag", "off"))
-    drag = "" if drag.lower() in ("off", "nan", "none", "") else drag
+    drag = drag_law(row)
     if _is_true(row.get("release_terminal", False)):
         return f"terminal speed, drag {drag or 'on'}"
     u0 = pd.to_numeric(row.get("release_velocity_m_s", 0.0), errors="coerce")
@@ -88,8 +93,8 @@ def _bed_label(row) -> str:
 
 def read_pouring(results) -> pd.DataFrame:
     """A results table of released runs, one row per run, with the columns ``bed`` (sample
-    letter or ``"<d> µm"``), ``rule`` (:func:`rule_label`), ``u0_m_s`` (NaN when
-    released at the terminal speed) and, when ``results`` is a file whose run folders lie
+    letter or ``"<d> µm"``), ``rule`` (:func:`rule_label`), ``air_drag_on``, ``u0_m_s`` (NaN
+    when released at the terminal speed) and, when ``results`` is a file whose run folders lie
     beside it, ``rebound_share`` (analysis.sample.rebound.run_rebound_share: NaN for a run
     without snapshots); ParameterError naming the file and a missing column."""
     df = read_results(results)
@@ -101,6 +106,7 @@ def read_pouring(results) -> pd.DataFrame:
     rows = [r for _, r in df.iterrows()]
     df["sample"] = [_bed_label(r) for r in rows]
     df["rule"] = [rule_label(r) for r in rows]
+    df["air_drag_on"] = [bool(drag_law(r)) for r in rows]
     u0 = pd.to_numeric(df["release_velocity_m_s"], errors="coerce").fillna(0.0)
     terminal = np.array([_is_true(r.get("release_terminal", False)) for r in rows], bool)
     df["u0_m_s"] = u0.where(~terminal, np.nan)
@@ -112,13 +118,15 @@ def read_pouring(results) -> pd.DataFrame:
 
 def summary(runs) -> pd.DataFrame:
     """One row per bed, model and rule: ``n_seeds``, ``phi`` and ``phi_sem`` (seed mean of
-    ``phi_mean`` and its standard error), ``mean_d_um``, ``ad``, ``impact_speed_m_s``,
+    ``phi_mean`` and its standard error), ``mean_d_um``, ``ad``, ``air_drag_on`` (1 where
+    the air drag is on), ``impact_speed_m_s``,
     ``rebound_share`` (when the runs carry it) and ``core_min`` (the measured cost of a
     run, wall time x MPI ranks in core-minutes; means over the seeds), models in the order
     of ``analysis.post.fit.MODELS``, rules, sizes."""
     runs = read_pouring(runs) if not {"rule", "u0_m_s"} <= set(getattr(runs, "columns", ())) else runs
     cells = seed_means(runs, keys=("rule",))
-    extra = {"ad": (AD_COLUMN, "mean"), "u0_m_s": ("u0_m_s", "first")}
+    extra = {"ad": (AD_COLUMN, "mean"), "u0_m_s": ("u0_m_s", "first"),
+             "air_drag_on": ("air_drag_on", "max")}
     if "impact_speed_m_s" in runs.columns:
         extra["impact_speed_m_s"] = ("impact_speed_m_s", "mean")
     if "rebound_share" in runs.columns:

@@ -64,7 +64,8 @@ def _arrival_blocks(cells, samples) -> list:
         "terminal": [fmt(v, ".3g") for v in need["u_terminal_m_s"]],
         "free fall": [fmt(v, ".3g") for v in need["u_free_fall_m_s"]]})
     return [paragraph("The arrival the experiment needs (`analysis.post.arrival`): set III's Φ "
-                      "against Ad over all cells above, made non-increasing by an isotonic "
+                      "against Ad over the cells above released without air drag (Ad does not "
+                      "count the air's dissipation in the bed), made non-increasing by an isotonic "
                       "least-squares fit (weighted by the seeds) and read at each sample's "
                       "measured Φ, gives the Ad, and with the sample's ⟨d⟩ the impact speed "
                       "U = √(w / (2 ρ_p R Ad)), at which the model packs the sample as the "

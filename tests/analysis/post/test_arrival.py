@@ -75,3 +75,19 @@ def test_a_non_monotone_curve_is_made_non_increasing_and_outside_it_is_nan():
     assert arrival.needed_ad(0.56, log_ad, phi) == pytest.approx(10 ** 0.5)
     assert math.isnan(arrival.needed_ad(0.61, log_ad, phi))
     assert math.isnan(arrival.needed_ad(0.29, log_ad, phi))
+
+
+def test_a_cell_with_air_drag_stays_off_the_curve():
+    """A bed released with air drag far below the drag-free line (0.25 at Ad 400, where
+    the line gives 0.44) leaves the curve and the Ad read at e's measured Phi unchanged;
+    counted, the isotonic fit would pool it with its neighbours and move that Ad."""
+    cells = _cells().assign(air_drag_on=0.0)
+    drag_cell = cells.iloc[[0]].assign(ad=400.0, phi=0.25, rule="terminal speed", air_drag_on=1.0)
+    with_drag = pd.concat([cells, drag_cell], ignore_index=True)
+    for a, b in zip(arrival.descending_curve(cells), arrival.descending_curve(with_drag)):
+        np.testing.assert_array_equal(a, b)
+    need = arrival.needed_arrival(with_drag, SAMPLES).set_index("sample")
+    assert need.loc["e", "ad_needed"] == pytest.approx(
+        10 ** ((0.7 - float(SAMPLES.loc["e", "phi_exp"])) / 0.1), rel=1e-9)
+    counted = with_drag.assign(air_drag_on=0.0)
+    assert not np.array_equal(arrival.descending_curve(counted)[1], arrival.descending_curve(cells)[1])
