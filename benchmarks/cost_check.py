@@ -40,7 +40,7 @@ def priced_runs(results: Path, rates_glob: str):
         who = (r.get("sample"), r.get("model"), (r.get("box_factor"), r.get("bed_depth_factor")))
         est = cost.expected_cost(others, who, int(r["n_particles"]), float(r["dt_s"]),
                                  float(r["fall_time_s"]), limit).core_hours
-        out.append((f.parent.name, est, float(r["wall_s"]) * float(r.get("mpi_ranks") or 1) / 3600.0))
+        out.append((f.parent.name, est, cost.core_seconds(r.get("core_s"), r["wall_s"], r.get("mpi_ranks")) / 3600.0))
     return out
 
 

@@ -1,7 +1,8 @@
 """What a deposition will cost before it runs: steps, particle-steps and core-hours.
 
 A run of N particles at time step dt that relaxes after T of simulated time takes T/dt
-steps and costs c N T/dt core-seconds, where c (core-seconds per particle-step) and the
+steps and costs c N T/dt core-seconds, where c (core-seconds per particle-step: CPU time
+where the run recorded it, else wall time x ranks, analysis.post.fit.core_seconds) and the
 relaxation time in fall times T/t_fall are taken from measured runs (finished runs'
 result.json, and for c the checkpoint.json of unfinished ones past FROZEN_AFTER fall
 times, before which a run's cost so far is well below its mean): the median over the runs
@@ -24,6 +25,7 @@ import statistics
 from pathlib import Path
 
 from analysis.paths import REPO_ROOT
+from analysis.post.fit import core_seconds
 from analysis.sample.relaxation import FROZEN_AFTER, HISTORY_INTERVAL
 
 # used only where no measured run of any model is known (a fresh study folder)
@@ -114,12 +116,12 @@ def measured_run(result: dict, source: str | None = None) -> MeasuredRun | None:
         return None
     if not (steps > 0 and wall > 0 and npart > 0):
         return None
-    cores = float(result.get("mpi_ranks") or 1)
+    core_s = core_seconds(result.get("core_s"), wall, result.get("mpi_ranks"))
     fall_s = result.get("rest_fall_time_s") or result.get("fall_time_s")    # falls from rest
     falls = float(result["sim_time_s"]) / float(fall_s) if result.get("relaxed") and fall_s else None
     return MeasuredRun(result.get("sample"), result.get("model"),
                        (result.get("box_factor"), result.get("bed_depth_factor")),
-                       wall * cores / (npart * steps), falls, source)
+                       core_s / (npart * steps), falls, source)
 
 
 def checkpointed_run(checkpoint: dict, setup=None, source: str | None = None) -> MeasuredRun | None:
@@ -167,7 +169,8 @@ def _steps_and_core_s(checkpoint: dict) -> tuple[float, float]:
     """(steps made, core-seconds spent) of a checkpointed run (its checkpoint.json)."""
     state = checkpoint.get("state", {})
     return (float(state.get("steps", 0)),
-            float(state.get("wall_before_s", 0.0)) * float(checkpoint.get("mpi_ranks") or 1))
+            core_seconds(state.get("core_before_s"), state.get("wall_before_s", 0.0),
+                         checkpoint.get("mpi_ranks")))
 
 
 def bed_of(setup) -> tuple:

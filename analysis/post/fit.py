@@ -455,14 +455,42 @@ def fit_experiment(samples=None, phi_inf=PHI_INF_DEFAULT, free_phi_inf=False,
                     phi_inf=phi_inf, free_phi_inf=free_phi_inf, label="experiment")
 
 
+def _floats(values) -> np.ndarray:
+    """``values`` (a number, None or an array of them, strings allowed) as floats, NaN
+    where not a number."""
+    flat = pd.to_numeric(pd.Series(np.ravel(np.asarray(values, dtype=object))), errors="coerce")
+    return flat.to_numpy(float).reshape(np.shape(values))
+
+
+def core_seconds(core_s, wall_s, mpi_ranks=1):
+    """Core-seconds a run cost: its CPU time over all segments and ranks (``core_s``, s)
+    where recorded, else wall time (s) x MPI ranks.  CPU time does not count the waits of
+    a shared machine, where wall time does (a run beside two others on 2 cores takes
+    1.5 times its CPU time in wall time, or far more if niced).
+
+    Parameters
+    ----------
+    core_s, wall_s, mpi_ranks : float or array_like, broadcastable
+        NaN, None or <= 0 in ``core_s`` means not recorded; ranks NaN or None count as 1.
+
+    Returns
+    -------
+    float or ndarray
+        Core-seconds; NaN where neither is known.
+    """
+    core, wall, ranks = (_floats(v) for v in (core_s, wall_s, mpi_ranks))
+    ranks = np.where(np.isfinite(ranks) & (ranks > 0), ranks, 1.0)
+    out = np.where(np.isfinite(core) & (core > 0), core, wall * ranks)
+    return float(out) if out.ndim == 0 else out
+
+
 def core_hours(res) -> pd.Series:
-    """Measured core-hours of each run of a results table (``res`` has ``wall_s``): wall
-    time (s, summed over resumed checkpoints) x MPI ranks (1 where not recorded) / 3600;
-    NaN where a run has no wall time."""
-    wall = pd.to_numeric(res["wall_s"], errors="coerce")
-    ranks = pd.to_numeric(res.get("mpi_ranks", pd.Series(1, index=res.index)),
-                          errors="coerce").fillna(1)
-    return wall * ranks / 3600.0
+    """Measured core-hours of each run of a results table (``res`` has ``wall_s``, and
+    ``core_s`` and ``mpi_ranks`` where recorded): :func:`core_seconds` / 3600."""
+    missing = pd.Series(np.nan, index=res.index)
+    return pd.Series(core_seconds(res.get("core_s", missing).to_numpy(), res["wall_s"].to_numpy(),
+                                  res.get("mpi_ranks", missing).to_numpy()),
+                     index=res.index) / 3600.0
 
 
 def read_results(results) -> pd.DataFrame:

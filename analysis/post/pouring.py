@@ -121,7 +121,7 @@ def summary(runs) -> pd.DataFrame:
     ``phi_mean`` and its standard error), ``mean_d_um``, ``ad``, ``air_drag_on`` (1 where
     the air drag is on), ``impact_speed_m_s``,
     ``rebound_share`` (when the runs carry it) and ``core_min`` (the measured cost of a
-    run, wall time x MPI ranks in core-minutes; means over the seeds), models in the order
+    run in core-minutes, analysis.post.fit.core_hours; means over the seeds), models in the order
     of ``analysis.post.fit.MODELS``, rules, sizes."""
     runs = read_pouring(runs) if not {"rule", "u0_m_s"} <= set(getattr(runs, "columns", ())) else runs
     cells = seed_means(runs, keys=("rule",))

@@ -71,8 +71,9 @@ class BatchProgress:
             self.running.pop(name, None)
             if returncode == 0 and (run_dir / "result.json").exists():
                 self.done += 1
-                wall_s = (read_record(run_dir / "result.json") or {}).get("wall_s", 0.0)
-                self.measured_core_h += max(wall_s * self.ranks / 3600.0 - self.spent_before[name], 0.0)
+                r = read_record(run_dir / "result.json") or {}
+                core_s = cost.core_seconds(r.get("core_s"), r.get("wall_s", 0.0), r.get("mpi_ranks", self.ranks))
+                self.measured_core_h += max(core_s / 3600.0 - self.spent_before[name], 0.0)
                 self.expected_core_h += self.row_hours[name]
                 return "ok"
             if returncode == 3 or stopping:

@@ -176,7 +176,7 @@ def run(args) -> int:
     if not result:    # an MPI rank other than 0: rank 0 reports
         return 0
     keys = ("sample", "model", "preset", "n_particles", "phi_mean", "phi_std", "phi_exact_mean",
-            "relaxed", "sim_time_s", "steps", "dt_s", "dt_eq13_s", "dt_capture_s", "dt_damping_s", "adhesion_number", "impact_speed_m_s", "wall_s")
+            "relaxed", "sim_time_s", "steps", "dt_s", "dt_eq13_s", "dt_capture_s", "dt_damping_s", "adhesion_number", "impact_speed_m_s", "wall_s", "core_s")
     print(json.dumps({k: result[k] for k in keys}, indent=1))
     print(f"results in {out}")
     return 0

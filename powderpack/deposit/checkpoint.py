@@ -69,6 +69,7 @@ def network_from_state(value) -> np.ndarray:
 def new_state() -> dict:
     """The driver's state at step 0 (what checkpoint.json keeps under "state")."""
     return {"steps": 0, "below": 0, "snap_k": 0, "next_snap": 0.0, "wall_before_s": 0.0,
+            "core_before_s": 0.0,
             "phi_history": []}
 
 
@@ -156,17 +157,25 @@ def begin_segment(state: dict, dt_s: float) -> list[float]:
     return base
 
 
-class WallClock:
-    """Wall time (s) of a run over all its segments: the earlier ones' plus this one's."""
+class RunClock:
+    """Wall time (s) and CPU time (core-seconds, all ranks) of a run over all its
+    segments: the earlier ones' plus this one's.  A segment's CPU time is this process's
+    (LAMMPS runs in it, OpenMP threads included) times the ranks, which do alike."""
 
-    def __init__(self, before_s: float):
-        self.start, self.before_s = time.time(), float(before_s)
+    def __init__(self, state: dict, nranks: int):
+        self.start, self.cpu_start = time.time(), time.process_time()
+        self.before_s, self.nranks = float(state["wall_before_s"]), int(nranks)
+        # a checkpoint that kept no CPU time counts its segments at wall x ranks
+        self.core_before_s = float(state.get("core_before_s", self.before_s * nranks))
 
     def segment_s(self) -> float:
         return time.time() - self.start
 
     def total_s(self) -> float:
         return self.before_s + self.segment_s()
+
+    def core_total_s(self) -> float:
+        return self.core_before_s + (time.process_time() - self.cpu_start) * self.nranks
 
 
 @contextlib.contextmanager
@@ -191,7 +200,7 @@ class Checkpointer:
     of wall time and after a signal (then raises Interrupted), on every rank together."""
 
     def __init__(self, runner, out_dir: Path, cfg: RunConfig, s: Setup, root: bool, nranks: int,
-                 minutes: float, clock: WallClock):
+                 minutes: float, clock: RunClock):
         self.runner, self.out_dir, self.cfg, self.s = runner, out_dir, cfg, s
         self.root, self.nranks, self.minutes, self.clock = root, nranks, minutes, clock
         self.request = out_dir / REQUEST_JSON
@@ -212,8 +221,9 @@ class Checkpointer:
         write_json_atomic(self.out_dir / CHECKPOINT_JSON, {
             "generation": self.generation, "restart": restart,
             "config": config_to_json(self.cfg), "dt_s": s.dt_s, "dt_eq13_s": s.dt_eq13_s,
-            "dt_capture_s": s.dt_capture_s, "state": dict(state, wall_before_s=self.clock.total_s()),
-            "mpi_ranks": self.nranks,    # the cost of wall_before_s: wall x ranks
+            "dt_capture_s": s.dt_capture_s, "state": dict(state, wall_before_s=self.clock.total_s(),
+                                                          core_before_s=self.clock.core_total_s()),
+            "mpi_ranks": self.nranks,
             "n_particles": len(s.diameters_m), "box_factor": s.preset.box_factor,
             "bed_depth_factor": s.preset.bed_depth_factor,    # what the dry-run prices it by
             "written": time.strftime("%Y-%m-%d %H:%M:%S"), "code_version": code_version()})

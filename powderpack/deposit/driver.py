@@ -16,7 +16,7 @@ from analysis.model import forces as npforces
 from analysis.sample import packing, relaxation
 from powderpack import folder_lock, output_folder
 from powderpack.deposit import checkpoint, instance, setup
-from powderpack.deposit.checkpoint import Checkpointer, Interrupted, WallClock, stop_on_signal
+from powderpack.deposit.checkpoint import Checkpointer, Interrupted, RunClock, stop_on_signal
 from powderpack.deposit.progress import ProgressLine
 from powderpack.deposit.record import RunEnd, result_record, write_result
 from powderpack.deposit.setup import RunConfig, Setup, effective_time_limit_s, write_data_file
@@ -208,9 +208,9 @@ def _deposit(cfg: RunConfig, s: Setup, state: dict, out_dir: Path, root: bool, p
         _share_particles(out_dir, s, root)
     snapshots = Snapshots(out_dir, cfg.snapshots, s.fall_time_s)
     lmp = instance.open_instance(s, out_dir, resume, state["steps"])
-    clock = WallClock(state["wall_before_s"])
-    chunks = Chunks(lmp, s, state, checkpoint.begin_segment(state, s.dt_s))
     nranks = int(lmp.extract_setting("world_size"))
+    clock = RunClock(state, nranks)
+    chunks = Chunks(lmp, s, state, checkpoint.begin_segment(state, s.dt_s))
     checkpointer = Checkpointer(chunks.runner, out_dir, cfg, s, root, nranks, checkpoint_minutes, clock)
     time_limit = effective_time_limit_s(cfg, s)
     line = ProgressLine(f"{setup.source_name(cfg)} {cfg.model} {cfg.preset}", progress, s.fall_time_s,
@@ -228,7 +228,7 @@ def _deposit(cfg: RunConfig, s: Setup, state: dict, out_dir: Path, root: bool, p
     return _finish(lmp, chunks, snapshots, out_dir, root, clock, relaxed_by, resume, time_limit, nranks)
 
 
-def _finish(lmp, chunks: Chunks, snapshots: Snapshots, out_dir: Path, root: bool, clock: WallClock,
+def _finish(lmp, chunks: Chunks, snapshots: Snapshots, out_dir: Path, root: bool, clock: RunClock,
             relaxed_by: str | None, resumed: bool, time_limit_s: float, nranks: int) -> dict:
     """Final dumps, Eq. 11 of the bed and, on rank 0, final.vtk and result.json (returned;
     {} on the other ranks)."""
@@ -245,7 +245,8 @@ def _finish(lmp, chunks: Chunks, snapshots: Snapshots, out_dir: Path, root: bool
     if not root:
         return {}
     write_vtk(out_dir / "final.vtk", pos, rad)
-    end = RunEnd(t_s=chunks.t, steps=chunks.steps, wall_s=clock.total_s(), relaxed_by=relaxed_by,
+    end = RunEnd(t_s=chunks.t, steps=chunks.steps, wall_s=clock.total_s(), core_s=clock.core_total_s(),
+                 relaxed_by=relaxed_by,
                  resumed=resumed, ke_j=chunks.ke, ke_bulk_j=chunks.ke_bulk,
                  spring_held_j=chunks.spring_held, n_rattlers=chunks.n_rattlers,
                  ke_target_j=chunks.ke_target, time_limit_s=time_limit_s, mpi_ranks=nranks,

@@ -50,14 +50,15 @@ def spring_net_work_j(gained_pair_j, gained_floor_j, slide_loss_j, held_j):
 
 @dataclasses.dataclass
 class RunEnd:
-    """How the chunked run ended: simulated time t_s (s) after ``steps``, wall time (s) over
-    all segments, the criterion that held (None: the time limit), the last kinetic
+    """How the chunked run ended: simulated time t_s (s) after ``steps``, wall time (s) and
+    CPU time (core-seconds, all ranks) over all segments, the criterion that held (None: the time limit), the last kinetic
     energies (J, all and without the rattlers), the springs' energy held (J), and the
     settings of the kinetic-energy criterion and the time limit (s) in force."""
 
     t_s: float
     steps: int
     wall_s: float
+    core_s: float
     relaxed_by: str | None
     resumed: bool
     ke_j: float
@@ -91,6 +92,7 @@ def _packing_keys(bed: dict) -> dict:
 
 def _course_keys(end: RunEnd, state: dict, preset, bed: dict) -> dict:
     return {"sim_time_s": end.t_s, "steps": end.steps, "wall_s": end.wall_s,
+            "core_s": end.core_s,
             "relaxed": end.relaxed_by is not None, "relaxed_by": end.relaxed_by or "time limit",
             "resumed": bool(end.resumed), "frozen_tolerance": preset.frozen_tolerance,
             "phi_history": json.dumps(state["phi_history"]), "n_contacts": bed["n_contacts"],

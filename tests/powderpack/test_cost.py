@@ -53,6 +53,20 @@ def test_a_checkpointed_run_costs_its_rest():
     assert cost.resumed_cost(row, {"state": {"steps": 0}}).core_hours_left == row.core_hours
 
 
+def test_a_run_is_priced_by_its_cpu_time_where_it_has_one():
+    """A run of 1000 particles x 1e6 steps that waited on a shared machine (wall 3000 s on
+    2 ranks, CPU 2000 core-s) costs 2e-6 core-s per particle-step, not 6e-6; a run that
+    recorded no CPU time (or 0) costs its wall x ranks; a checkpoint likewise."""
+    from powderpack import cost
+
+    r = {"steps": 1e6, "wall_s": 3000.0, "n_particles": 1000, "mpi_ranks": 2, "sim_time_s": 1.0}
+    assert math.isclose(cost.measured_run(dict(r, core_s=2000.0)).core_s_per_particle_step, 2e-6)
+    for old in (r, dict(r, core_s=None), dict(r, core_s=0.0)):
+        assert math.isclose(cost.measured_run(old).core_s_per_particle_step, 6e-6)
+    ck = {"state": {"steps": 4e5, "wall_before_s": 200.0, "core_before_s": 150.0}, "mpi_ranks": 2}
+    assert cost._steps_and_core_s(ck) == (4e5, 150.0)
+
+
 def test_rates_from_peers_and_the_samples_own_runs():
     """Runs (sample, model, bed: cost per particle-step in 1e-7 core-s, fall times):
     x jkr 6x10 (2, 2), y jkr 6x10 (4, 3), z none 6x10 (1, 2), x jkr 3.5x10 (1, 1).

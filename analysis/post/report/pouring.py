@@ -113,9 +113,9 @@ def pouring_section(pouring, samples, figures_dir="figures", report_dir="reports
                         "the largest share of the particles whose centre lies more than one ⟨d⟩ "
                         "above the final bed at a snapshot after the column has landed (they "
                         "return at their own fall speed, not at U0; `analysis.sample.rebound`), "
-                        "mean over the seeds; the cost: wall time × MPI ranks of one run, "
-                        "mean over the seeds, measured on a shared 2-core machine (a run alone "
-                        "on its core takes less). Liu et al. (Soft Matter 11 (2015) "
+                        "mean over the seeds; the cost: the CPU time of one run (wall time "
+                        "× MPI ranks where it has none, which on the shared 2-core machine "
+                        "counts its waits), mean over the seeds. Liu et al. (Soft Matter 11 (2015) "
                         f"6492) find Φ independent of adhesion below Ad ≈ {LIU_BOUNDARIES[0]:g} "
                         f"and saturated above Ad ≈ {LIU_BOUNDARIES[1]:g}."),
               table(_cell_rows(cells))]

@@ -79,9 +79,10 @@ def test_summary_cells():
 
 
 def test_summary_cost():
-    """The cost of a run is wall time x MPI ranks: the 5 um bed's two seeds at 120 s on 2
-    ranks and 300 s on 1 rank cost 4 and 5 core-minutes, 4.5 on average; without
-    ``mpi_ranks`` every run counts one rank (2 and 5: 3.5; c at U0 = 1 m/s, 60 s: 1)."""
+    """The cost of a run without CPU time is wall time x MPI ranks: the 5 um bed's two
+    seeds at 120 s on 2 ranks and 300 s on 1 rank cost 4 and 5 core-minutes, 4.5 on
+    average; without ``mpi_ranks`` every run counts one rank (2 and 5: 3.5; c at U0 =
+    1 m/s, 60 s: 1); a run with CPU time counts that (c at 1 m/s, 30 core-s: 0.5)."""
     runs = _sweep()
     runs["wall_s"], runs["mpi_ranks"] = 60.0, 1
     bed = (runs["diameter_um"] == 5) & (runs["seed"] == 1)
@@ -93,6 +94,10 @@ def test_summary_cost():
     assert alone.loc[alone["sample"] == "5 µm", "core_min"].iloc[0] == pytest.approx(3.5)
     assert alone.loc[(alone["sample"] == "c") & (alone["rule"] == "U0 = 1 m/s"),
                      "core_min"].iloc[0] == pytest.approx(1.0)
+    c1 = (runs["sample"] == "c") & (runs["release_velocity_m_s"] == 1.0)
+    timed = pouring.summary(runs.assign(core_s=np.where(c1, 30.0, np.nan)))
+    assert timed.loc[(timed["sample"] == "c") & (timed["rule"] == "U0 = 1 m/s"),
+                     "core_min"].iloc[0] == pytest.approx(0.5)
 
 
 def test_curve_fits_and_distance():

@@ -138,8 +138,8 @@ def test_report_fit_table_per_set(tmp_path):
 
 
 def test_report_measured_cost():
-    """The measured cost: core-hours = wall time x MPI ranks / 3600 per run.  Sample a,
-    one run of 2 h on 4 ranks (8 core-h); sample i, seeds of 0.1 and 0.3 core-h (mean 0.20,
+    """The measured cost: core-hours = wall time x MPI ranks / 3600 per run that recorded
+    no CPU time.  Sample a, one run of 2 h on 4 ranks (8 core-h); sample i, seeds of 0.1 and 0.3 core-h (mean 0.20,
     min - max); 8.4 core-h in all.  Two at a time on 2 cores take the larger of half the
     total and the longest run: 8.00 h here, and 0.30 h (not 0.25) when a takes 0.1 core-h.
     The longest run is named.  A table without wall times has no such section."""

@@ -155,7 +155,7 @@ def _checkpointer(out):
     s = types.SimpleNamespace(dt_s=1e-9, dt_eq13_s=1e-9, dt_capture_s=None, diameters_m=[1e-6] * 3,
                               preset=types.SimpleNamespace(box_factor=3.5, bed_depth_factor=5.0))
     return checkpoint.Checkpointer(FakeRunner(), out, RunConfig(sample="i"), s, True, 1, 10.0,
-                                   checkpoint.WallClock(0.0))
+                                   checkpoint.RunClock(checkpoint.new_state(), 1))
 
 
 def test_a_checkpoint_is_one_generation(tmp_path):

@@ -256,7 +256,7 @@ def test_last_progress_line_of_a_run_log(tmp_path):
 
 def test_batch_progress_books_only_this_batch_of_a_resumed_row(tmp_path):
     """A row resumed from a checkpoint that had cost 1 core-hour, expected to need 0.5 more,
-    finishes with wall_s = 1.5 h in its result.json: the batch books 0.5 measured against
+    finishes with core_s = 1.5 h in its result.json: the batch books 0.5 measured against
     0.5 expected: the ratio that corrects the ETA is 1, not 3, and the ETA is the two rows'
     1 h less the (here negligible) time elapsed. Once the batch has run past that, a
     running row's own ETA (its last progress line) is the batch's."""
@@ -266,7 +266,8 @@ def test_batch_progress_books_only_this_batch_of_a_resumed_row(tmp_path):
                        steps_done=5e5, spent_core_hours=1.0, left_core_hours=0.5)
     progress = batch.BatchProgress([{"name": "r"}, {"name": "s"}], {"r": row, "s": row}, 0, 2,
                                    jobs=1, ranks=1)
-    (tmp_path / "result.json").write_text(json.dumps({"wall_s": 1.5 * 3600}))
+    # its CPU time counts, not the 2 h of wall time it waited beside other runs
+    (tmp_path / "result.json").write_text(json.dumps({"wall_s": 2 * 3600, "core_s": 1.5 * 3600}))
     progress.start("r", tmp_path / "run.log")
     assert progress.end("r", tmp_path, 0, stopping=False) == "ok"
     assert progress.measured_core_h == pytest.approx(0.5) and progress.expected_core_h == 0.5

@@ -26,6 +26,17 @@ def test_contact_network_round_trips_through_the_checkpoint():
     assert checkpoint.network_from_state("").shape == (0, 2)
 
 
+def test_the_run_clock_counts_cpu_time_not_waits():
+    """A segment that sleeps 0.2 s adds 0.2 s of wall time and (next to) no CPU time, on
+    each of 2 ranks; the earlier segments' CPU time is carried, and a checkpoint that kept
+    none counts them at wall time x ranks (120 s x 2)."""
+    clock = checkpoint.RunClock(dict(checkpoint.new_state(), wall_before_s=100.0, core_before_s=150.0), 2)
+    time.sleep(0.2)
+    assert clock.total_s() >= 100.2
+    assert 150.0 <= clock.core_total_s() < 150.0 + 2 * 0.1
+    assert checkpoint.RunClock({"wall_before_s": 120.0}, 2).core_total_s() == pytest.approx(240.0, abs=0.1)
+
+
 SMALL = ["--sample", "i", "--model", "jkr+vdw", "--preset", "quick", "--seed", "3",
          "--box-factor", "3.5", "--bed-depth-factor", "5", "--stiffness-scale", "1e-4"]
 
@@ -94,4 +105,6 @@ def test_sigterm_checkpoint_and_resume(tmp_path):
     n_cut = len(ck["state"]["phi_history"])
     assert n_cut >= 2 and hist_b[:n_cut] == hist_a[:n_cut] == ck["state"]["phi_history"]
     assert b["steps"] > ck["state"]["steps"]
+    # the CPU time of the first segment is carried into the resumed run's
+    assert 0 < ck["state"]["core_before_s"] <= c["core_s"] < b["core_s"]
     assert abs(b["phi_mean"] - a["phi_mean"]) < 0.03
