@@ -111,6 +111,18 @@ def restart_file(out_dir: Path, saved: dict | None = None) -> Path:
     return restart
 
 
+def upgraded_state(saved: dict) -> dict:
+    """The driver's state of checkpoint.json ``saved``, with what older checkpoints lack:
+    the code version list, and the CPU time of the earlier segments, counted at their
+    wall time x the checkpoint's ranks where it was not kept."""
+    state = dict(new_state(), **saved["state"])
+    if "code_versions" not in state and saved.get("code_version"):
+        state["code_versions"] = [saved["code_version"]]
+    if "core_before_s" not in saved["state"]:
+        state["core_before_s"] = float(state["wall_before_s"]) * float(saved.get("mpi_ranks") or 1)
+    return state
+
+
 def read_checkpoint(out_dir: Path, time_limit_s=None, time_limit_falls=None):
     """(configuration, state, checkpoint.json) of the interrupted run in out_dir; the
     configuration carries the time step chosen at the start (so no capture check runs)."""
@@ -121,9 +133,7 @@ def read_checkpoint(out_dir: Path, time_limit_s=None, time_limit_falls=None):
     restart_file(out_dir, saved)
     cfg = config_from_json(saved["config"])
     cfg.dt_s = saved["dt_s"]
-    state = dict(new_state(), **saved["state"])
-    if "code_versions" not in state and saved.get("code_version"):
-        state["code_versions"] = [saved["code_version"]]    # checkpoints before the list
+    state = upgraded_state(saved)
     check_time_limits(time_limit_s, time_limit_falls, ("--time-limit-s", "--time-limit-falls"))
     return cfg, state, saved
 
@@ -165,8 +175,7 @@ class RunClock:
     def __init__(self, state: dict, nranks: int):
         self.start, self.cpu_start = time.time(), time.process_time()
         self.before_s, self.nranks = float(state["wall_before_s"]), int(nranks)
-        # a checkpoint that kept no CPU time counts its segments at wall x ranks
-        self.core_before_s = float(state.get("core_before_s", self.before_s * nranks))
+        self.core_before_s = float(state["core_before_s"])
 
     def segment_s(self) -> float:
         return time.time() - self.start

@@ -28,13 +28,19 @@ def test_contact_network_round_trips_through_the_checkpoint():
 
 def test_the_run_clock_counts_cpu_time_not_waits():
     """A segment that sleeps 0.2 s adds 0.2 s of wall time and (next to) no CPU time, on
-    each of 2 ranks; the earlier segments' CPU time is carried, and a checkpoint that kept
-    none counts them at wall time x ranks (120 s x 2)."""
+    each of 2 ranks; the earlier segments' CPU time is carried.  A checkpoint that kept
+    none counts its segments at wall time x its own ranks (120 s x 2), one that kept it
+    keeps it (and one that kept no code version list gets its code version)."""
     clock = checkpoint.RunClock(dict(checkpoint.new_state(), wall_before_s=100.0, core_before_s=150.0), 2)
     time.sleep(0.2)
     assert clock.total_s() >= 100.2
     assert 150.0 <= clock.core_total_s() < 150.0 + 2 * 0.1
-    assert checkpoint.RunClock({"wall_before_s": 120.0}, 2).core_total_s() == pytest.approx(240.0, abs=0.1)
+    old = {"state": {"steps": 10, "wall_before_s": 120.0}, "mpi_ranks": 2, "code_version": "v1"}
+    state = checkpoint.upgraded_state(old)
+    assert state["core_before_s"] == 240.0 and state["code_versions"] == ["v1"]
+    assert checkpoint.RunClock(state, 1).core_total_s() == pytest.approx(240.0, abs=0.1)
+    kept = checkpoint.upgraded_state({"state": {"wall_before_s": 120.0, "core_before_s": 30.0}})
+    assert kept["core_before_s"] == 30.0
 
 
 SMALL = ["--sample", "i", "--model", "jkr+vdw", "--preset", "quick", "--seed", "3",
