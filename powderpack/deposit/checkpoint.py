@@ -23,7 +23,7 @@ import numpy as np
 from analysis.atomic_write import replacing, write_json_atomic
 from analysis.errors import ParameterError
 from analysis.model.material import Material
-from powderpack.deposit.record import code_version
+from powderpack.deposit.record import code_changes, code_version
 from powderpack.deposit.setup import RunConfig, Setup, check_time_limits, effective_time_limit_s, falls_to_s
 
 CHECKPOINT_JSON = "checkpoint.json"
@@ -164,6 +164,7 @@ def begin_segment(state: dict, dt_s: float) -> list[float]:
     state.setdefault("code_versions", [])
     if not state["code_versions"] or state["code_versions"][-1] != code_version():
         state["code_versions"].append(code_version())
+    code_changes()    # read now, with code_version, not when the run ends
     return base
 
 

@@ -41,6 +41,27 @@ def code_version() -> str:
     return "unknown"
 
 
+# what a run's output may change in a checkout without changing the code that runs
+NOT_CODE = ("results", "figures", "docs", "runs", "*.md")
+
+
+@functools.lru_cache(maxsize=None)
+def code_changes(root: Path = REPO_ROOT) -> str:
+    """The tracked files of the code that differ from its commit (``git diff --name-only
+    HEAD`` outside NOT_CODE), space-separated: 'none' when the code that runs is the
+    commit's, whatever ``code_version``'s ``-dirty`` says of results being written beside
+    it; 'unknown' without git.  Read once, at a run's start, as code_version is."""
+    try:
+        out = subprocess.run(["git", "diff", "--name-only", "HEAD", "--", ".",
+                              *(f":(exclude){p}" for p in NOT_CODE)],
+                             cwd=root, capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    if out.returncode != 0:
+        return "unknown"
+    return " ".join(out.stdout.split()) or "none"
+
+
 def spring_net_work_j(gained_pair_j, gained_floor_j, slide_loss_j, held_j):
     """Net work (J) the tangential springs have done on the particles since t = 0:
     gained - held - removed by sliding. A conservative spring that starts unloaded can
@@ -171,6 +192,7 @@ def _air_keys(s) -> dict:
 
 def _provenance_keys(end: RunEnd, state: dict) -> dict:
     return {"code_version": code_version(), "code_versions": "+".join(state["code_versions"]),
+            "code_changes": code_changes(),
             "time_limit_changes": json.dumps(state.get("time_limit_changes", [])),
             "engine_version": end.engine_version, "mpi_ranks": end.mpi_ranks,
             "python": platform.python_version(), "host": platform.node()}

@@ -86,6 +86,21 @@ def provenance_section(res):
         if len(cv) > 1:
             blocks.append(paragraph("**Warning:** the runs were made with different code versions."))
         if any(v.endswith("-dirty") for v in cv):
-            blocks.append(paragraph("**Note:** some runs were made from a working tree with "
-                                    "uncommitted changes (`-dirty`)."))
+            blocks.append(paragraph(_dirty_note(res)))
     return blocks
+
+
+def _dirty_note(res) -> str:
+    """What ``-dirty`` means for the runs of ``res``: uncommitted changes in the working
+    tree, of the code itself where a run's ``code_changes`` names files ('none': the code
+    was the commit's, the changes were results or documents; blank or 'unknown': not
+    known)."""
+    note = "**Note:** some runs were made from a working tree with uncommitted changes (`-dirty`)"
+    if "code_changes" not in res.columns:
+        return note + "."
+    changes = res["code_changes"].fillna("unknown").astype(str).str.strip()
+    known = res["code_version"].astype(str).str.endswith("-dirty") & ~changes.isin(["unknown", ""])
+    code = known & (changes != "none")
+    return (f"{note}; of {int(known.sum())} such runs that record `code_changes`, "
+            f"{int(code.sum())} ran code that differed from its commit, the others only "
+            "results or documents beside it.")

@@ -79,6 +79,20 @@ def test_report_settings_read_as_printed():
     assert "Not relaxed (time limit reached): c." in text
 
 
+def test_the_dirty_note_tells_code_from_results():
+    """Of three -dirty runs, one recorded no code_changes (an older run), one ran the
+    commit's code beside results being written ('none'), one a changed module: the note
+    counts 2 that record it, 1 with changed code; a table without the column keeps the
+    plain note."""
+    from analysis.post.report import settings
+
+    res = pd.DataFrame({"code_version": ["a1-dirty", "a1-dirty", "a2-dirty", "a3"],
+                        "code_changes": [None, "none", "powderpack/cost.py", "none"]})
+    note = settings._dirty_note(res)
+    assert "of 2 such runs that record `code_changes`, 1 ran code that differed" in note
+    assert settings._dirty_note(res.drop(columns="code_changes")).endswith("(`-dirty`).")
+
+
 def test_report_structure_section(tmp_path):
     """The report's structure table lists every quick run that has a structure.json, with
     its seed and its mean Z to two decimals, and the reading compares sets I and III.  Made from the
