@@ -72,9 +72,10 @@ def spring_net_work_j(gained_pair_j, gained_floor_j, slide_loss_j, held_j):
 @dataclasses.dataclass
 class RunEnd:
     """How the chunked run ended: simulated time t_s (s) after ``steps``, wall time (s) and
-    CPU time (core-seconds, all ranks) over all segments, the criterion that held (None: the time limit), the last kinetic
-    energies (J, all and without the rattlers), the springs' energy held (J), and the
-    settings of the kinetic-energy criterion and the time limit (s) in force."""
+    CPU time (core-seconds, all ranks) over all segments, the criterion that held (None:
+    the time limit), the last kinetic energies (J, all and without the rattlers), the
+    springs' energy held (J), and the settings of the kinetic-energy criterion and the
+    time limit (s) in force."""
 
     t_s: float
     steps: int

@@ -45,7 +45,8 @@ def measured_cost_section(res):
     name = longest["name"] if "name" in res.columns else f"{longest['sample']} {longest['model']}"
     total = h.sum()
     text = (f"{len(h)} runs, {total:.3g} core-hours in all (CPU time of each result.json, "
-            f"or wall time × MPI ranks where it has none, resumed checkpoints included); the longest is `{name}`, "
+            "or wall time × MPI ranks where it has none, resumed checkpoints included); "
+            f"the longest is `{name}`, "
             f"{h.max():.2f} core-hours. On 2 cores, two runs at a time (`make study`, JOBS=2), "
             f"they take about {max(total / 2, h.max()):.2f} h of wall time, the larger of half "
             "the total and the longest run; with a core per run (JOBS at least the number of "
