@@ -98,8 +98,11 @@ def header(boundary: str = "p p f", atom_modify: str = "map array") -> str:
     return f"units si\natom_style sphere\natom_modify {atom_modify}\nnewton off\nboundary {boundary}\n"
 
 
-# the header of a deposition: a periodic column on the floor
-HEADER = header()
+# The header of a deposition: a periodic column on the floor, cut into subdomains across
+# x and y only.  The bed ends at the bottom of a column several times taller than wide;
+# LAMMPS's own grid cuts the longest side, z, and the rank holding the bed does nearly
+# all the work (two ranks 1.1-1.15 times as fast as one on a thousand particles).
+HEADER = header() + "processors * * 1\n"
 
 # The lid of the column: a specular wall at the box top (1.05 x the filled column plus
 # d_max; the centre is reflected there).  Without it a particle thrown up out of the bed
