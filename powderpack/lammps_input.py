@@ -101,7 +101,7 @@ def header(boundary: str = "p p f", atom_modify: str = "map array") -> str:
 # The header of a deposition: a periodic column on the floor, cut into subdomains across
 # x and y only.  The bed ends at the bottom of a column several times taller than wide;
 # LAMMPS's own grid cuts the longest side, z, and the rank holding the bed does nearly
-# all the work (docs/protocol.md, Batches).
+# all the work (docs/protocol.md, "Parameter tables and batches").
 HEADER = header() + "processors * * 1\n"
 
 # The lid of the column: a specular wall at the box top (1.05 x the filled column plus

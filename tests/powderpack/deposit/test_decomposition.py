@@ -1,12 +1,13 @@
 """The MPI domain decomposition of a deposition (powderpack.lammps_input.HEADER)."""
 from __future__ import annotations
 
-import os
 import re
 import subprocess
 import sys
 
 import pytest
+
+from powderpack.batch.plan import mpi_launcher
 
 pytestmark = pytest.mark.usefixtures("plugin")
 
@@ -20,9 +21,8 @@ def test_two_ranks_cut_the_column_across_x_not_z(tmp_path):
     in the log of a short run on two ranks (0.05 fall times of a 3.5 <d> box), and that
     the column is indeed taller than wide (the case where LAMMPS alone would cut z)."""
     out = tmp_path / "r"
-    cmd = [os.path.join(sys.prefix, "bin", "mpiexec"), "-n", "2", sys.executable, "-m",
-           "powderpack.cli", "run", "--no-progress", "--sample", "i", "--model", "jkr+vdw",
-           "--preset", "quick", "--box-factor", "3.5", "--bed-depth-factor", "5",
+    cmd = [*mpi_launcher(2), sys.executable, "-m", "powderpack.cli", "run", "--no-progress",
+           "--sample", "i", "--model", "jkr+vdw", "--preset", "quick", "--box-factor", "3.5", "--bed-depth-factor", "5",
            "--stiffness-scale", "1e-4", "--time-limit-falls", "0.05", "--out", str(out)]
     subprocess.run(cmd, check=True, cwd=tmp_path, timeout=300, capture_output=True)
     log = (out / "log.lammps").read_text()
