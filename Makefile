@@ -1,7 +1,7 @@
 # powderpack: `make study` (the method end to end, about 50 minutes on 2 cores) and
 # `make test` set everything up on a fresh machine: a venv with pinned dependencies
 # (pyproject.toml) and the LAMMPS plugin. `make study STUDY=studies/quick.csv` is the
-# full reproduction (69 runs, 87.4 core-hours expected).
+# full reproduction (69 runs, 87.7 core-hours expected).
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
